@@ -1,0 +1,36 @@
+# langgrasp: two commands on a fresh machine — `make bench` and `make test`.
+SHELL := /bin/bash
+CARGO ?= cargo
+OUT ?= results/render
+
+.PHONY: deps build bench test lint fmt clippy profile clean-deps
+
+# Fetch MuJoCo, ONNX Runtime and the language model (pinned, checksummed) into .deps/.
+deps:
+	@python3 scripts/fetch_deps.py
+
+build: deps
+	$(CARGO) build --release --locked
+
+# The main job. Until the benchmark exists: render the default world and write its images.
+bench: build
+	./target/release/langgrasp render --out $(OUT)
+
+# Unit and integration tests (real MuJoCo, real ONNX Runtime, real models).
+test: deps
+	$(CARGO) test --locked
+
+# Rendering and physics speed (see README "Speed").
+profile: build
+	./target/release/langgrasp render --out $(OUT) --profile
+
+fmt:
+	$(CARGO) fmt --check
+
+clippy: deps
+	$(CARGO) clippy --locked --all-targets -- -D warnings
+
+lint: fmt clippy
+
+clean-deps:
+	rm -rf .deps

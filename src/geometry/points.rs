@@ -1,0 +1,94 @@
+//! Back-projection of depth pixels to 3D points in the camera frame.
+
+use super::{Intrinsics, Point3};
+
+/// An axis-aligned pixel rectangle, `x0..x1` × `y0..y1` (end-exclusive).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PixelRect {
+    /// First column.
+    pub x0: u32,
+    /// First row.
+    pub y0: u32,
+    /// One past the last column.
+    pub x1: u32,
+    /// One past the last row.
+    pub y1: u32,
+}
+
+impl PixelRect {
+    /// The whole image.
+    pub fn full(k: &Intrinsics) -> PixelRect {
+        PixelRect {
+            x0: 0,
+            y0: 0,
+            x1: k.width,
+            y1: k.height,
+        }
+    }
+
+    /// This rectangle clipped to the image.
+    pub fn clipped(&self, k: &Intrinsics) -> PixelRect {
+        PixelRect {
+            x0: self.x0.min(k.width),
+            y0: self.y0.min(k.height),
+            x1: self.x1.min(k.width),
+            y1: self.y1.min(k.height),
+        }
+    }
+}
+
+/// The camera-frame point of pixel (u, v) of a row-major z-depth image; `None` where depth is 0.
+pub fn backproject_pixel(k: &Intrinsics, depth_m: &[f32], u: u32, v: u32) -> Option<Point3> {
+    let z = depth_m[v as usize * k.width as usize + u as usize];
+    (z > 0.0 && z.is_finite()).then(|| k.unproject(u as f64, v as f64, z as f64))
+}
+
+/// Back-projects the valid depth pixels inside `rect` for which `keep(index)` holds.
+///
+/// `index` is the row-major pixel index, so a mask crop passes `|i| mask[i]` and a box crop
+/// passes `|_| true`. Pixels without a depth return (0) are skipped.
+pub fn backproject(
+    k: &Intrinsics,
+    depth_m: &[f32],
+    rect: PixelRect,
+    keep: impl Fn(usize) -> bool,
+) -> Vec<Point3> {
+    let rect = rect.clipped(k);
+    let mut points = Vec::new();
+    for v in rect.y0..rect.y1 {
+        for u in rect.x0..rect.x1 {
+            let index = v as usize * k.width as usize + u as usize;
+            if keep(index)
+                && let Some(p) = backproject_pixel(k, depth_m, u, v)
+            {
+                points.push(p);
+            }
+        }
+    }
+    points
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn box_crop_skips_missing_returns_and_respects_the_mask() {
+        let k = Intrinsics {
+            width: 4,
+            height: 3,
+            fx: 2.0,
+            fy: 2.0,
+            cx: 1.5,
+            cy: 1.0,
+        };
+        let mut depth = vec![1.0f32; 12];
+        depth[5] = 0.0;
+        let all = backproject(&k, &depth, PixelRect::full(&k), |_| true);
+        assert_eq!(all.len(), 11);
+        let masked = backproject(&k, &depth, PixelRect::full(&k), |i| i % 2 == 0);
+        assert_eq!(masked.len(), 6);
+        let p = backproject_pixel(&k, &depth, 0, 0).unwrap();
+        assert!((p.x + 0.75).abs() < 1e-12 && (p.y + 0.5).abs() < 1e-12 && p.z == 1.0);
+    }
+}

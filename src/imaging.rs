@@ -1,0 +1,102 @@
+//! Writing images a person (or another tool) can open: 8-bit RGB and 16-bit grey PNGs.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+/// Errors while writing an image.
+#[derive(Debug, thiserror::Error)]
+pub enum ImageError {
+    /// The file could not be created or written.
+    #[error("cannot write {path}: {reason}")]
+    Write {
+        /// The file.
+        path: String,
+        /// What failed.
+        reason: String,
+    },
+}
+
+/// Writes a row-major RGB8 image.
+pub fn write_rgb_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), ImageError> {
+    write_png(
+        path,
+        width,
+        height,
+        png::ColorType::Rgb,
+        png::BitDepth::Eight,
+        rgb,
+    )
+}
+
+/// Writes a row-major 16-bit greyscale image (PNG stores it big-endian).
+pub fn write_gray16_png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    values: &[u16],
+) -> Result<(), ImageError> {
+    let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_be_bytes()).collect();
+    write_png(
+        path,
+        width,
+        height,
+        png::ColorType::Grayscale,
+        png::BitDepth::Sixteen,
+        &bytes,
+    )
+}
+
+/// Metres to the 16-bit millimetre depth that RealSense tools read (0 = no return).
+pub fn depth_to_millimetres(depth_m: &[f32]) -> Vec<u16> {
+    depth_m
+        .iter()
+        .map(|&z| {
+            if z > 0.0 && z.is_finite() {
+                (z as f64 * 1000.0).round().min(65535.0) as u16
+            } else {
+                0
+            }
+        })
+        .collect()
+}
+
+fn write_png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    color: png::ColorType,
+    depth: png::BitDepth,
+    data: &[u8],
+) -> Result<(), ImageError> {
+    let fail = |reason: String| ImageError::Write {
+        path: path.display().to_string(),
+        reason,
+    };
+    // Write beside the target and rename, so that a killed run never leaves half an image.
+    let part = path.with_extension("png.part");
+    let file = File::create(&part).map_err(|e| fail(e.to_string()))?;
+    let mut encoder = png::Encoder::new(BufWriter::new(file), width, height);
+    encoder.set_color(color);
+    encoder.set_depth(depth);
+    encoder.set_compression(png::Compression::Fast);
+    let mut writer = encoder.write_header().map_err(|e| fail(e.to_string()))?;
+    writer
+        .write_image_data(data)
+        .map_err(|e| fail(e.to_string()))?;
+    writer.finish().map_err(|e| fail(e.to_string()))?;
+    std::fs::rename(&part, path).map_err(|e| fail(e.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn depth_rounds_to_millimetres_and_keeps_no_return() {
+        assert_eq!(
+            depth_to_millimetres(&[0.0, 0.8004, 1.2346, f32::NAN]),
+            vec![0, 800, 1235, 0]
+        );
+    }
+}

@@ -1,0 +1,15 @@
+//! langgrasp: a seeded, headless benchmark of language-guided, category-level 6-DoF grasping
+//! with a simulated Baxter, after Cheang et al. (ICRA 2022).
+//!
+//! The stages of the data flow (DESIGN.md), one module each:
+//! - [`sim`]: the MuJoCo world, off-screen RGB-D + instance rendering, the depth sensor model;
+//! - [`perception`]: from image and instruction to the target's pose (language encoder so far);
+//!
+//! and what they share: [`geometry`] (frames, intrinsics, back-projection), [`imaging`] (PNG
+//! output) and [`native`] (finding the fetched native libraries).
+
+pub mod geometry;
+pub mod imaging;
+pub mod native;
+pub mod perception;
+pub mod sim;

@@ -1,0 +1,169 @@
+//! The language encoder: WordPiece tokens (the `tokenizers` crate) → per-token 384-d features
+//! from all-MiniLM-L6-v2 (int8 ONNX, run through ort).
+
+use crate::native::{self, NativeError};
+use ort::session::Session;
+use ort::value::Tensor;
+use std::path::{Path, PathBuf};
+use tokenizers::Tokenizer;
+
+/// Width of MiniLM-L6's token features.
+pub const TOKEN_FEATURE_DIM: usize = 384;
+
+/// Errors of the language encoder.
+#[derive(Debug, thiserror::Error)]
+pub enum LanguageError {
+    /// A native part (library, model, tokenizer) is missing or broken.
+    #[error(transparent)]
+    Native(#[from] NativeError),
+    /// The tokenizer file would not load.
+    #[error("tokenizer {path} would not load ({reason}): run `make deps` to fetch it again")]
+    Tokenizer {
+        /// The tokenizer.json.
+        path: PathBuf,
+        /// The parser's message.
+        reason: String,
+    },
+    /// The ONNX model would not load or run.
+    #[error("language model {path}: {reason}")]
+    Model {
+        /// The model file.
+        path: PathBuf,
+        /// ONNX Runtime's message.
+        reason: String,
+    },
+}
+
+/// One encoded sentence: its tokens and a row of features per token.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TokenFeatures {
+    /// WordPiece tokens, with [CLS] first and [SEP] last.
+    pub tokens: Vec<String>,
+    /// Row-major `tokens.len() × TOKEN_FEATURE_DIM` features.
+    pub features: Vec<f32>,
+}
+
+impl TokenFeatures {
+    /// The features of token `i`.
+    pub fn token(&self, i: usize) -> &[f32] {
+        &self.features[i * TOKEN_FEATURE_DIM..(i + 1) * TOKEN_FEATURE_DIM]
+    }
+
+    /// The sentence embedding: mean over tokens, unit length (as sentence-transformers pools).
+    pub fn sentence(&self) -> Vec<f32> {
+        let n = self.tokens.len().max(1) as f32;
+        let mut mean = vec![0.0f32; TOKEN_FEATURE_DIM];
+        for i in 0..self.tokens.len() {
+            mean.iter_mut()
+                .zip(self.token(i))
+                .for_each(|(m, x)| *m += x / n);
+        }
+        let norm = mean.iter().map(|x| x * x).sum::<f32>().sqrt().max(1e-12);
+        mean.iter_mut().for_each(|x| *x /= norm);
+        mean
+    }
+}
+
+/// Cosine similarity of two unit vectors.
+pub fn cosine(a: &[f32], b: &[f32]) -> f32 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// MiniLM sentence encoder.
+pub struct TextEncoder {
+    tokenizer: Tokenizer,
+    session: Session,
+    input_names: Vec<String>,
+    model_path: PathBuf,
+}
+
+impl TextEncoder {
+    /// The encoder `make deps` fetched into the deps folder.
+    pub fn load_default() -> Result<TextEncoder, LanguageError> {
+        let dir = native::deps_dir().join("minilm");
+        TextEncoder::load(&dir.join("model.onnx"), &dir.join("tokenizer.json"))
+    }
+
+    /// Loads a MiniLM-style ONNX model (inputs input_ids, attention_mask, token_type_ids).
+    pub fn load(model: &Path, tokenizer: &Path) -> Result<TextEncoder, LanguageError> {
+        let model = native::require_file("the language model (MiniLM ONNX)", model.to_path_buf())?;
+        let tokenizer_path =
+            native::require_file("the MiniLM tokenizer.json", tokenizer.to_path_buf())?;
+        let mut tokenizer =
+            Tokenizer::from_file(&tokenizer_path).map_err(|e| LanguageError::Tokenizer {
+                path: tokenizer_path.clone(),
+                reason: e.to_string(),
+            })?;
+        // The published tokenizer pads every sentence to 128 tokens; we run one sentence at a time.
+        tokenizer.with_padding(None);
+        let environment = native::onnx_environment()?;
+        let model_err = |e: ort::Error| LanguageError::Model {
+            path: model.clone(),
+            reason: e.to_string(),
+        };
+        let session = Session::builder(environment)
+            .map_err(model_err)?
+            .with_intra_threads(1)
+            .map_err(|e| model_err(e.into()))?
+            .commit_from_file(&model)
+            .map_err(model_err)?;
+        let input_names = session
+            .inputs()
+            .iter()
+            .map(|i| i.name().to_string())
+            .collect();
+        Ok(TextEncoder {
+            tokenizer,
+            session,
+            input_names,
+            model_path: model,
+        })
+    }
+
+    /// Tokenises `text` and returns per-token features.
+    pub fn encode(&mut self, text: &str) -> Result<TokenFeatures, LanguageError> {
+        let encoding = self
+            .tokenizer
+            .encode(text, true)
+            .map_err(|e| LanguageError::Tokenizer {
+                path: PathBuf::from("tokenizer.json"),
+                reason: e.to_string(),
+            })?;
+        let t = encoding.get_ids().len();
+        let as_i64 = |v: &[u32]| v.iter().map(|&x| x as i64).collect::<Vec<i64>>();
+        let model_err = |e: ort::Error| LanguageError::Model {
+            path: self.model_path.clone(),
+            reason: e.to_string(),
+        };
+        let mut inputs: Vec<(String, ort::session::SessionInputValue)> = Vec::new();
+        for name in &self.input_names {
+            let values = match name.as_str() {
+                "input_ids" => as_i64(encoding.get_ids()),
+                "attention_mask" => as_i64(encoding.get_attention_mask()),
+                "token_type_ids" => as_i64(encoding.get_type_ids()),
+                other => {
+                    return Err(LanguageError::Model {
+                        path: self.model_path.clone(),
+                        reason: format!(
+                            "unexpected input `{other}` (want input_ids, attention_mask, token_type_ids)"
+                        ),
+                    });
+                }
+            };
+            let tensor = Tensor::from_array(([1usize, t], values)).map_err(model_err)?;
+            inputs.push((name.clone(), tensor.into()));
+        }
+        let outputs = self.session.run(inputs).map_err(model_err)?;
+        let (shape, data) = outputs[0].try_extract_tensor::<f32>().map_err(model_err)?;
+        if shape.len() != 3 || shape[1] as usize != t || shape[2] as usize != TOKEN_FEATURE_DIM {
+            return Err(LanguageError::Model {
+                path: self.model_path.clone(),
+                reason: format!("output shape {shape:?}, expected [1, {t}, {TOKEN_FEATURE_DIM}]"),
+            });
+        }
+        Ok(TokenFeatures {
+            tokens: encoding.get_tokens().to_vec(),
+            features: data.to_vec(),
+        })
+    }
+}

@@ -1,0 +1,79 @@
+//! A headless OpenGL context on EGL (Mesa's llvmpipe on a CPU-only machine).
+//!
+//! Each [`super::Renderer`] pass owns one of these: MuJoCo's `mjrContext` keeps GL objects
+//! that belong to the context it was made in, so two `MjrContext`s never share one.
+
+use crate::native::NativeError;
+use glutin::api::egl::context::PossiblyCurrentContext;
+use glutin::api::egl::device::Device;
+use glutin::api::egl::display::Display;
+use glutin::api::egl::surface::Surface;
+use glutin::config::{ConfigSurfaceTypes, ConfigTemplateBuilder};
+use glutin::context::{ContextApi, ContextAttributesBuilder, GlProfile, Version};
+use glutin::prelude::{GlDisplay, NotCurrentGlContext, PossiblyCurrentGlContext};
+use glutin::surface::{PbufferSurface, SurfaceAttributesBuilder};
+use std::num::NonZeroU32;
+
+/// An off-screen GL context with a pbuffer surface of the frame's size.
+pub struct GlContext {
+    context: PossiblyCurrentContext,
+    surface: Surface<PbufferSurface>,
+}
+
+impl GlContext {
+    /// Opens a context on the first EGL device that gives one; current on this thread.
+    pub fn new(width: u32, height: u32) -> Result<GlContext, NativeError> {
+        let (w, h) = match (NonZeroU32::new(width), NonZeroU32::new(height)) {
+            (Some(w), Some(h)) => (w, h),
+            _ => {
+                return Err(NativeError::Egl(format!(
+                    "frame size {width}×{height} is empty"
+                )));
+            }
+        };
+        let devices = Device::query_devices()
+            .map_err(|e| NativeError::Egl(format!("no EGL devices: {e}")))?;
+        let mut last = String::from("no EGL device found");
+        for device in devices {
+            match open_on(&device, w, h) {
+                Ok(ctx) => return Ok(ctx),
+                Err(e) => last = e.to_string(),
+            }
+        }
+        Err(NativeError::Egl(last))
+    }
+
+    /// Makes this context current on the calling thread.
+    pub fn make_current(&self) -> Result<(), NativeError> {
+        self.context
+            .make_current(&self.surface)
+            .map_err(|e| NativeError::Egl(format!("make current failed: {e}")))
+    }
+}
+
+fn open_on(device: &Device, w: NonZeroU32, h: NonZeroU32) -> glutin::error::Result<GlContext> {
+    // SAFETY: `device` comes from `query_devices`, and no native display is passed.
+    let display = unsafe { Display::with_device(device, None)? };
+    let template = ConfigTemplateBuilder::new()
+        .with_surface_type(ConfigSurfaceTypes::PBUFFER)
+        .with_alpha_size(0)
+        .with_depth_size(24)
+        .with_stencil_size(8)
+        .build();
+    // SAFETY: the display is initialised and the template asks for standard attributes.
+    let config = unsafe { display.find_configs(template)? }.next().ok_or(
+        glutin::error::ErrorKind::NotSupported("no pbuffer config with a 24-bit depth buffer"),
+    )?;
+    // MuJoCo's renderer uses the fixed-function pipeline: it needs a compatibility profile.
+    let attrs = ContextAttributesBuilder::new()
+        .with_profile(GlProfile::Compatibility)
+        .with_context_api(ContextApi::OpenGl(Some(Version::new(2, 0))))
+        .build(None);
+    // SAFETY: display and config are valid and belong together.
+    let not_current = unsafe { display.create_context(&config, &attrs)? };
+    let surface_attrs = SurfaceAttributesBuilder::<PbufferSurface>::new().build(w, h);
+    // SAFETY: display and config are valid; the size is non-zero.
+    let surface = unsafe { display.create_pbuffer_surface(&config, &surface_attrs)? };
+    let context = not_current.make_current(&surface)?;
+    Ok(GlContext { context, surface })
+}

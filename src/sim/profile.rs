@@ -1,0 +1,73 @@
+//! Speed of the simulator's parts, measured: physics steps per second and milliseconds per frame.
+
+use super::props::default_world;
+use super::render::{RenderError, Renderer};
+use super::world::{RenderQuality, SimError};
+use serde::Serialize;
+use std::time::{Duration, Instant};
+
+/// Measured speed at one quality setting.
+#[derive(Clone, Debug, Serialize)]
+pub struct RenderProfile {
+    /// Shadows on or off.
+    pub shadows: bool,
+    /// MSAA samples of the RGB pass.
+    pub samples: u32,
+    /// Frames rendered (after one warm-up frame).
+    pub frames: usize,
+    /// Median milliseconds for RGB + depth, read-back included.
+    pub rgbd_ms: f64,
+    /// Median milliseconds for the instance pass, read-back and decoding included.
+    pub instances_ms: f64,
+}
+
+/// Errors while profiling.
+#[derive(Debug, thiserror::Error)]
+pub enum ProfileError {
+    /// Building or stepping the world failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// Rendering failed.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+}
+
+/// Physics steps per second of the default world (props resting on the table).
+pub fn physics_steps_per_second(steps: usize) -> Result<f64, ProfileError> {
+    let mut world = default_world(RenderQuality::default())?;
+    let start = Instant::now();
+    world.step(steps)?;
+    Ok(steps as f64 / start.elapsed().as_secs_f64())
+}
+
+/// Renders `frames` frames of the default world at `quality` and reports the median times.
+pub fn profile_rendering(
+    quality: RenderQuality,
+    frames: usize,
+) -> Result<RenderProfile, ProfileError> {
+    let mut world = default_world(quality)?;
+    let mut renderer = Renderer::new(&world)?;
+    renderer.render(&mut world)?;
+    let mut rgbd = Vec::with_capacity(frames);
+    let mut ids = Vec::with_capacity(frames);
+    for _ in 0..frames {
+        world.step(5)?;
+        renderer.render(&mut world)?;
+        rgbd.push(renderer.timings().color);
+        ids.push(renderer.timings().instances);
+    }
+    Ok(RenderProfile {
+        shadows: quality.shadows,
+        samples: quality.samples,
+        frames,
+        rgbd_ms: median_ms(&mut rgbd),
+        instances_ms: median_ms(&mut ids),
+    })
+}
+
+fn median_ms(times: &mut [Duration]) -> f64 {
+    times.sort();
+    times
+        .get(times.len() / 2)
+        .map_or(f64::NAN, |d| d.as_secs_f64() * 1e3)
+}

@@ -1,0 +1,302 @@
+//! Off-screen rendering on the CPU: an RGB + z-depth pass and an instance-id pass, each in its
+//! own GL context (MuJoCo's segmentation flags live in the scene, and an `mjrContext` must not
+//! be shared between two passes).
+
+use super::gl::GlContext;
+use super::world::World;
+use crate::geometry::{CameraPose, Intrinsics};
+use crate::native::NativeError;
+use mujoco_rs::mujoco_c::{mjtObj, mjtRndFlag};
+use mujoco_rs::prelude::*;
+use std::time::{Duration, Instant};
+
+/// Instance id of pixels that show the world body (floor) or nothing.
+pub const NO_INSTANCE: u16 = 0;
+
+/// One rendered camera frame with everything the camera (and, for metrics, the simulator) knows.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    /// Intrinsics K of the image.
+    pub intrinsics: Intrinsics,
+    /// Row-major RGB, 8 bits per channel.
+    pub rgb: Vec<u8>,
+    /// Row-major z-depth in metres (distance along the optical axis); 0 = no return.
+    pub depth_m: Vec<f32>,
+    /// Row-major MuJoCo body id each pixel shows ([`NO_INSTANCE`] for the floor or nothing).
+    pub instance: Vec<u16>,
+    /// Row-major MuJoCo geom id each pixel shows (−1 for nothing).
+    pub geom: Vec<i32>,
+    /// The camera pose the robot believes (calibrated): the only pose perception may use.
+    pub camera: CameraPose,
+    /// The pose the camera really rendered from (ground truth, for metrics and tests).
+    pub camera_actual: CameraPose,
+}
+
+impl Frame {
+    /// Row-major index of pixel (u, v).
+    pub fn index(&self, u: u32, v: u32) -> usize {
+        v as usize * self.intrinsics.width as usize + u as usize
+    }
+}
+
+/// Time spent in the last render, per pass.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RenderTimings {
+    /// RGB + depth pass, including read-back.
+    pub color: Duration,
+    /// Instance-id pass, including read-back and decoding.
+    pub instances: Duration,
+}
+
+/// Errors while rendering.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// The GL context could not be made or used.
+    #[error(transparent)]
+    Gl(#[from] NativeError),
+    /// MuJoCo refused to read the frame back.
+    #[error("reading pixels back failed: {0}")]
+    ReadBack(String),
+}
+
+/// A MuJoCo scene + rendering context bound to its own GL context.
+struct Pass {
+    // Field order matters: the MuJoCo context must be freed before the GL context goes.
+    context: MjrContext,
+    scene: MjvScene,
+    option: MjvOption,
+    camera: MjvCamera,
+    gl: GlContext,
+}
+
+impl Pass {
+    fn new(
+        model: &MjModel,
+        camera_id: usize,
+        k: &Intrinsics,
+        flags: &[(mjtRndFlag, bool)],
+    ) -> Result<Pass, RenderError> {
+        let gl = GlContext::new(k.width, k.height)?;
+        // SAFETY: `gl` was just made current on this thread.
+        let mut context = unsafe { MjrContext::new(model) };
+        context.offscreen();
+        let mut scene = MjvScene::new(model, model.ffi().ngeom as usize + 100);
+        // SAFETY: only the rendering flags are written, within the array's bounds.
+        let scene_flags = unsafe { &mut scene.ffi_mut().flags };
+        for &(flag, on) in flags {
+            scene_flags[flag as usize] = on as u8;
+        }
+        Ok(Pass {
+            context,
+            scene,
+            option: MjvOption::default(),
+            camera: MjvCamera::new_fixed(camera_id),
+            gl,
+        })
+    }
+
+    fn draw(&mut self, world: &mut World, k: &Intrinsics) -> Result<MjrRectangle, RenderError> {
+        self.gl.make_current()?;
+        self.scene.update(
+            world.data_mut(),
+            &self.option,
+            &MjvPerturb::default(),
+            &mut self.camera,
+        );
+        let viewport = MjrRectangle::new(0, 0, k.width as i32, k.height as i32);
+        self.scene.render(&viewport, &self.context);
+        Ok(viewport)
+    }
+}
+
+impl Drop for Pass {
+    fn drop(&mut self) {
+        // mjr_freeContext needs this pass's GL context current.
+        let _ = self.gl.make_current();
+    }
+}
+
+/// Renders the world's D415 camera: RGB, depth and instance ids.
+pub struct Renderer {
+    color: Pass,
+    segment: Pass,
+    intrinsics: Intrinsics,
+    near_far: (f64, f64),
+    rgb: Vec<u8>,
+    depth_raw: Vec<f32>,
+    ids_rgb: Vec<u8>,
+    timings: RenderTimings,
+}
+
+impl Renderer {
+    /// Makes both passes for `world` (its model fixes the scene size and the quality settings).
+    pub fn new(world: &World) -> Result<Renderer, RenderError> {
+        let k = world.intrinsics();
+        let model = world.model();
+        let shadows = world.quality().shadows;
+        let color = Pass::new(
+            model,
+            world.camera_id(),
+            &k,
+            &[
+                (mjtRndFlag::mjRND_SHADOW, shadows),
+                (mjtRndFlag::mjRND_SKYBOX, false),
+            ],
+        )?;
+        // Multisampling would blend id colours at edges: the id pass always renders single-sampled.
+        let single_sampled = single_sampled(model);
+        let segment = Pass::new(
+            single_sampled.as_ref().unwrap_or(model),
+            world.camera_id(),
+            &k,
+            &[
+                (mjtRndFlag::mjRND_SEGMENT, true),
+                (mjtRndFlag::mjRND_IDCOLOR, true),
+                (mjtRndFlag::mjRND_SHADOW, false),
+                (mjtRndFlag::mjRND_SKYBOX, false),
+            ],
+        )?;
+        let extent = model.stat().extent;
+        let map = &model.vis().map;
+        let n = k.pixel_count();
+        Ok(Renderer {
+            color,
+            segment,
+            intrinsics: k,
+            near_far: (map.znear as f64 * extent, map.zfar as f64 * extent),
+            rgb: vec![0; 3 * n],
+            depth_raw: vec![0.0; n],
+            ids_rgb: vec![0; 3 * n],
+            timings: RenderTimings::default(),
+        })
+    }
+
+    /// Renders both passes of the world's current state into a [`Frame`].
+    pub fn render(&mut self, world: &mut World) -> Result<Frame, RenderError> {
+        let (rgb, depth_m) = self.render_rgbd(world)?;
+        let (instance, geom) = self.render_instances(world)?;
+        Ok(Frame {
+            intrinsics: self.intrinsics,
+            rgb,
+            depth_m,
+            instance,
+            geom,
+            camera: world.calibrated_camera_pose(),
+            camera_actual: world.true_camera_pose(),
+        })
+    }
+
+    /// The RGB image and metric z-depth (no sensor noise).
+    pub fn render_rgbd(&mut self, world: &mut World) -> Result<(Vec<u8>, Vec<f32>), RenderError> {
+        let start = Instant::now();
+        let k = self.intrinsics;
+        let viewport = self.color.draw(world, &k)?;
+        self.color
+            .context
+            .read_pixels(Some(&mut self.rgb), Some(&mut self.depth_raw), &viewport)
+            .map_err(|e| RenderError::ReadBack(e.to_string()))?;
+        let rgb = flip_rows(&self.rgb, k.width as usize * 3);
+        let depth = flip_rows(&self.depth_raw, k.width as usize)
+            .into_iter()
+            .map(|d| linear_depth(d, self.near_far))
+            .collect();
+        self.timings.color = start.elapsed();
+        Ok((rgb, depth))
+    }
+
+    /// Per pixel, the body id and the geom id it shows.
+    pub fn render_instances(
+        &mut self,
+        world: &mut World,
+    ) -> Result<(Vec<u16>, Vec<i32>), RenderError> {
+        let start = Instant::now();
+        let k = self.intrinsics;
+        let viewport = self.segment.draw(world, &k)?;
+        self.segment
+            .context
+            .read_pixels(Some(&mut self.ids_rgb), None, &viewport)
+            .map_err(|e| RenderError::ReadBack(e.to_string()))?;
+        let segid_to_geom = segment_table(&self.segment.scene);
+        let bodies = world.model().geom_bodyid();
+        let width = k.width as usize;
+        let mut instance = vec![NO_INSTANCE; k.pixel_count()];
+        let mut geom = vec![-1i32; k.pixel_count()];
+        for (row, out_row) in (0..k.height as usize).rev().zip(0..k.height as usize) {
+            for col in 0..width {
+                let src = 3 * (row * width + col);
+                let px = &self.ids_rgb[src..src + 3];
+                let code = px[0] as usize | (px[1] as usize) << 8 | (px[2] as usize) << 16;
+                if let Some(&g) = segid_to_geom.get(code).filter(|&&g| g >= 0) {
+                    let dst = out_row * width + col;
+                    geom[dst] = g;
+                    instance[dst] = bodies[g as usize] as u16;
+                }
+            }
+        }
+        self.timings.instances = start.elapsed();
+        Ok((instance, geom))
+    }
+
+    /// How long the last passes took.
+    pub fn timings(&self) -> RenderTimings {
+        self.timings
+    }
+}
+
+/// A copy of the model with multisampling off, or `None` when it already is.
+fn single_sampled(model: &MjModel) -> Option<MjModel> {
+    if model.vis().quality.offsamples == 0 {
+        return None;
+    }
+    let mut copy = model.clone();
+    // SAFETY: a plain integer field of the copy's visual settings.
+    unsafe { copy.ffi_mut().vis.quality.offsamples = 0 };
+    Some(copy)
+}
+
+/// Maps an id colour (segid + 1) to the geom it belongs to; −1 for decor that is not a geom.
+fn segment_table(scene: &MjvScene) -> Vec<i32> {
+    let geoms = scene.geoms();
+    let mut table = vec![-1i32; geoms.len() + 1];
+    for g in geoms {
+        let slot = (g.segid + 1) as usize;
+        if g.segid >= 0 && slot < table.len() && g.objtype == mjtObj::mjOBJ_GEOM as i32 {
+            table[slot] = g.objid;
+        }
+    }
+    table
+}
+
+/// OpenGL's window depth in [0, 1] to z-depth in metres; the far plane (nothing hit) gives 0.
+fn linear_depth(d: f32, (near, far): (f64, f64)) -> f32 {
+    if d >= 1.0 {
+        return 0.0;
+    }
+    (near / (1.0 - d as f64 * (1.0 - near / far))) as f32
+}
+
+/// OpenGL reads rows bottom-up; images are stored top-down.
+fn flip_rows<T: Copy>(pixels: &[T], row_len: usize) -> Vec<T> {
+    pixels
+        .chunks_exact(row_len)
+        .rev()
+        .flatten()
+        .copied()
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn depth_at_the_planes_is_near_and_nothing() {
+        assert!((linear_depth(0.0, (0.05, 10.0)) - 0.05).abs() < 1e-7);
+        assert_eq!(linear_depth(1.0, (0.05, 10.0)), 0.0);
+    }
+
+    #[test]
+    fn flip_reverses_rows() {
+        assert_eq!(flip_rows(&[1, 2, 3, 4, 5, 6], 2), vec![5, 6, 3, 4, 1, 2]);
+    }
+}

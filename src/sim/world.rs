@@ -1,0 +1,433 @@
+//! The simulated world: a MuJoCo model assembled from parts (floor, table, lights, camera,
+//! then whatever bodies later stages add), and its changing state.
+
+use super::camera::{CameraRig, D415_CAMERA_NAME};
+use super::mjcf::{Element, join};
+use crate::geometry::{CameraPose, Intrinsics, mujoco_camera_to_opencv};
+use mujoco_rs::prelude::*;
+use std::sync::Arc;
+
+/// Simulation time step, seconds.
+pub const TIMESTEP: f64 = 0.002;
+
+/// The table in front of the robot, in the base frame (metres).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Table {
+    /// Centre of the top surface, x and y.
+    pub centre_xy: [f64; 2],
+    /// Half extents of the top, x and y.
+    pub half_xy: [f64; 2],
+    /// Height of the top surface.
+    pub top_z: f64,
+    /// Thickness of the top slab.
+    pub thickness: f64,
+}
+
+/// The benchmark table: 0.74 m tall on a floor 0.93 m below Baxter's base, its near edge 0.40 m
+/// in front of the base.
+pub const TABLE: Table = Table {
+    centre_xy: [0.75, 0.0],
+    half_xy: [0.35, 0.6],
+    top_z: -0.19,
+    thickness: 0.04,
+};
+
+/// Height of the floor in the base frame (Baxter's base on its pedestal).
+pub const FLOOR_Z: f64 = -0.93;
+
+/// Rendering settings that change cost on a software renderer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderQuality {
+    /// Shadow mapping from the lights that cast shadows.
+    pub shadows: bool,
+    /// Multisample anti-aliasing samples for the RGB pass (0 = off).
+    pub samples: u32,
+}
+
+impl Default for RenderQuality {
+    /// Shadows off, no multisampling: the settings whose cost on llvmpipe the README reports.
+    fn default() -> Self {
+        RenderQuality {
+            shadows: false,
+            samples: 0,
+        }
+    }
+}
+
+/// Errors while building or stepping a world.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// MuJoCo rejected the assembled model.
+    #[error("MuJoCo could not compile the world model: {0}")]
+    Compile(String),
+    /// A named element is not in the model.
+    #[error("the world has no {kind} named `{name}`")]
+    UnknownName {
+        /// Body, camera, geom…
+        kind: &'static str,
+        /// The name looked up.
+        name: String,
+    },
+    /// The state became non-finite or MuJoCo reported instability.
+    #[error("simulation unstable at t = {time:.3} s ({why})")]
+    Unstable {
+        /// Simulated time.
+        time: f64,
+        /// MuJoCo's warning.
+        why: String,
+    },
+}
+
+/// Parts of a world, to be compiled into a [`World`]. Add bodies with [`WorldBuilder::add_body`].
+#[derive(Clone, Debug)]
+pub struct WorldBuilder {
+    quality: RenderQuality,
+    camera: CameraRig,
+    assets: Vec<Element>,
+    bodies: Vec<Element>,
+    actuators: Vec<Element>,
+    contacts: Vec<Element>,
+}
+
+impl WorldBuilder {
+    /// Floor, table, lights and the D415 camera: the world every episode starts from.
+    pub fn tabletop(quality: RenderQuality) -> WorldBuilder {
+        let mut builder = WorldBuilder {
+            quality,
+            camera: CameraRig::d415_on_base(),
+            assets: Vec::new(),
+            bodies: Vec::new(),
+            actuators: Vec::new(),
+            contacts: Vec::new(),
+        };
+        builder.add_asset(
+            Element::new("texture")
+                .attr("name", "floor_grid")
+                .attr("type", "2d")
+                .attr("builtin", "checker")
+                .attr("rgb1", "0.42 0.42 0.44")
+                .attr("rgb2", "0.36 0.36 0.38")
+                .attr("width", 256)
+                .attr("height", 256),
+        );
+        builder.add_asset(
+            Element::new("material")
+                .attr("name", "floor")
+                .attr("texture", "floor_grid")
+                .attr("texrepeat", "8 8"),
+        );
+        builder.add_asset(
+            Element::new("material")
+                .attr("name", "table_top")
+                .attr("rgba", "0.62 0.50 0.38 1"),
+        );
+        builder.add_body(table_body(&TABLE));
+        builder
+    }
+
+    /// Adds an asset (mesh, texture, material).
+    pub fn add_asset(&mut self, asset: Element) -> &mut Self {
+        self.assets.push(asset);
+        self
+    }
+
+    /// Adds a body (with its joints, geoms, sites and child bodies) to the world body.
+    pub fn add_body(&mut self, body: Element) -> &mut Self {
+        self.bodies.push(body);
+        self
+    }
+
+    /// Adds an actuator.
+    pub fn add_actuator(&mut self, actuator: Element) -> &mut Self {
+        self.actuators.push(actuator);
+        self
+    }
+
+    /// Adds a `<contact>` entry (pair or exclude).
+    pub fn add_contact(&mut self, contact: Element) -> &mut Self {
+        self.contacts.push(contact);
+        self
+    }
+
+    /// Replaces the camera (true pose for rendering, calibrated pose for perception).
+    pub fn set_camera(&mut self, camera: CameraRig) -> &mut Self {
+        self.camera = camera;
+        self
+    }
+
+    /// The camera this world will render from.
+    pub fn camera(&self) -> &CameraRig {
+        &self.camera
+    }
+
+    /// The whole model as MJCF text.
+    pub fn to_mjcf(&self) -> String {
+        let k = &self.camera.intrinsics;
+        let mut root = Element::new("mujoco").attr("model", "langgrasp");
+        root.push(
+            Element::new("compiler")
+                .attr("angle", "radian")
+                .attr("autolimits", "true"),
+        );
+        root.push(solver_options());
+        root.push(
+            Element::new("visual")
+                .child(
+                    Element::new("global")
+                        .attr("offwidth", k.width)
+                        .attr("offheight", k.height),
+                )
+                .child(
+                    Element::new("quality")
+                        .attr("shadowsize", if self.quality.shadows { 2048 } else { 0 })
+                        .attr("offsamples", self.quality.samples),
+                )
+                // near = znear·extent = 0.05 m, far = zfar·extent = 10 m
+                .child(Element::new("map").attr("znear", 0.025).attr("zfar", 5.0))
+                .child(
+                    Element::new("headlight")
+                        .attr("ambient", "0.25 0.25 0.25")
+                        .attr("diffuse", "0.35 0.35 0.35")
+                        .attr("specular", "0 0 0"),
+                ),
+        );
+        root.push(
+            Element::new("statistic")
+                .attr("extent", 2.0)
+                .attr("center", "0.6 0 0"),
+        );
+        let mut asset = Element::new("asset");
+        self.assets.iter().cloned().for_each(|a| asset.push(a));
+        root.push(asset);
+        let mut worldbody = Element::new("worldbody");
+        worldbody.push(floor_geom());
+        lights(self.quality.shadows)
+            .into_iter()
+            .for_each(|l| worldbody.push(l));
+        worldbody.push(self.camera.mjcf_element());
+        self.bodies.iter().cloned().for_each(|b| worldbody.push(b));
+        root.push(worldbody);
+        for (tag, items) in [("actuator", &self.actuators), ("contact", &self.contacts)] {
+            if !items.is_empty() {
+                let mut section = Element::new(tag);
+                items.iter().cloned().for_each(|i| section.push(i));
+                root.push(section);
+            }
+        }
+        let mut out = String::new();
+        root.write_to(&mut out, 0);
+        out
+    }
+
+    /// Compiles the model and makes its state, settled to the first step's kinematics.
+    pub fn build(&self) -> Result<World, SimError> {
+        let xml = self.to_mjcf();
+        let model = MjModel::from_xml_string(&xml).map_err(|e| SimError::Compile(e.to_string()))?;
+        let model = Arc::new(model);
+        let camera_id = model
+            .name_to_id(MjtObjBase::mjOBJ_CAMERA, D415_CAMERA_NAME)
+            .ok_or_else(|| SimError::UnknownName {
+                kind: "camera",
+                name: D415_CAMERA_NAME.into(),
+            })?;
+        let mut data = MjData::new(model.clone());
+        data.forward();
+        Ok(World {
+            model,
+            data,
+            camera_id,
+            camera: self.camera,
+            quality: self.quality,
+            mjcf: xml,
+        })
+    }
+}
+
+/// A compiled world: the constant model and its changing state (MuJoCo's split).
+pub struct World {
+    model: Arc<MjModel>,
+    data: MjData<Arc<MjModel>>,
+    camera_id: usize,
+    camera: CameraRig,
+    quality: RenderQuality,
+    mjcf: String,
+}
+
+impl World {
+    /// The compiled model.
+    pub fn model(&self) -> &Arc<MjModel> {
+        &self.model
+    }
+
+    /// The current state.
+    pub fn data(&self) -> &MjData<Arc<MjModel>> {
+        &self.data
+    }
+
+    /// The current state, mutable (controls go in `ctrl`; the harness never writes qpos
+    /// during an episode).
+    pub fn data_mut(&mut self) -> &mut MjData<Arc<MjModel>> {
+        &mut self.data
+    }
+
+    /// The MJCF the model was compiled from.
+    pub fn mjcf(&self) -> &str {
+        &self.mjcf
+    }
+
+    /// Render settings the model was compiled with.
+    pub fn quality(&self) -> RenderQuality {
+        self.quality
+    }
+
+    /// MuJoCo's id of the D415 camera.
+    pub fn camera_id(&self) -> usize {
+        self.camera_id
+    }
+
+    /// The camera's intrinsics.
+    pub fn intrinsics(&self) -> Intrinsics {
+        self.camera.intrinsics
+    }
+
+    /// The pose the camera really has (what it renders from), read back from MuJoCo.
+    pub fn true_camera_pose(&self) -> CameraPose {
+        let pos = self.data.cam_xpos()[self.camera_id];
+        let mat = self.data.cam_xmat()[self.camera_id];
+        mujoco_camera_to_opencv(pos, mat)
+    }
+
+    /// The pose the robot believes the camera has (its calibration).
+    pub fn calibrated_camera_pose(&self) -> CameraPose {
+        self.camera.calibrated
+    }
+
+    /// MuJoCo's id of the body called `name`.
+    pub fn body_id(&self, name: &str) -> Result<usize, SimError> {
+        self.model
+            .name_to_id(MjtObjBase::mjOBJ_BODY, name)
+            .ok_or_else(|| SimError::UnknownName {
+                kind: "body",
+                name: name.into(),
+            })
+    }
+
+    /// The name of body `id`, if it has one.
+    pub fn body_name(&self, id: usize) -> Option<&str> {
+        self.model.id_to_name(MjtObjBase::mjOBJ_BODY, id)
+    }
+
+    /// Simulated time, seconds.
+    pub fn time(&self) -> f64 {
+        self.data.time()
+    }
+
+    /// Advances the simulation by `steps` time steps; fails if the state blows up.
+    pub fn step(&mut self, steps: usize) -> Result<(), SimError> {
+        for _ in 0..steps {
+            self.data.step();
+        }
+        self.check_stable()
+    }
+
+    /// Recomputes positions and contacts for the current state without advancing time.
+    pub fn forward(&mut self) {
+        self.data.forward();
+    }
+
+    fn check_stable(&self) -> Result<(), SimError> {
+        if self
+            .data
+            .qpos()
+            .iter()
+            .chain(self.data.qvel())
+            .all(|v| v.is_finite())
+        {
+            Ok(())
+        } else {
+            Err(SimError::Unstable {
+                time: self.time(),
+                why: "non-finite state".into(),
+            })
+        }
+    }
+}
+
+/// Global solver settings (DESIGN.md "Grasping in MuJoCo"): elliptic friction cones with a
+/// raised impratio so that friction-held objects do not creep, noslip iterations, and
+/// multi-point convex contacts. The same for every object.
+fn solver_options() -> Element {
+    Element::new("option")
+        .attr("timestep", TIMESTEP)
+        .attr("integrator", "implicitfast")
+        .attr("cone", "elliptic")
+        .attr("impratio", 10)
+        .attr("noslip_iterations", 3)
+        .child(Element::new("flag").attr("multiccd", "enable"))
+}
+
+fn floor_geom() -> Element {
+    Element::new("geom")
+        .attr("name", "floor")
+        .attr("type", "plane")
+        .attr("size", "4 4 0.1")
+        .attr_vec("pos", &[0.0, 0.0, FLOOR_Z])
+        .attr("material", "floor")
+}
+
+fn lights(shadows: bool) -> Vec<Element> {
+    let key = Element::new("light")
+        .attr("name", "key")
+        .attr("pos", "0.4 0.3 1.6")
+        .attr("dir", "0.2 -0.1 -1")
+        .attr("directional", "true")
+        .attr("castshadow", shadows)
+        .attr("diffuse", "0.55 0.55 0.55")
+        .attr("specular", "0.1 0.1 0.1");
+    let fill = Element::new("light")
+        .attr("name", "fill")
+        .attr("pos", "1.6 -1.0 1.2")
+        .attr("dir", "-0.6 0.5 -0.6")
+        .attr("directional", "true")
+        .attr("castshadow", "false")
+        .attr("diffuse", "0.2 0.2 0.2")
+        .attr("specular", "0 0 0");
+    vec![key, fill]
+}
+
+/// The table as a static body (so that its pixels get their own instance id).
+fn table_body(t: &Table) -> Element {
+    let leg_h = t.top_z - t.thickness - FLOOR_Z;
+    let mut body = Element::new("body")
+        .attr("name", "table")
+        .attr("pos", join(&[t.centre_xy[0], t.centre_xy[1], 0.0]))
+        .child(
+            Element::new("geom")
+                .attr("name", "table_top")
+                .attr("type", "box")
+                .attr_vec("size", &[t.half_xy[0], t.half_xy[1], t.thickness / 2.0])
+                .attr_vec("pos", &[0.0, 0.0, t.top_z - t.thickness / 2.0])
+                .attr("material", "table_top"),
+        );
+    for (i, (sx, sy)) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+        .into_iter()
+        .enumerate()
+    {
+        body.push(
+            Element::new("geom")
+                .attr("name", format!("table_leg{i}"))
+                .attr("type", "box")
+                .attr_vec("size", &[0.025, 0.025, leg_h / 2.0])
+                .attr_vec(
+                    "pos",
+                    &[
+                        sx * (t.half_xy[0] - 0.05),
+                        sy * (t.half_xy[1] - 0.05),
+                        FLOOR_Z + leg_h / 2.0,
+                    ],
+                )
+                .attr("rgba", "0.3 0.3 0.3 1"),
+        );
+    }
+    body
+}

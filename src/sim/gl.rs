@@ -18,7 +18,12 @@ use std::num::NonZeroU32;
 pub struct GlContext {
     context: PossiblyCurrentContext,
     surface: Surface<PbufferSurface>,
+    gl_finish: GlFinish,
 }
+
+/// `glFinish`, looked up from the context's driver: it lets the profile tell rasterisation
+/// apart from read-back.
+type GlFinish = unsafe extern "C" fn();
 
 impl GlContext {
     /// Opens a context on the first EGL device that gives one; current on this thread.
@@ -41,6 +46,12 @@ impl GlContext {
             }
         }
         Err(NativeError::Egl(last))
+    }
+
+    /// Blocks until the driver has executed every queued command (the context must be current).
+    pub fn finish(&self) {
+        // SAFETY: called with this context current, after make_current succeeded.
+        unsafe { (self.gl_finish)() }
     }
 
     /// Makes this context current on the calling thread.
@@ -75,5 +86,15 @@ fn open_on(device: &Device, w: NonZeroU32, h: NonZeroU32) -> glutin::error::Resu
     // SAFETY: display and config are valid; the size is non-zero.
     let surface = unsafe { display.create_pbuffer_surface(&config, &surface_attrs)? };
     let context = not_current.make_current(&surface)?;
-    Ok(GlContext { context, surface })
+    let ptr = display.get_proc_address(c"glFinish");
+    if ptr.is_null() {
+        return Err(glutin::error::ErrorKind::NotSupported("the driver has no glFinish").into());
+    }
+    // SAFETY: a non-null address of glFinish, which takes no arguments and returns nothing.
+    let gl_finish = unsafe { std::mem::transmute::<*const std::ffi::c_void, GlFinish>(ptr) };
+    Ok(GlContext {
+        context,
+        surface,
+        gl_finish,
+    })
 }

@@ -1,7 +1,7 @@
 //! Speed of the simulator's parts, measured: physics steps per second and milliseconds per frame.
 
 use super::props::default_world;
-use super::render::{RenderError, Renderer};
+use super::render::{PassTimings, RenderError, Renderer};
 use super::world::{RenderQuality, SimError};
 use serde::Serialize;
 use std::time::{Duration, Instant};
@@ -15,10 +15,14 @@ pub struct RenderProfile {
     pub samples: u32,
     /// Frames rendered (after one warm-up frame).
     pub frames: usize,
-    /// Median milliseconds for RGB + depth, read-back included.
+    /// Median milliseconds for RGB + depth, read-back and conversion included.
     pub rgbd_ms: f64,
     /// Median milliseconds for the instance pass, read-back and decoding included.
     pub instances_ms: f64,
+    /// Median split of the RGB + depth pass (raster, readback, decode), ms.
+    pub rgbd_split_ms: [f64; 3],
+    /// Median split of the instance pass (raster, readback, decode), ms.
+    pub instances_split_ms: [f64; 3],
 }
 
 /// Errors while profiling.
@@ -48,21 +52,29 @@ pub fn profile_rendering(
     let mut world = default_world(quality)?;
     let mut renderer = Renderer::new(&world)?;
     renderer.render(&mut world)?;
-    let mut rgbd = Vec::with_capacity(frames);
+    let mut color = Vec::with_capacity(frames);
     let mut ids = Vec::with_capacity(frames);
     for _ in 0..frames {
         world.step(5)?;
         renderer.render(&mut world)?;
-        rgbd.push(renderer.timings().color);
+        color.push(renderer.timings().color);
         ids.push(renderer.timings().instances);
     }
     Ok(RenderProfile {
         shadows: quality.shadows,
         samples: quality.samples,
         frames,
-        rgbd_ms: median_ms(&mut rgbd),
-        instances_ms: median_ms(&mut ids),
+        rgbd_ms: median_ms(&mut color.iter().map(PassTimings::total).collect::<Vec<_>>()),
+        instances_ms: median_ms(&mut ids.iter().map(PassTimings::total).collect::<Vec<_>>()),
+        rgbd_split_ms: split_ms(&color),
+        instances_split_ms: split_ms(&ids),
     })
+}
+
+fn split_ms(passes: &[PassTimings]) -> [f64; 3] {
+    let part =
+        |f: fn(&PassTimings) -> Duration| median_ms(&mut passes.iter().map(f).collect::<Vec<_>>());
+    [part(|p| p.raster), part(|p| p.readback), part(|p| p.decode)]
 }
 
 fn median_ms(times: &mut [Duration]) -> f64 {

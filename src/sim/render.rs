@@ -39,13 +39,31 @@ impl Frame {
     }
 }
 
+/// Where one pass's time went.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct PassTimings {
+    /// Scene update and rasterisation, up to the driver finishing.
+    pub raster: Duration,
+    /// glReadPixels into client memory.
+    pub readback: Duration,
+    /// Flipping rows and converting (depth to metres, id colours to ids).
+    pub decode: Duration,
+}
+
+impl PassTimings {
+    /// The whole pass.
+    pub fn total(&self) -> Duration {
+        self.raster + self.readback + self.decode
+    }
+}
+
 /// Time spent in the last render, per pass.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct RenderTimings {
-    /// RGB + depth pass, including read-back.
-    pub color: Duration,
-    /// Instance-id pass, including read-back and decoding.
-    pub instances: Duration,
+    /// RGB + depth pass.
+    pub color: PassTimings,
+    /// Instance-id pass.
+    pub instances: PassTimings,
 }
 
 /// Errors while rendering.
@@ -105,6 +123,7 @@ impl Pass {
         );
         let viewport = MjrRectangle::new(0, 0, k.width as i32, k.height as i32);
         self.scene.render(&viewport, &self.context);
+        self.gl.finish();
         Ok(viewport)
     }
 }
@@ -188,19 +207,27 @@ impl Renderer {
 
     /// The RGB image and metric z-depth (no sensor noise).
     pub fn render_rgbd(&mut self, world: &mut World) -> Result<(Vec<u8>, Vec<f32>), RenderError> {
-        let start = Instant::now();
         let k = self.intrinsics;
+        let start = Instant::now();
         let viewport = self.color.draw(world, &k)?;
+        let drawn = Instant::now();
         self.color
             .context
             .read_pixels(Some(&mut self.rgb), Some(&mut self.depth_raw), &viewport)
             .map_err(|e| RenderError::ReadBack(e.to_string()))?;
-        let rgb = flip_rows(&self.rgb, k.width as usize * 3);
-        let depth = flip_rows(&self.depth_raw, k.width as usize)
-            .into_iter()
-            .map(|d| linear_depth(d, self.near_far))
-            .collect();
-        self.timings.color = start.elapsed();
+        let read = Instant::now();
+        let width = k.width as usize;
+        let rgb = flip_rows(&self.rgb, 3 * width);
+        let (near, far) = (self.near_far.0 as f32, self.near_far.1 as f32);
+        let mut depth = Vec::with_capacity(k.pixel_count());
+        for row in self.depth_raw.chunks_exact(width).rev() {
+            depth.extend(row.iter().map(|&d| linear_depth(d, near, far)));
+        }
+        self.timings.color = PassTimings {
+            raster: drawn - start,
+            readback: read - drawn,
+            decode: read.elapsed(),
+        };
         Ok((rgb, depth))
     }
 
@@ -209,31 +236,37 @@ impl Renderer {
         &mut self,
         world: &mut World,
     ) -> Result<(Vec<u16>, Vec<i32>), RenderError> {
-        let start = Instant::now();
         let k = self.intrinsics;
+        let start = Instant::now();
         let viewport = self.segment.draw(world, &k)?;
+        let drawn = Instant::now();
         self.segment
             .context
             .read_pixels(Some(&mut self.ids_rgb), None, &viewport)
             .map_err(|e| RenderError::ReadBack(e.to_string()))?;
+        let read = Instant::now();
         let segid_to_geom = segment_table(&self.segment.scene);
         let bodies = world.model().geom_bodyid();
         let width = k.width as usize;
-        let mut instance = vec![NO_INSTANCE; k.pixel_count()];
-        let mut geom = vec![-1i32; k.pixel_count()];
-        for (row, out_row) in (0..k.height as usize).rev().zip(0..k.height as usize) {
-            for col in 0..width {
-                let src = 3 * (row * width + col);
-                let px = &self.ids_rgb[src..src + 3];
+        let mut instance = Vec::with_capacity(k.pixel_count());
+        let mut geom = Vec::with_capacity(k.pixel_count());
+        for row in self.ids_rgb.chunks_exact(3 * width).rev() {
+            for px in row.chunks_exact(3) {
                 let code = px[0] as usize | (px[1] as usize) << 8 | (px[2] as usize) << 16;
-                if let Some(&g) = segid_to_geom.get(code).filter(|&&g| g >= 0) {
-                    let dst = out_row * width + col;
-                    geom[dst] = g;
-                    instance[dst] = bodies[g as usize] as u16;
-                }
+                let g = segid_to_geom.get(code).copied().unwrap_or(-1);
+                geom.push(g);
+                instance.push(if g >= 0 {
+                    bodies[g as usize] as u16
+                } else {
+                    NO_INSTANCE
+                });
             }
         }
-        self.timings.instances = start.elapsed();
+        self.timings.instances = PassTimings {
+            raster: drawn - start,
+            readback: read - drawn,
+            decode: read.elapsed(),
+        };
         Ok((instance, geom))
     }
 
@@ -268,11 +301,11 @@ fn segment_table(scene: &MjvScene) -> Vec<i32> {
 }
 
 /// OpenGL's window depth in [0, 1] to z-depth in metres; the far plane (nothing hit) gives 0.
-fn linear_depth(d: f32, (near, far): (f64, f64)) -> f32 {
+fn linear_depth(d: f32, near: f32, far: f32) -> f32 {
     if d >= 1.0 {
         return 0.0;
     }
-    (near / (1.0 - d as f64 * (1.0 - near / far))) as f32
+    near / (1.0 - d * (1.0 - near / far))
 }
 
 /// OpenGL reads rows bottom-up; images are stored top-down.
@@ -291,8 +324,8 @@ mod tests {
 
     #[test]
     fn depth_at_the_planes_is_near_and_nothing() {
-        assert!((linear_depth(0.0, (0.05, 10.0)) - 0.05).abs() < 1e-7);
-        assert_eq!(linear_depth(1.0, (0.05, 10.0)), 0.0);
+        assert!((linear_depth(0.0, 0.05, 10.0) - 0.05).abs() < 1e-7);
+        assert_eq!(linear_depth(1.0, 0.05, 10.0), 0.0);
     }
 
     #[test]

@@ -2,6 +2,8 @@
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
+use langgrasp::imaging;
+use langgrasp::objects::{self, Split};
 use langgrasp::perception::language::{TextEncoder, cosine};
 use langgrasp::sim::{self, DepthSensor, RenderQuality, Renderer};
 use std::path::PathBuf;
@@ -21,6 +23,32 @@ enum Command {
     Render(RenderArgs),
     /// Encode sentences with the language model and print tokens and pairwise similarities.
     Encode(EncodeArgs),
+    /// The object library: generate it, or draw its contact sheet.
+    #[command(subcommand)]
+    Objects(ObjectsCommand),
+}
+
+#[derive(Subcommand, Debug)]
+enum ObjectsCommand {
+    /// Generate every instance (meshes, collision pieces, objects.json) and the benchmark
+    /// split's contact sheet.
+    Generate(GenerateArgs),
+}
+
+#[derive(Args, Debug)]
+struct GenerateArgs {
+    /// Master seed (the committed library uses the default).
+    #[arg(long, default_value_t = objects::DEFAULT_SEED)]
+    seed: u64,
+    /// Library folder.
+    #[arg(long, default_value = "objects")]
+    out: PathBuf,
+    /// Training instances per category.
+    #[arg(long, default_value_t = objects::TRAIN_PER_CATEGORY)]
+    train: usize,
+    /// Skip rendering the contact sheet.
+    #[arg(long)]
+    no_sheet: bool,
 }
 
 #[derive(Args, Debug)]
@@ -60,6 +88,7 @@ impl Cli {
             Command::Render(args) if args.profile => profile(),
             Command::Render(args) => render(args),
             Command::Encode(args) => encode(args),
+            Command::Objects(ObjectsCommand::Generate(args)) => generate_objects(args),
         }
     }
 }
@@ -139,6 +168,23 @@ fn encode(args: EncodeArgs) -> Result<()> {
                 cosine(&sentences[i], &sentences[j])
             );
         }
+    }
+    Ok(())
+}
+
+fn generate_objects(args: GenerateArgs) -> Result<()> {
+    let generated = objects::generate_library(args.seed, args.train);
+    let library = objects::write_library(&args.out, args.seed, &generated)?;
+    println!(
+        "wrote {} instances and {}",
+        library.objects.len(),
+        args.out.join("objects.json").display()
+    );
+    if !args.no_sheet {
+        let sheet = objects::contact_sheet(&args.out, &library, Split::Benchmark)?;
+        let path = args.out.join("benchmark_sheet.png");
+        imaging::write_rgb_png(&path, sheet.width, sheet.height, &sheet.rgb)?;
+        println!("wrote {}", path.display());
     }
     Ok(())
 }

@@ -11,5 +11,7 @@
 pub mod geometry;
 pub mod imaging;
 pub mod native;
+pub mod objects;
 pub mod perception;
+pub mod robot;
 pub mod sim;

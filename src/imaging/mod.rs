@@ -1,4 +1,10 @@
-//! Writing images a person (or another tool) can open: 8-bit RGB and 16-bit grey PNGs.
+//! Images a person (or another tool) can open: 8-bit RGB and 16-bit grey PNGs, and a canvas
+//! with a small font for contact sheets and overlays.
+
+mod canvas;
+mod font;
+
+pub use canvas::Canvas;
 
 use std::fs::File;
 use std::io::BufWriter;

@@ -1,0 +1,77 @@
+//! Colours, materials and patterns: one vocabulary shared with the instructions.
+
+use serde::{Deserialize, Serialize};
+
+/// The colour vocabulary with a representative sRGB value each.
+pub const COLOURS: [(&str, [f64; 3]); 11] = [
+    ("red", [0.80, 0.12, 0.10]),
+    ("orange", [0.93, 0.47, 0.10]),
+    ("yellow", [0.93, 0.82, 0.15]),
+    ("green", [0.18, 0.58, 0.22]),
+    ("blue", [0.14, 0.30, 0.78]),
+    ("purple", [0.50, 0.22, 0.62]),
+    ("pink", [0.94, 0.55, 0.70]),
+    ("white", [0.92, 0.92, 0.90]),
+    ("black", [0.08, 0.08, 0.09]),
+    ("gray", [0.50, 0.50, 0.52]),
+    ("brown", [0.45, 0.28, 0.14]),
+];
+
+/// A named colour.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Colour {
+    /// A word from [`COLOURS`] (or "transparent" for clear glass).
+    pub name: String,
+    /// Linear RGBA in 0–1; alpha < 1 is see-through.
+    pub rgba: [f64; 4],
+}
+
+/// What an object is made of; sets friction and whether it is see-through.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Material {
+    /// Glazed ceramic (mugs, bowls).
+    Ceramic,
+    /// Clear glass.
+    Glass,
+    /// Plastic.
+    Plastic,
+    /// Painted metal (cans).
+    Metal,
+}
+
+impl Material {
+    /// Sliding friction coefficient against the gripper pads and the table: a property of the
+    /// material, the same for every object made of it.
+    pub fn friction(self) -> f64 {
+        match self {
+            Material::Ceramic => 0.8,
+            Material::Glass => 0.7,
+            Material::Plastic => 0.9,
+            Material::Metal => 0.7,
+        }
+    }
+}
+
+/// How the colour is laid on the surface.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum Pattern {
+    /// One colour.
+    Plain,
+    /// The lower part in the main colour, the upper part in `second`, split at `split` of the
+    /// height.
+    TwoTone {
+        /// The upper part's colour.
+        second: Colour,
+        /// Fraction of the height where the colour changes.
+        split: f64,
+    },
+    /// Horizontal bands of `second` on the main colour.
+    Striped {
+        /// The stripes' colour.
+        second: Colour,
+        /// Number of stripes.
+        stripes: u32,
+    },
+}

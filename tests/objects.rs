@@ -27,6 +27,11 @@ fn generating_twice_gives_identical_files() {
     let b = generate_library(7, 2);
     assert_eq!(a.len(), b.len());
     for (x, y) in a.iter().zip(&b) {
+        assert!(
+            x.meshes[0].is_watertight(),
+            "{} visual mesh is not closed",
+            x.record.id
+        );
         assert_eq!(x.record, y.record);
         assert_eq!(x.collision_json, y.collision_json);
         for (m, n) in x.meshes.iter().zip(&y.meshes) {
@@ -267,4 +272,27 @@ fn a_ball_dropped_into_a_bowl_or_mug_ends_inside_below_the_rim() {
             o.id
         );
     }
+}
+
+#[test]
+fn a_broken_library_file_names_the_file_and_the_place() {
+    let dir = std::env::temp_dir().join("langgrasp-broken-library");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("objects.json"),
+        "{\"version\": 1, \"seed\": 3, \"objects\": [{\"id\": 5}]}",
+    )
+    .unwrap();
+    let err = Library::load(&dir).unwrap_err().to_string();
+    assert!(
+        err.contains("objects.json") && err.contains("line 1"),
+        "{err}"
+    );
+    let missing = Library::load(Path::new("/nonexistent/objects"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        missing.contains("/nonexistent/objects/objects.json"),
+        "{missing}"
+    );
 }

@@ -156,15 +156,7 @@ impl Library {
 
     /// Reads `dir/objects.json`.
     pub fn load(dir: &Path) -> Result<Library, LibraryError> {
-        let path = dir.join("objects.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| LibraryError::Read {
-            path: path.clone(),
-            reason: e.to_string(),
-        })?;
-        serde_json::from_str(&text).map_err(|e| LibraryError::Parse {
-            path,
-            reason: e.to_string(),
-        })
+        read_json(&dir.join("objects.json"))
     }
 
     /// The record with `id`.
@@ -195,13 +187,17 @@ pub fn load_collision(
     dir: &Path,
     record: &ObjectRecord,
 ) -> Result<Vec<CollisionPiece>, LibraryError> {
-    let path = dir.join(&record.collision);
-    let text = std::fs::read_to_string(&path).map_err(|e| LibraryError::Read {
-        path: path.clone(),
+    read_json(&dir.join(&record.collision))
+}
+
+/// Reads and parses a JSON file, naming the file (and serde's line and column) on failure.
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, LibraryError> {
+    let text = std::fs::read_to_string(path).map_err(|e| LibraryError::Read {
+        path: path.to_path_buf(),
         reason: e.to_string(),
     })?;
     serde_json::from_str(&text).map_err(|e| LibraryError::Parse {
-        path,
+        path: path.to_path_buf(),
         reason: e.to_string(),
     })
 }

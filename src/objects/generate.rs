@@ -268,7 +268,7 @@ pub fn generate_instance(
     };
     let ixx = mass * (3.0 * r * r + h * h) / 12.0;
     let record = ObjectRecord {
-        id,
+        id: id.clone(),
         category,
         split,
         size,
@@ -285,12 +285,8 @@ pub fn generate_instance(
         },
         grasp: grasp_features(&shape),
         visual,
-        collision: format!("{dir}/{}.collision.json", category.name()),
+        collision: format!("{dir}/{id}.collision.json"),
         seed,
-    };
-    let record = ObjectRecord {
-        collision: format!("{dir}/{}.collision.json", record.id),
-        ..record
     };
     let collision_json = serde_json::to_string(&pieces).expect("collision pieces serialise") + "\n";
     GeneratedObject {

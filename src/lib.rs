@@ -8,6 +8,7 @@
 //! and what they share: [`geometry`] (frames, intrinsics, back-projection), [`imaging`] (PNG
 //! output) and [`native`] (finding the fetched native libraries).
 
+pub mod files;
 pub mod geometry;
 pub mod imaging;
 pub mod native;

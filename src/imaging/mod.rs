@@ -6,8 +6,6 @@ mod font;
 
 pub use canvas::Canvas;
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::Path;
 
 /// Errors while writing an image.
@@ -79,10 +77,8 @@ fn write_png(
         path: path.display().to_string(),
         reason,
     };
-    // Write beside the target and rename, so that a killed run never leaves half an image.
-    let part = path.with_extension("png.part");
-    let file = File::create(&part).map_err(|e| fail(e.to_string()))?;
-    let mut encoder = png::Encoder::new(BufWriter::new(file), width, height);
+    let mut encoded = Vec::new();
+    let mut encoder = png::Encoder::new(&mut encoded, width, height);
     encoder.set_color(color);
     encoder.set_depth(depth);
     encoder.set_compression(png::Compression::Fast);
@@ -91,7 +87,7 @@ fn write_png(
         .write_image_data(data)
         .map_err(|e| fail(e.to_string()))?;
     writer.finish().map_err(|e| fail(e.to_string()))?;
-    std::fs::rename(&part, path).map_err(|e| fail(e.to_string()))
+    crate::files::write_atomically(path, &encoded).map_err(|e| fail(e.to_string()))
 }
 
 #[cfg(test)]

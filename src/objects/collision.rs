@@ -3,6 +3,7 @@
 //! would be a solid dome).
 
 use super::category::Category;
+use super::mesh::round_to_file;
 use super::shape::Shape;
 use serde::{Deserialize, Serialize};
 
@@ -136,34 +137,34 @@ pub fn floor_top(shape: &Shape) -> f64 {
 }
 
 impl CollisionPiece {
-    /// The same piece moved by `offset`.
-    pub fn translated(&self, offset: [f64; 3]) -> CollisionPiece {
-        let add = |p: &[f64; 3]| [p[0] + offset[0], p[1] + offset[1], p[2] + offset[2]];
+    /// The same piece with every point mapped by `point` and the radius by `length`.
+    fn map(
+        &self,
+        point: impl Fn(&[f64; 3]) -> [f64; 3],
+        length: impl Fn(f64) -> f64,
+    ) -> CollisionPiece {
         match self {
             CollisionPiece::Hull { vertices } => CollisionPiece::Hull {
-                vertices: vertices.iter().map(add).collect(),
+                vertices: vertices.iter().map(point).collect(),
             },
             CollisionPiece::Capsule { from, to, radius } => CollisionPiece::Capsule {
-                from: add(from),
-                to: add(to),
-                radius: *radius,
+                from: point(from),
+                to: point(to),
+                radius: length(*radius),
             },
         }
     }
 
-    /// The same piece with coordinates rounded to 0.01 mm (what the files store).
+    /// The same piece moved by `offset`.
+    pub fn translated(&self, offset: [f64; 3]) -> CollisionPiece {
+        self.map(
+            |p| [p[0] + offset[0], p[1] + offset[1], p[2] + offset[2]],
+            |r| r,
+        )
+    }
+
+    /// The same piece with coordinates rounded to what the files store.
     pub fn rounded(&self) -> CollisionPiece {
-        let r = |x: f64| (x * 1e5).round() / 1e5;
-        let rp = |p: &[f64; 3]| [r(p[0]), r(p[1]), r(p[2])];
-        match self {
-            CollisionPiece::Hull { vertices } => CollisionPiece::Hull {
-                vertices: vertices.iter().map(rp).collect(),
-            },
-            CollisionPiece::Capsule { from, to, radius } => CollisionPiece::Capsule {
-                from: rp(from),
-                to: rp(to),
-                radius: r(*radius),
-            },
-        }
+        self.map(|p| p.map(round_to_file), round_to_file)
     }
 }

@@ -7,7 +7,7 @@ use super::collision::{collision_pieces, floor_top};
 use super::library::{
     GraspFeatures, Inertial, LIBRARY_VERSION, Library, ObjectRecord, Split, grasp_options,
 };
-use super::mesh::{TriMesh, revolve, tube};
+use super::mesh::{TriMesh, revolve, round_to_file as round5, tube};
 use super::shape::{Shape, sample_shape};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -148,11 +148,6 @@ fn pattern_meshes(shape: &Shape, pattern: &Pattern) -> Vec<TriMesh> {
             vec![m]
         }
     }
-}
-
-/// Rounds to the 0.01 mm the files store, so that records computed from meshes match the files.
-fn round5(x: f64) -> f64 {
-    (x * 1e5).round() / 1e5
 }
 
 fn mass_for(shape: &Shape, rng: &mut ChaCha8Rng) -> f64 {
@@ -328,16 +323,10 @@ pub fn generate_library(master: u64, train_per_category: usize) -> Vec<Generated
 }
 
 fn write_file(path: &Path, text: &str) -> Result<(), WriteError> {
-    let fail = |e: std::io::Error| WriteError {
+    crate::files::write_atomically(path, text.as_bytes()).map_err(|e| WriteError {
         path: path.to_path_buf(),
         reason: e.to_string(),
-    };
-    if let Some(parent) = path.parent() {
-        std::fs::create_dir_all(parent).map_err(fail)?;
-    }
-    let part = path.with_extension("part");
-    std::fs::write(&part, text).map_err(fail)?;
-    std::fs::rename(&part, path).map_err(fail)
+    })
 }
 
 /// Writes every instance's files and `objects.json` into `dir`.

@@ -2,6 +2,12 @@
 
 use std::fmt::Write;
 
+/// Rounds a coordinate to the 0.01 mm the library's files store (OBJ and collision JSON), so that
+/// records computed from the geometry match what the files say.
+pub fn round_to_file(x: f64) -> f64 {
+    (x * 1e5).round() / 1e5
+}
+
 /// An indexed triangle mesh in the object's canonical frame (metres).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TriMesh {

@@ -74,8 +74,7 @@ pub fn write_capture(
         depth: "z-depth in millimetres (16-bit PNG), 0 = no return",
     };
     let json = serde_json::to_string_pretty(&camera).expect("camera record serialises");
-    let part = files.camera.with_extension("json.part");
-    std::fs::write(&part, json + "\n").map_err(|e| fail(&part, e))?;
-    std::fs::rename(&part, &files.camera).map_err(|e| fail(&files.camera, e))?;
+    crate::files::write_atomically(&files.camera, (json + "\n").as_bytes())
+        .map_err(|e| fail(&files.camera, e))?;
     Ok(files)
 }

@@ -23,6 +23,7 @@ test: deps
 # Rendering and physics speed (see README "Speed").
 profile: build
 	./target/release/langgrasp render --out $(OUT) --profile
+	./target/release/langgrasp robot ik-bench
 
 fmt:
 	$(CARGO) fmt --check

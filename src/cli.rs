@@ -2,9 +2,12 @@
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
+use langgrasp::geometry::{Pose, PoseRecord};
 use langgrasp::imaging;
 use langgrasp::objects::{self, Split};
 use langgrasp::perception::language::{TextEncoder, cosine};
+use langgrasp::robot::reach::ReachMap;
+use langgrasp::robot::{ARM_DOF, Arm, ArmChain, ArmFrame, ArmJoints, DampedLeastSquares, IkSolver};
 use langgrasp::sim::{self, DepthSensor, RenderQuality, Renderer};
 use std::path::PathBuf;
 
@@ -26,6 +29,95 @@ enum Command {
     /// The object library: generate it, or draw its contact sheet.
     #[command(subcommand)]
     Objects(ObjectsCommand),
+    /// Baxter's kinematics: forward and inverse kinematics of either arm, and the table's
+    /// reachability map.
+    #[command(subcommand)]
+    Robot(RobotCommand),
+}
+
+#[derive(Subcommand, Debug)]
+enum RobotCommand {
+    /// Print the pose of an arm frame in the base frame for given joint angles, as JSON.
+    Fk(FkArgs),
+    /// Solve the joint angles that put an arm's grip site at a pose, or say why none do.
+    Ik(IkArgs),
+    /// Draw which arm reaches each point of the table top with a top-down and a side grasp.
+    Reach(ReachArgs),
+    /// Time IK solves to random reachable grip poses of both arms and print the figures as
+    /// JSON.
+    IkBench(IkBenchArgs),
+}
+
+#[derive(Args, Debug)]
+struct IkBenchArgs {
+    /// Poses per arm.
+    #[arg(long, default_value_t = 1000)]
+    poses: usize,
+    /// Seed of the random joint angles the poses come from.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum ArmArg {
+    Left,
+    Right,
+}
+
+impl From<ArmArg> for Arm {
+    fn from(a: ArmArg) -> Arm {
+        match a {
+            ArmArg::Left => Arm::Left,
+            ArmArg::Right => Arm::Right,
+        }
+    }
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum FrameArg {
+    /// The URDF's `<arm>_hand` link.
+    Hand,
+    /// The grip site between the finger pads.
+    Grip,
+}
+
+#[derive(Args, Debug)]
+struct FkArgs {
+    /// Which arm.
+    #[arg(long, value_enum)]
+    arm: ArmArg,
+    /// The seven joint angles s0,s1,e0,e1,w0,w1,w2 in radians, comma-separated.
+    #[arg(long, allow_hyphen_values = true)]
+    joints: String,
+    /// Which frame to report.
+    #[arg(long, value_enum, default_value = "grip")]
+    frame: FrameArg,
+}
+
+#[derive(Args, Debug)]
+struct IkArgs {
+    /// Which arm.
+    #[arg(long, value_enum)]
+    arm: ArmArg,
+    /// Grip-site position x,y,z in the base frame, metres.
+    #[arg(long, allow_hyphen_values = true)]
+    position: String,
+    /// Grip-site orientation as a unit quaternion w,x,y,z (z approaches, y closes the fingers).
+    #[arg(long, allow_hyphen_values = true)]
+    quaternion: String,
+    /// Joint angles to start from (default: the arm's home).
+    #[arg(long, allow_hyphen_values = true)]
+    seed: Option<String>,
+}
+
+#[derive(Args, Debug)]
+struct ReachArgs {
+    /// PNG to write.
+    #[arg(long, default_value = "results/reach.png")]
+    out: PathBuf,
+    /// Grid cell size, metres.
+    #[arg(long, default_value_t = 0.025)]
+    cell: f64,
 }
 
 #[derive(Subcommand, Debug)]
@@ -89,6 +181,14 @@ impl Cli {
             Command::Render(args) => render(args),
             Command::Encode(args) => encode(args),
             Command::Objects(ObjectsCommand::Generate(args)) => generate_objects(args),
+            Command::Robot(RobotCommand::Fk(args)) => robot_fk(args),
+            Command::Robot(RobotCommand::Ik(args)) => robot_ik(args),
+            Command::Robot(RobotCommand::Reach(args)) => robot_reach(args),
+            Command::Robot(RobotCommand::IkBench(args)) => {
+                let report = langgrasp::robot::ik::benchmark(args.poses.max(1), args.seed);
+                println!("{}", serde_json::to_string_pretty(&report)?);
+                Ok(())
+            }
         }
     }
 }
@@ -186,5 +286,94 @@ fn generate_objects(args: GenerateArgs) -> Result<()> {
         imaging::write_rgb_png(&path, sheet.width, sheet.height, &sheet.rgb)?;
         println!("wrote {}", path.display());
     }
+    Ok(())
+}
+
+/// Parses `n` comma-separated finite numbers given to option `--{name}`.
+fn parse_numbers<const N: usize>(name: &str, text: &str) -> Result<[f64; N]> {
+    let values: Vec<f64> = text
+        .split(',')
+        .map(|v| {
+            let v = v.trim();
+            v.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| anyhow::anyhow!("--{name}: `{v}` is not a finite number"))
+        })
+        .collect::<Result<_>>()?;
+    values.try_into().map_err(|v: Vec<f64>| {
+        anyhow::anyhow!(
+            "--{name} takes {N} comma-separated numbers, got {}",
+            v.len()
+        )
+    })
+}
+
+fn parse_joints(chain: &ArmChain, name: &str, text: &str) -> Result<ArmJoints> {
+    let q: ArmJoints = parse_numbers::<ARM_DOF>(name, text)?;
+    if let Some(why) = chain.limit_violation(&q) {
+        anyhow::bail!("--{name}: {why}");
+    }
+    Ok(q)
+}
+
+fn robot_fk(args: FkArgs) -> Result<()> {
+    let chain = ArmChain::baxter(args.arm.into());
+    let q = parse_joints(&chain, "joints", &args.joints)?;
+    let frame = match args.frame {
+        FrameArg::Hand => ArmFrame::Hand,
+        FrameArg::Grip => ArmFrame::Grip,
+    };
+    let pose = chain.fk(&q, frame);
+    println!("{}", serde_json::to_string(&PoseRecord::from(&pose))?);
+    Ok(())
+}
+
+fn robot_ik(args: IkArgs) -> Result<()> {
+    let arm: Arm = args.arm.into();
+    let chain = ArmChain::baxter(arm);
+    let position = parse_numbers::<3>("position", &args.position)?;
+    let quaternion = parse_numbers::<4>("quaternion", &args.quaternion)?;
+    let norm = quaternion.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if (norm - 1.0).abs() > 1e-3 {
+        anyhow::bail!("--quaternion has norm {norm:.4}: give a unit quaternion w,x,y,z");
+    }
+    let target = Pose::from(&PoseRecord {
+        position,
+        quaternion_wxyz: quaternion,
+    });
+    let seed = match &args.seed {
+        Some(text) => parse_joints(&chain, "seed", text)?,
+        None => langgrasp::robot::home(arm),
+    };
+    let q = DampedLeastSquares::default().solve(&chain, &target, &seed)?;
+    let report = serde_json::json!({
+        "arm": arm,
+        "joints": q,
+        "names": chain.joint_names(),
+    });
+    println!("{report}");
+    Ok(())
+}
+
+fn robot_reach(args: ReachArgs) -> Result<()> {
+    if !(args.cell > 0.004 && args.cell <= 0.2) {
+        anyhow::bail!(
+            "--cell {} m: give a cell size between 0.005 and 0.2 m",
+            args.cell
+        );
+    }
+    let bar = indicatif::ProgressBar::new_spinner().with_message("solving IK over the table top");
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    let map = ReachMap::compute(&sim::TABLE, args.cell);
+    bar.finish_and_clear();
+    let image = map.image(((0.2 / args.cell).round() as u32).clamp(2, 40));
+    imaging::write_rgb_png(&args.out, image.width, image.height, &image.rgb)?;
+    let near_edge = sim::TABLE.centre_xy[0];
+    println!(
+        "wrote {}; {:.1}% of the table's near half is reached by some arm with both a top-down and a side grasp",
+        args.out.display(),
+        100.0 * map.covered_fraction(near_edge)
+    );
     Ok(())
 }

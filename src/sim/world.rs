@@ -87,6 +87,7 @@ pub struct WorldBuilder {
     bodies: Vec<Element>,
     actuators: Vec<Element>,
     contacts: Vec<Element>,
+    equalities: Vec<Element>,
 }
 
 impl WorldBuilder {
@@ -99,6 +100,7 @@ impl WorldBuilder {
             bodies: Vec::new(),
             actuators: Vec::new(),
             contacts: Vec::new(),
+            equalities: Vec::new(),
         };
         builder.add_asset(
             Element::new("texture")
@@ -146,6 +148,12 @@ impl WorldBuilder {
     /// Adds a `<contact>` entry (pair or exclude).
     pub fn add_contact(&mut self, contact: Element) -> &mut Self {
         self.contacts.push(contact);
+        self
+    }
+
+    /// Adds an `<equality>` constraint (a coupling the real mechanism makes, never a grasp).
+    pub fn add_equality(&mut self, equality: Element) -> &mut Self {
+        self.equalities.push(equality);
         self
     }
 
@@ -207,7 +215,11 @@ impl WorldBuilder {
         worldbody.push(self.camera.mjcf_element());
         self.bodies.iter().cloned().for_each(|b| worldbody.push(b));
         root.push(worldbody);
-        for (tag, items) in [("actuator", &self.actuators), ("contact", &self.contacts)] {
+        for (tag, items) in [
+            ("actuator", &self.actuators),
+            ("contact", &self.contacts),
+            ("equality", &self.equalities),
+        ] {
             if !items.is_empty() {
                 let mut section = Element::new(tag);
                 items.iter().cloned().for_each(|i| section.push(i));

@@ -264,3 +264,44 @@ fn home_keeps_both_hands_off_the_table_and_out_of_the_way() {
         assert!(p.z > TABLE.top_z + 0.1);
     }
 }
+
+#[test]
+fn robot_cli_names_the_bad_argument() {
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_langgrasp"))
+            .args(args)
+            .output()
+            .unwrap();
+        (
+            out.status.success(),
+            String::from_utf8_lossy(&out.stdout).to_string()
+                + &String::from_utf8_lossy(&out.stderr),
+        )
+    };
+    let (ok, text) = run(&["robot", "fk", "--arm", "left", "--joints", "0,0,0,0,0,0"]);
+    assert!(!ok && text.contains("--joints takes 7"), "{text}");
+    let (ok, text) = run(&["robot", "fk", "--arm", "left", "--joints", "0,0,0,-1,0,0,0"]);
+    assert!(!ok && text.contains("left_e1"), "{text}");
+    let (ok, text) = run(&[
+        "robot",
+        "ik",
+        "--arm",
+        "right",
+        "--position",
+        "0.6,-0.2,-0.1",
+        "--quaternion",
+        "0,0,2,0",
+    ]);
+    assert!(!ok && text.contains("unit quaternion"), "{text}");
+    let (ok, text) = run(&[
+        "robot",
+        "ik",
+        "--arm",
+        "right",
+        "--position",
+        "0.6,-0.2,-0.1",
+        "--quaternion",
+        "0,0,1,0",
+    ]);
+    assert!(ok && text.contains("\"joints\""), "{text}");
+}

@@ -8,6 +8,7 @@ use langgrasp::objects::{self, Split};
 use langgrasp::perception::language::{TextEncoder, cosine};
 use langgrasp::robot::reach::ReachMap;
 use langgrasp::robot::{ARM_DOF, Arm, ArmChain, ArmFrame, ArmJoints, DampedLeastSquares, IkSolver};
+use langgrasp::scene;
 use langgrasp::sim::{self, DepthSensor, RenderQuality, Renderer};
 use std::path::PathBuf;
 
@@ -33,6 +34,46 @@ enum Command {
     /// reachability map.
     #[command(subcommand)]
     Robot(RobotCommand),
+    /// The benchmark scenes: generate them from seeds, or draw one with its instructions.
+    #[command(subcommand)]
+    Scenes(ScenesCommand),
+}
+
+#[derive(Subcommand, Debug)]
+enum ScenesCommand {
+    /// Generate scene files. Without --count or --seed, regenerates every scene_*.json in
+    /// --out from the seed recorded in it.
+    Generate(ScenesGenerateArgs),
+    /// Render a scene with each object's id and list its instructions, for a person to check.
+    Show(ScenesShowArgs),
+}
+
+#[derive(Args, Debug)]
+struct ScenesGenerateArgs {
+    /// How many scenes (scene k gets seed SEED·100 + k).
+    #[arg(long)]
+    count: Option<usize>,
+    /// Master seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Scenes folder.
+    #[arg(long, default_value = "scenes")]
+    out: PathBuf,
+    /// Object library folder.
+    #[arg(long, default_value = "objects")]
+    objects: PathBuf,
+}
+
+#[derive(Args, Debug)]
+struct ScenesShowArgs {
+    /// The scene file.
+    file: PathBuf,
+    /// PNG to write (default: the scene file with .png).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Object library folder.
+    #[arg(long, default_value = "objects")]
+    objects: PathBuf,
 }
 
 #[derive(Subcommand, Debug)]
@@ -181,6 +222,8 @@ impl Cli {
             Command::Render(args) => render(args),
             Command::Encode(args) => encode(args),
             Command::Objects(ObjectsCommand::Generate(args)) => generate_objects(args),
+            Command::Scenes(ScenesCommand::Generate(args)) => generate_scenes(args),
+            Command::Scenes(ScenesCommand::Show(args)) => show_scene(args),
             Command::Robot(RobotCommand::Fk(args)) => robot_fk(args),
             Command::Robot(RobotCommand::Ik(args)) => robot_ik(args),
             Command::Robot(RobotCommand::Reach(args)) => robot_reach(args),
@@ -375,5 +418,58 @@ fn robot_reach(args: ReachArgs) -> Result<()> {
         args.out.display(),
         100.0 * map.covered_fraction(near_edge)
     );
+    Ok(())
+}
+
+fn generate_scenes(args: ScenesGenerateArgs) -> Result<()> {
+    let library = objects::Library::load(&args.objects)?;
+    let jobs: Vec<(PathBuf, u64)> = if args.count.is_none() && args.seed.is_none() {
+        let files = scene::scene_files(&args.out)?;
+        if files.is_empty() {
+            anyhow::bail!(
+                "{} has no scene_*.json to regenerate: give --count and --seed",
+                args.out.display()
+            );
+        }
+        files
+            .into_iter()
+            .map(|f| {
+                let scene = scene::SceneFile::load(&f, &library)?;
+                Ok((f, scene.seed))
+            })
+            .collect::<Result<_>>()?
+    } else {
+        let master = args.seed.unwrap_or(scene::generate::DEFAULT_SEED);
+        let count = args.count.unwrap_or(scene::generate::DEFAULT_COUNT);
+        (1..=count)
+            .map(|k| {
+                (
+                    args.out.join(scene::scene_file_name(k)),
+                    scene::scene_seed(master, k),
+                )
+            })
+            .collect()
+    };
+    let bar = indicatif::ProgressBar::new(jobs.len() as u64).with_message("generating scenes");
+    for (path, seed) in &jobs {
+        let scene = scene::generate_scene(*seed, &library, &args.objects)?;
+        let mut text = serde_json::to_string_pretty(&scene)?;
+        text.push('\n');
+        langgrasp::files::write_atomically(path, text.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    println!("wrote {} scenes to {}", jobs.len(), args.out.display());
+    Ok(())
+}
+
+fn show_scene(args: ScenesShowArgs) -> Result<()> {
+    let library = objects::Library::load(&args.objects)?;
+    let scene = scene::SceneFile::load(&args.file, &library)?;
+    let sheet = scene::show::scene_sheet(&scene, &library, &args.objects)?;
+    let out = args.out.unwrap_or_else(|| args.file.with_extension("png"));
+    imaging::write_rgb_png(&out, sheet.width, sheet.height, &sheet.rgb)?;
+    println!("wrote {}", out.display());
     Ok(())
 }

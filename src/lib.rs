@@ -15,4 +15,5 @@ pub mod native;
 pub mod objects;
 pub mod perception;
 pub mod robot;
+pub mod scene;
 pub mod sim;

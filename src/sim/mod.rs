@@ -15,4 +15,6 @@ pub use capture::{CaptureFiles, write_capture};
 pub use profile::{ProfileError, RenderProfile, physics_steps_per_second, profile_rendering};
 pub use render::{Frame, NO_INSTANCE, PassTimings, RenderError, RenderTimings, Renderer};
 pub use sensor::{DepthSensor, axial_sigma, transparent_geoms};
-pub use world::{FLOOR_Z, RenderQuality, SimError, TABLE, TIMESTEP, Table, World, WorldBuilder};
+pub use world::{
+    Appearance, FLOOR_Z, RenderQuality, SimError, TABLE, TIMESTEP, Table, World, WorldBuilder,
+};

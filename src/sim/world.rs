@@ -54,6 +54,41 @@ impl Default for RenderQuality {
     }
 }
 
+/// How the scene looks: lights and the table's finish (randomised per scene, DESIGN.md).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Appearance {
+    /// Direction the key light shines along (world frame).
+    pub key_direction: [f64; 3],
+    /// Key light diffuse intensity (grey level).
+    pub key_diffuse: f64,
+    /// Fill light diffuse intensity.
+    pub fill_diffuse: f64,
+    /// Headlight ambient level.
+    pub ambient: f64,
+    /// Table top base colour, RGB.
+    pub table_rgb: [f64; 3],
+    /// Table top second colour for its checker texture, RGB (equal to `table_rgb` for a plain
+    /// top).
+    pub table_rgb2: [f64; 3],
+    /// Checker squares along the table's width (texture repeat).
+    pub table_texrepeat: f64,
+}
+
+impl Default for Appearance {
+    /// The foundation's look: a plain wooden top, key light from above left.
+    fn default() -> Self {
+        Appearance {
+            key_direction: [0.2, -0.1, -1.0],
+            key_diffuse: 0.55,
+            fill_diffuse: 0.2,
+            ambient: 0.25,
+            table_rgb: [0.62, 0.50, 0.38],
+            table_rgb2: [0.62, 0.50, 0.38],
+            table_texrepeat: 1.0,
+        }
+    }
+}
+
 /// Errors while building or stepping a world.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
@@ -82,6 +117,7 @@ pub enum SimError {
 #[derive(Clone, Debug)]
 pub struct WorldBuilder {
     quality: RenderQuality,
+    appearance: Appearance,
     camera: CameraRig,
     assets: Vec<Element>,
     bodies: Vec<Element>,
@@ -95,6 +131,7 @@ impl WorldBuilder {
     pub fn tabletop(quality: RenderQuality) -> WorldBuilder {
         let mut builder = WorldBuilder {
             quality,
+            appearance: Appearance::default(),
             camera: CameraRig::d415_on_base(),
             assets: Vec::new(),
             bodies: Vec::new(),
@@ -118,13 +155,14 @@ impl WorldBuilder {
                 .attr("texture", "floor_grid")
                 .attr("texrepeat", "8 8"),
         );
-        builder.add_asset(
-            Element::new("material")
-                .attr("name", "table_top")
-                .attr("rgba", "0.62 0.50 0.38 1"),
-        );
         builder.add_body(table_body(&TABLE));
         builder
+    }
+
+    /// Sets the lights and the table's finish.
+    pub fn set_appearance(&mut self, appearance: Appearance) -> &mut Self {
+        self.appearance = appearance;
+        self
     }
 
     /// Adds an asset (mesh, texture, material).
@@ -194,7 +232,7 @@ impl WorldBuilder {
                 .child(Element::new("map").attr("znear", 0.025).attr("zfar", 5.0))
                 .child(
                     Element::new("headlight")
-                        .attr("ambient", "0.25 0.25 0.25")
+                        .attr_vec("ambient", &[self.appearance.ambient; 3])
                         .attr("diffuse", "0.35 0.35 0.35")
                         .attr("specular", "0 0 0"),
                 ),
@@ -205,11 +243,14 @@ impl WorldBuilder {
                 .attr("center", "0.6 0 0"),
         );
         let mut asset = Element::new("asset");
+        table_materials(&self.appearance)
+            .into_iter()
+            .for_each(|a| asset.push(a));
         self.assets.iter().cloned().for_each(|a| asset.push(a));
         root.push(asset);
         let mut worldbody = Element::new("worldbody");
         worldbody.push(floor_geom());
-        lights(self.quality.shadows)
+        lights(self.quality.shadows, &self.appearance)
             .into_iter()
             .for_each(|l| worldbody.push(l));
         worldbody.push(self.camera.mjcf_element());
@@ -387,14 +428,32 @@ fn floor_geom() -> Element {
         .attr("material", "floor")
 }
 
-fn lights(shadows: bool) -> Vec<Element> {
+fn table_materials(a: &Appearance) -> Vec<Element> {
+    vec![
+        Element::new("texture")
+            .attr("name", "table_grain")
+            .attr("type", "2d")
+            .attr("builtin", "checker")
+            .attr_vec("rgb1", &a.table_rgb)
+            .attr_vec("rgb2", &a.table_rgb2)
+            .attr("width", 64)
+            .attr("height", 64),
+        Element::new("material")
+            .attr("name", "table_top")
+            .attr("texture", "table_grain")
+            .attr_vec("texrepeat", &[a.table_texrepeat, a.table_texrepeat])
+            .attr("texuniform", "true"),
+    ]
+}
+
+fn lights(shadows: bool, a: &Appearance) -> Vec<Element> {
     let key = Element::new("light")
         .attr("name", "key")
         .attr("pos", "0.4 0.3 1.6")
-        .attr("dir", "0.2 -0.1 -1")
+        .attr_vec("dir", &a.key_direction)
         .attr("directional", "true")
         .attr("castshadow", shadows)
-        .attr("diffuse", "0.55 0.55 0.55")
+        .attr_vec("diffuse", &[a.key_diffuse; 3])
         .attr("specular", "0.1 0.1 0.1");
     let fill = Element::new("light")
         .attr("name", "fill")
@@ -402,7 +461,7 @@ fn lights(shadows: bool) -> Vec<Element> {
         .attr("dir", "-0.6 0.5 -0.6")
         .attr("directional", "true")
         .attr("castshadow", "false")
-        .attr("diffuse", "0.2 0.2 0.2")
+        .attr_vec("diffuse", &[a.fill_diffuse; 3])
         .attr("specular", "0 0 0");
     vec![key, fill]
 }

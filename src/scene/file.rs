@@ -1,0 +1,303 @@
+//! The scene file: five library objects at their settled poses, the camera (calibrated and
+//! true), the look of the table and lights, and the instructions with their parts. Checked
+//! when loaded, so that a broken file fails with one error naming the file and the field.
+
+use super::parts::Parts;
+use crate::geometry::{Pose, PoseRecord};
+use crate::objects::{Library, ObjectRecord};
+use crate::sim::Appearance;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Scene file format version.
+pub const SCENE_VERSION: u32 = 1;
+/// Two objects' footprints (circles) may not overlap by more than this, metres (settled
+/// objects can touch).
+pub const OVERLAP_TOLERANCE_M: f64 = 0.002;
+
+/// One benchmark scene.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Format version, [`SCENE_VERSION`].
+    pub version: u32,
+    /// The seed this scene was generated from (regenerates it exactly).
+    pub seed: u64,
+    /// The objects on the table.
+    pub objects: Vec<SceneObject>,
+    /// Where the camera is, and where the robot believes it is.
+    pub camera: SceneCamera,
+    /// Lights and table finish.
+    pub appearance: Appearance,
+    /// Instructions, each naming its target.
+    pub instructions: Vec<Instruction>,
+}
+
+/// An object placed in a scene.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneObject {
+    /// Id within the scene (`o1` …), also its MuJoCo body name.
+    pub id: String,
+    /// Library id of the instance.
+    pub object: String,
+    /// Settled pose of its canonical frame in the world.
+    pub pose: PoseRecord,
+}
+
+/// The camera of a scene.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneCamera {
+    /// The pose the robot's calibration gives (world from OpenCV camera frame).
+    pub calibrated: PoseRecord,
+    /// The pose the camera really has (what it renders from).
+    pub actual: PoseRecord,
+}
+
+/// The paper's five description types.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InstructionType {
+    /// Category only, when unique.
+    A,
+    /// Category + attribute.
+    B,
+    /// Category + absolute location.
+    C,
+    /// Category + relation to other objects.
+    D,
+    /// Category + attribute + relation or location.
+    E,
+}
+
+impl InstructionType {
+    /// All five, in order.
+    pub const ALL: [InstructionType; 5] = [
+        InstructionType::A,
+        InstructionType::B,
+        InstructionType::C,
+        InstructionType::D,
+        InstructionType::E,
+    ];
+
+    /// The letter.
+    pub fn letter(self) -> &'static str {
+        match self {
+            InstructionType::A => "a",
+            InstructionType::B => "b",
+            InstructionType::C => "c",
+            InstructionType::D => "d",
+            InstructionType::E => "e",
+        }
+    }
+}
+
+/// One instruction.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Instruction {
+    /// Id within the scene (`i01` …).
+    pub id: String,
+    /// What the person says.
+    pub text: String,
+    /// The scene object id it refers to.
+    pub target: String,
+    /// Description type.
+    #[serde(rename = "type")]
+    pub kind: InstructionType,
+    /// What it says, as parts the resolver reads.
+    pub parts: Parts,
+}
+
+/// What is wrong with a scene file.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The file could not be read.
+    #[error("cannot read scene {path}: {reason}")]
+    Read {
+        /// File.
+        path: PathBuf,
+        /// The OS error.
+        reason: String,
+    },
+    /// Not JSON of the scene's shape (serde names the field, line and column).
+    #[error("{path}: {reason}")]
+    Parse {
+        /// File.
+        path: PathBuf,
+        /// serde's message.
+        reason: String,
+    },
+    /// JSON of the right shape with wrong content.
+    #[error("{path}: field `{field}`: {reason}")]
+    Invalid {
+        /// File.
+        path: PathBuf,
+        /// The field, as a path (`objects[2].object`).
+        field: String,
+        /// What is wrong and how to fix it.
+        reason: String,
+    },
+}
+
+impl SceneFile {
+    /// Reads and checks a scene against the object library.
+    pub fn load(path: &Path, library: &Library) -> Result<SceneFile, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Read {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        let scene: SceneFile = serde_json::from_str(&text).map_err(|e| SceneError::Parse {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        scene
+            .validate(library)
+            .map_err(|(field, reason)| SceneError::Invalid {
+                path: path.to_path_buf(),
+                field,
+                reason,
+            })?;
+        Ok(scene)
+    }
+
+    /// Checks ids, library references, overlaps and instruction targets; on failure returns
+    /// the field and the reason.
+    pub fn validate(&self, library: &Library) -> Result<(), (String, String)> {
+        if self.version != SCENE_VERSION {
+            return Err((
+                "version".into(),
+                format!(
+                    "version {} is not {SCENE_VERSION}: regenerate with `langgrasp scenes generate`",
+                    self.version
+                ),
+            ));
+        }
+        if self.objects.is_empty() {
+            return Err(("objects".into(), "a scene needs at least one object".into()));
+        }
+        let mut records = Vec::new();
+        for (i, o) in self.objects.iter().enumerate() {
+            if self.objects[..i].iter().any(|p| p.id == o.id) {
+                return Err((
+                    format!("objects[{i}].id"),
+                    format!("`{}` is used twice", o.id),
+                ));
+            }
+            let record = library
+                .objects
+                .iter()
+                .find(|r| r.id == o.object)
+                .ok_or_else(|| {
+                    (
+                        format!("objects[{i}].object"),
+                        format!(
+                            "`{}` is not in the object library (see objects/objects.json)",
+                            o.object
+                        ),
+                    )
+                })?;
+            check_pose(&o.pose).map_err(|r| (format!("objects[{i}].pose"), r))?;
+            records.push(record);
+        }
+        check_overlaps(&self.objects, &records)?;
+        check_pose(&self.camera.calibrated).map_err(|r| ("camera.calibrated".to_string(), r))?;
+        check_pose(&self.camera.actual).map_err(|r| ("camera.actual".to_string(), r))?;
+        for (i, ins) in self.instructions.iter().enumerate() {
+            if !self.objects.iter().any(|o| o.id == ins.target) {
+                return Err((
+                    format!("instructions[{i}].target"),
+                    format!("`{}` is not one of the scene's object ids", ins.target),
+                ));
+            }
+            if self.instructions[..i].iter().any(|p| p.id == ins.id) {
+                return Err((
+                    format!("instructions[{i}].id"),
+                    format!("`{}` is used twice", ins.id),
+                ));
+            }
+            ins.parts
+                .check()
+                .map_err(|r| (format!("instructions[{i}].parts"), r))?;
+        }
+        Ok(())
+    }
+
+    /// The library records of the objects, in scene order.
+    pub fn records<'a>(&self, library: &'a Library) -> Vec<&'a ObjectRecord> {
+        self.objects
+            .iter()
+            .map(|o| {
+                library
+                    .objects
+                    .iter()
+                    .find(|r| r.id == o.object)
+                    .expect("validated scenes name library objects")
+            })
+            .collect()
+    }
+
+    /// The object with scene id `id`.
+    pub fn object(&self, id: &str) -> Option<&SceneObject> {
+        self.objects.iter().find(|o| o.id == id)
+    }
+}
+
+fn check_pose(p: &PoseRecord) -> Result<(), String> {
+    if !p
+        .position
+        .iter()
+        .chain(&p.quaternion_wxyz)
+        .all(|v| v.is_finite())
+    {
+        return Err("has a non-finite number".into());
+    }
+    let norm = p.quaternion_wxyz.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if (norm - 1.0).abs() > 1e-6 {
+        return Err(format!(
+            "quaternion_wxyz has norm {norm}: it must be a unit quaternion"
+        ));
+    }
+    Ok(())
+}
+
+/// The radius of the circle an object covers on the table (its larger horizontal extent).
+pub fn footprint_radius(record: &ObjectRecord) -> f64 {
+    0.5 * record.size[0].max(record.size[2])
+}
+
+fn check_overlaps(
+    objects: &[SceneObject],
+    records: &[&ObjectRecord],
+) -> Result<(), (String, String)> {
+    for i in 0..objects.len() {
+        for j in 0..i {
+            let pi = Pose::from(&objects[i].pose).translation.vector;
+            let pj = Pose::from(&objects[j].pose).translation.vector;
+            let gap = (pi.xy() - pj.xy()).norm()
+                - footprint_radius(records[i])
+                - footprint_radius(records[j]);
+            if gap < -OVERLAP_TOLERANCE_M && footprint_overlap_is_real(records[i], records[j], gap)
+            {
+                return Err((
+                    format!("objects[{i}].pose"),
+                    format!(
+                        "`{}` overlaps `{}` by {:.1} cm on the table: move one of them",
+                        objects[i].id,
+                        objects[j].id,
+                        -gap * 100.0
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Footprints are bounding circles; a mug's handle makes its circle larger than the mug, so
+/// only an overlap deeper than the handle's reach counts for mugs.
+fn footprint_overlap_is_real(a: &ObjectRecord, b: &ObjectRecord, gap: f64) -> bool {
+    let slack = |r: &ObjectRecord| 0.5 * (r.size[0] - r.size[2]).max(0.0);
+    -gap > slack(a) + slack(b) + OVERLAP_TOLERANCE_M
+}

@@ -1,0 +1,304 @@
+//! Seeded benchmark scenes: five benchmark-split bottles, bowls and mugs placed apart on the
+//! table where an arm with a fitting gripper reaches them, settled by physics, at least 60%
+//! visible to the camera; a random look and a small camera calibration error; instructions for
+//! every object.
+
+use super::file::{SCENE_VERSION, SceneCamera, SceneFile, SceneObject, footprint_radius};
+use super::instructions::generate_instructions;
+use super::resolve::SceneView;
+use super::world::{SceneWorld, SceneWorldError, assemble};
+use crate::geometry::{CameraPose, Pose, PoseRecord, Vector3};
+use crate::objects::{Category, Library, ObjectRecord, Split, upright_pose};
+use crate::robot::Arm;
+use crate::robot::reach::{GraspStyle, reaches};
+use crate::sim::{Appearance, CameraRig, RenderError, RenderQuality, Renderer, SimError, TABLE};
+use nalgebra::{Translation3, UnitQuaternion};
+use rand::seq::IndexedRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use std::path::Path;
+
+/// Objects per scene (the paper's protocol).
+pub const OBJECTS_PER_SCENE: usize = 5;
+/// The categories scenes draw from (the paper's robot evaluation).
+pub const SCENE_CATEGORIES: [Category; 3] = [Category::Bottle, Category::Bowl, Category::Mug];
+/// The seed of the committed scenes: scene k (1-based) has seed `DEFAULT_SEED * 100 + k`.
+pub const DEFAULT_SEED: u64 = 2022;
+/// Scenes committed under scenes/.
+pub const DEFAULT_COUNT: usize = 10;
+/// Where object centres may go: x range (metres from the base).
+pub const PLACE_X: (f64, f64) = (0.45, 0.78);
+/// Where object centres may go: y range.
+pub const PLACE_Y: (f64, f64) = (-0.40, 0.40);
+/// Gap kept between footprints when placing, metres.
+pub const PLACE_CLEARANCE_M: f64 = 0.02;
+/// Physics time that settles the placed objects, seconds.
+pub const SETTLE_S: f64 = 1.0;
+/// Every object must show at least this fraction of its unoccluded pixels.
+pub const MIN_VISIBLE: f64 = 0.6;
+/// A settled object may lean at most this much, radians.
+pub const MAX_TILT_RAD: f64 = 0.087;
+/// Calibration error of the camera: σ of the position per axis, metres.
+pub const CAMERA_POSITION_SIGMA_M: f64 = 0.004;
+/// Calibration error of the camera: σ of the rotation per axis, radians (0.3°).
+pub const CAMERA_ROTATION_SIGMA_RAD: f64 = 0.005_236;
+const PLACEMENT_TRIES: usize = 400;
+const SCENE_TRIES: usize = 40;
+
+/// Why a scene could not be generated.
+#[derive(Debug, thiserror::Error)]
+pub enum GenerateError {
+    /// Building the world failed.
+    #[error(transparent)]
+    World(#[from] SceneWorldError),
+    /// Physics failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// Rendering failed.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// The library lacks objects to draw from.
+    #[error("the object library has no benchmark {0}s: run `langgrasp objects generate`")]
+    NoObjects(&'static str),
+    /// No valid arrangement was found.
+    #[error(
+        "scene seed {seed}: no arrangement of the drawn objects passed the checks after {tries} tries ({why})"
+    )]
+    NoArrangement {
+        /// Scene seed.
+        seed: u64,
+        /// Arrangements tried.
+        tries: usize,
+        /// The last failed check.
+        why: String,
+    },
+}
+
+/// The seed of scene `k` (1-based) of a set generated from `master`.
+pub fn scene_seed(master: u64, k: usize) -> u64 {
+    master * 100 + k as u64
+}
+
+/// Generates the scene of `seed`. The same seed gives the same file, bit for bit.
+pub fn generate_scene(
+    seed: u64,
+    library: &Library,
+    lib_dir: &Path,
+) -> Result<SceneFile, GenerateError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let records = draw_objects(library, &mut rng)?;
+    let appearance = random_appearance(&mut rng);
+    let camera = miscalibrated_camera(&mut rng);
+    let mut why = String::new();
+    for _ in 0..SCENE_TRIES {
+        let Some(placed) = place(&records, &mut rng) else {
+            why = "no placement keeps the objects apart and within reach".into();
+            continue;
+        };
+        let objects: Vec<(String, &ObjectRecord, Pose)> = placed
+            .iter()
+            .enumerate()
+            .map(|(i, (r, p))| (format!("o{}", i + 1), *r, *p))
+            .collect();
+        let mut sw = assemble(
+            lib_dir,
+            &objects,
+            camera,
+            appearance,
+            RenderQuality::default(),
+        )?;
+        sw.world
+            .step((SETTLE_S / crate::sim::TIMESTEP).round() as usize)?;
+        let settled: Vec<Pose> = (0..objects.len()).map(|i| sw.object_pose(i)).collect();
+        if let Some(i) = settled.iter().position(|p| tilt(p) > MAX_TILT_RAD) {
+            why = format!("{} fell over while settling", records[i].id);
+            continue;
+        }
+        let visible = visible_fractions(&mut sw)?;
+        if let Some(i) = visible.iter().position(|&v| v < MIN_VISIBLE) {
+            why = format!("{} is {:.0}% visible", records[i].id, visible[i] * 100.0);
+            continue;
+        }
+        let named: Vec<(String, &ObjectRecord, Pose)> = objects
+            .iter()
+            .zip(&settled)
+            .map(|((id, r, _), p)| (id.clone(), *r, *p))
+            .collect();
+        let view = SceneView::new(&named, &camera.actual, &camera.intrinsics);
+        let instructions = generate_instructions(&view, &mut rng);
+        return Ok(SceneFile {
+            version: SCENE_VERSION,
+            seed,
+            objects: named
+                .iter()
+                .map(|(id, r, p)| SceneObject {
+                    id: id.clone(),
+                    object: r.id.clone(),
+                    pose: PoseRecord::from(p),
+                })
+                .collect(),
+            camera: SceneCamera {
+                calibrated: PoseRecord::from(&camera.calibrated.world_from_camera),
+                actual: PoseRecord::from(&camera.actual.world_from_camera),
+            },
+            appearance,
+            instructions,
+        });
+    }
+    Err(GenerateError::NoArrangement {
+        seed,
+        tries: SCENE_TRIES,
+        why,
+    })
+}
+
+/// Five distinct benchmark instances, categories drawn uniformly (so categories repeat, and
+/// the library's repeated colours make colours repeat too).
+fn draw_objects<'a>(
+    library: &'a Library,
+    rng: &mut ChaCha8Rng,
+) -> Result<Vec<&'a ObjectRecord>, GenerateError> {
+    let mut chosen: Vec<&ObjectRecord> = Vec::new();
+    while chosen.len() < OBJECTS_PER_SCENE {
+        let category = *SCENE_CATEGORIES.choose(rng).expect("categories");
+        let pool: Vec<&ObjectRecord> = library
+            .instances(Split::Benchmark, category)
+            .filter(|r| !chosen.iter().any(|c| c.id == r.id))
+            .collect();
+        if library
+            .instances(Split::Benchmark, category)
+            .next()
+            .is_none()
+        {
+            return Err(GenerateError::NoObjects(category.name()));
+        }
+        if let Some(r) = pool.choose(rng) {
+            chosen.push(r);
+        }
+    }
+    Ok(chosen)
+}
+
+fn random_appearance(rng: &mut ChaCha8Rng) -> Appearance {
+    // Table finishes: light wood, dark wood, grey laminate, white laminate.
+    const TOPS: [[f64; 3]; 4] = [
+        [0.66, 0.53, 0.40],
+        [0.42, 0.30, 0.20],
+        [0.55, 0.56, 0.58],
+        [0.82, 0.81, 0.78],
+    ];
+    let top = *TOPS.choose(rng).expect("tops");
+    let shade = rng.random_range(0.88..0.97);
+    let textured = rng.random_bool(0.5);
+    let dx = rng.random_range(-0.5..0.5);
+    let dy = rng.random_range(-0.5..0.5);
+    Appearance {
+        key_direction: [dx, dy, -1.0],
+        key_diffuse: rng.random_range(0.4..0.7),
+        fill_diffuse: rng.random_range(0.1..0.3),
+        ambient: rng.random_range(0.18..0.32),
+        table_rgb: top,
+        table_rgb2: if textured {
+            top.map(|c| c * shade)
+        } else {
+            top
+        },
+        table_texrepeat: rng.random_range(4.0..12.0),
+    }
+}
+
+/// The D415 rig with a calibration error: the camera really sits a little off the pose the
+/// robot believes.
+fn miscalibrated_camera(rng: &mut ChaCha8Rng) -> CameraRig {
+    let nominal = CameraRig::d415_on_base();
+    let position = Normal::new(0.0, CAMERA_POSITION_SIGMA_M).expect("σ > 0");
+    let rotation = Normal::new(0.0, CAMERA_ROTATION_SIGMA_RAD).expect("σ > 0");
+    let dt = Vector3::new(
+        position.sample(rng),
+        position.sample(rng),
+        position.sample(rng),
+    );
+    let dr = Vector3::new(
+        rotation.sample(rng),
+        rotation.sample(rng),
+        rotation.sample(rng),
+    );
+    let error = Pose::from_parts(Translation3::from(dt), UnitQuaternion::from_scaled_axis(dr));
+    CameraRig {
+        actual: CameraPose {
+            world_from_camera: nominal.calibrated.world_from_camera * error,
+        },
+        ..nominal
+    }
+}
+
+/// The arm and grasp style that would take an object of `category` (its gripper fits: narrow
+/// left for rims and handles, wide right for bottle bodies and necks).
+fn reach_test(category: Category) -> (Arm, GraspStyle) {
+    match category {
+        Category::Bottle | Category::Can => (Arm::Right, GraspStyle::Side),
+        Category::Bowl | Category::Mug => (Arm::Left, GraspStyle::TopDown),
+    }
+}
+
+/// Random upright poses, apart and within reach; `None` if the tries run out.
+fn place<'a>(
+    records: &[&'a ObjectRecord],
+    rng: &mut ChaCha8Rng,
+) -> Option<Vec<(&'a ObjectRecord, Pose)>> {
+    let mut placed: Vec<(&ObjectRecord, Pose, (f64, f64))> = Vec::new();
+    for record in records {
+        let (arm, style) = reach_test(record.category);
+        let r = footprint_radius(record);
+        let spot = (0..PLACEMENT_TRIES).find_map(|_| {
+            let x = rng.random_range(PLACE_X.0..PLACE_X.1);
+            let y = rng.random_range(PLACE_Y.0..PLACE_Y.1);
+            let apart = placed.iter().all(|(other, _, (ox, oy))| {
+                ((x - ox).powi(2) + (y - oy).powi(2)).sqrt()
+                    >= r + footprint_radius(other) + PLACE_CLEARANCE_M
+            });
+            (apart && reaches(&TABLE, arm, style, x, y)).then_some((x, y))
+        })?;
+        let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        // 1 mm above the table so that nothing starts in contact.
+        let pose = upright_pose(record, spot.0, spot.1, TABLE.top_z + 0.001, yaw);
+        placed.push((record, pose, spot));
+    }
+    Some(placed.into_iter().map(|(r, p, _)| (r, p)).collect())
+}
+
+fn tilt(pose: &Pose) -> f64 {
+    // The canonical y axis (up) against the world's z.
+    let up = pose.rotation * Vector3::y();
+    up.z.clamp(-1.0, 1.0).acos()
+}
+
+/// For each object, the fraction of its pixels visible in the full scene, against a render
+/// with the other objects moved out of view.
+fn visible_fractions(sw: &mut SceneWorld) -> Result<Vec<f64>, GenerateError> {
+    let mut renderer = Renderer::new(&sw.world)?;
+    let (full, _) = renderer.render_instances(&mut sw.world)?;
+    let saved: Vec<f64> = sw.world.data().qpos().to_vec();
+    let mut fractions = Vec::new();
+    for (i, &(_, body)) in sw.bodies.clone().iter().enumerate() {
+        for (j, &adr) in sw.free_qpos.clone().iter().enumerate() {
+            if j != i {
+                // Behind the robot, out of the camera's view.
+                sw.world.data_mut().qpos_mut()[adr] = -10.0 - j as f64;
+            }
+        }
+        sw.world.forward();
+        let (alone, _) = renderer.render_instances(&mut sw.world)?;
+        let count = |img: &[u16]| img.iter().filter(|&&b| b as usize == body).count();
+        let unoccluded = count(&alone);
+        fractions.push(if unoccluded == 0 {
+            0.0
+        } else {
+            count(&full) as f64 / unoccluded as f64
+        });
+        sw.world.data_mut().qpos_mut().copy_from_slice(&saved);
+        sw.world.forward();
+    }
+    Ok(fractions)
+}

@@ -1,0 +1,229 @@
+//! Turning parts into what a person would say: the paper's six prefixes, and several natural
+//! ways to say each part (synonyms, comparatives, locations before or after the noun).
+
+use super::parts::{Anchor, Attribute, Location, Parts, RelationWord};
+use crate::objects::Category;
+use rand::Rng;
+use rand::seq::IndexedRandom;
+
+/// The paper's six instruction prefixes, verbatim: text before and after the object phrase.
+pub const PREFIXES: [(&str, &str); 6] = [
+    ("Please give me ", ""),
+    ("Hand ", " to me"),
+    ("Grasp ", ""),
+    ("Pick ", " to me"),
+    ("Pass me ", ""),
+    ("Give me ", ""),
+];
+/// The prefix that takes an indefinite article ("Please give me a ___").
+const INDEFINITE_PREFIX: usize = 0;
+
+/// Ways to name a category.
+pub fn nouns(category: Category) -> &'static [&'static str] {
+    match category {
+        Category::Bottle => &["bottle", "water bottle"],
+        Category::Bowl => &["bowl"],
+        Category::Mug => &["mug", "cup", "coffee mug"],
+        Category::Can => &["can", "tin"],
+    }
+}
+
+fn colour_words(colour: &str) -> Vec<&str> {
+    match colour {
+        "transparent" => vec!["transparent", "clear", "glass"],
+        "gray" => vec!["gray", "grey"],
+        other => vec![other],
+    }
+}
+
+/// Words for a size attribute, given how many objects of the category are compared.
+fn size_words(attribute: &Attribute, compared: usize) -> Vec<&'static str> {
+    let (plain, comparative, superlative): (&[&str], &[&str], &[&str]) = match attribute {
+        Attribute::Big => (
+            &["big", "large"],
+            &["bigger", "larger"],
+            &["biggest", "largest"],
+        ),
+        Attribute::Small => (&["small", "little"], &["smaller"], &["smallest"]),
+        Attribute::Tall => (&["tall"], &["taller"], &["tallest"]),
+        Attribute::Short => (&["short"], &["shorter"], &["shortest"]),
+        Attribute::Colour(_) => (&[], &[], &[]),
+    };
+    let graded = if compared == 2 {
+        comparative
+    } else {
+        superlative
+    };
+    plain.iter().chain(graded).copied().collect()
+}
+
+fn pick<'a, R: Rng>(rng: &mut R, words: &[&'a str]) -> &'a str {
+    words
+        .choose(rng)
+        .copied()
+        .expect("word lists are not empty")
+}
+
+/// The article "a" or "an" for a word.
+fn indefinite(word: &str) -> &'static str {
+    if word.starts_with(['a', 'e', 'i', 'o', 'u']) {
+        "an"
+    } else {
+        "a"
+    }
+}
+
+/// Words of an attribute in front of a noun.
+fn adjective<R: Rng>(rng: &mut R, attribute: &Attribute, compared: usize) -> String {
+    match attribute {
+        Attribute::Colour(c) => pick(rng, &colour_words(c)).to_string(),
+        other => pick(rng, &size_words(other, compared)).to_string(),
+    }
+}
+
+/// An anchor as a phrase: "the green bottle".
+fn anchor_phrase<R: Rng>(rng: &mut R, anchor: &Anchor) -> String {
+    let noun = pick(rng, nouns(anchor.category));
+    match &anchor.attribute {
+        Some(a) => format!("the {} {noun}", adjective(rng, a, 2)),
+        None => format!("the {noun}"),
+    }
+}
+
+fn plural(noun: &str) -> String {
+    format!("{noun}s")
+}
+
+fn relation_phrase<R: Rng>(rng: &mut R, word: RelationWord, anchors: &[Anchor]) -> String {
+    if word == RelationWord::Between {
+        if anchors[0] == anchors[1] {
+            let noun = pick(rng, nouns(anchors[0].category));
+            let adjective = anchors[0]
+                .attribute
+                .as_ref()
+                .map(|a| format!("{} ", adjective(rng, a, 2)))
+                .unwrap_or_default();
+            return format!("between the two {adjective}{}", plural(noun));
+        }
+        let (a, b) = (
+            anchor_phrase(rng, &anchors[0]),
+            anchor_phrase(rng, &anchors[1]),
+        );
+        return format!("between {a} and {b}");
+    }
+    let a = anchor_phrase(rng, &anchors[0]);
+    let words: &[&str] = match word {
+        RelationWord::Behind => &["behind"],
+        RelationWord::InFrontOf => &["in front of"],
+        RelationWord::LeftOf => &["to the left of", "left of", "on the left of"],
+        RelationWord::RightOf => &["to the right of", "right of", "on the right of"],
+        RelationWord::NextTo => &["next to", "beside", "by"],
+        RelationWord::Between => unreachable!("handled above"),
+    };
+    format!("{} {a}", pick(rng, words))
+}
+
+/// A location either before the noun ("leftmost") or after it ("on the far left").
+fn location_words<R: Rng>(
+    rng: &mut R,
+    location: Location,
+) -> (Option<&'static str>, Option<&'static str>) {
+    let (before, after): (&[&str], &[&str]) = match location {
+        Location::Leftmost => (
+            &["leftmost"],
+            &["on the far left", "furthest to the left", "on the left"],
+        ),
+        Location::Rightmost => (
+            &["rightmost"],
+            &["on the far right", "furthest to the right", "on the right"],
+        ),
+        Location::Middle => (&["middle"], &["in the middle"]),
+        Location::Nearest => (
+            &["nearest", "closest"],
+            &["closest to you", "nearest to you"],
+        ),
+        Location::Farthest => (
+            &["farthest", "furthest"],
+            &["farthest from you", "at the back"],
+        ),
+    };
+    if rng.random_bool(0.5) {
+        (Some(pick(rng, before)), None)
+    } else {
+        (None, Some(pick(rng, after)))
+    }
+}
+
+/// Whether the phrase needs "the" (a location or a graded size makes it definite).
+fn needs_definite(parts: &Parts) -> bool {
+    parts.location.is_some()
+        || matches!(
+            parts.attribute,
+            Some(Attribute::Big | Attribute::Small | Attribute::Tall | Attribute::Short)
+        )
+}
+
+/// The whole instruction for `parts`; `compared` is how many objects of the target's category
+/// the scene has (for "bigger" vs "biggest").
+pub fn sentence<R: Rng>(rng: &mut R, parts: &Parts, compared: usize) -> String {
+    let prefix = if needs_definite(parts) {
+        rng.random_range(1..PREFIXES.len())
+    } else {
+        rng.random_range(0..PREFIXES.len())
+    };
+    let noun = pick(rng, nouns(parts.category));
+    let mut before = Vec::new();
+    let mut after = Vec::new();
+    if let Some(location) = parts.location {
+        let (b, a) = location_words(rng, location);
+        before.extend(b.map(String::from));
+        after.extend(a.map(String::from));
+    }
+    if let Some(attribute) = &parts.attribute {
+        before.push(adjective(rng, attribute, compared));
+    }
+    if let Some(relation) = &parts.relation {
+        after.push(relation_phrase(rng, relation.word, &relation.anchors));
+    }
+    let mut words: Vec<String> = before;
+    words.push(noun.to_string());
+    words.extend(after);
+    let core = words.join(" ");
+    let article = if prefix == INDEFINITE_PREFIX {
+        indefinite(&core)
+    } else {
+        "the"
+    };
+    let (start, end) = PREFIXES[prefix];
+    format!("{start}{article} {core}{end}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn definite_parts_never_take_the_indefinite_prefix() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut parts = Parts::category(Category::Mug);
+        parts.location = Some(Location::Leftmost);
+        for _ in 0..50 {
+            let s = sentence(&mut rng, &parts, 3);
+            assert!(!s.starts_with("Please give me a"), "{s}");
+        }
+    }
+
+    #[test]
+    fn the_indefinite_prefix_takes_a_or_an() {
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let mut parts = Parts::category(Category::Bowl);
+        parts.attribute = Some(Attribute::Colour("orange".into()));
+        let seen: Vec<String> = (0..60).map(|_| sentence(&mut rng, &parts, 2)).collect();
+        assert!(
+            seen.iter().any(|s| s == "Please give me an orange bowl"),
+            "{seen:?}"
+        );
+    }
+}

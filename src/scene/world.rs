@@ -1,0 +1,128 @@
+//! A scene made into a MuJoCo world: the table with the scene's look, Baxter at home, the
+//! camera at its true pose, and the objects at their poses.
+
+use super::file::{SceneCamera, SceneFile};
+use crate::geometry::{CameraPose, Intrinsics, Pose};
+use crate::objects::{Library, LibraryError, ObjectRecord, object_body};
+use crate::robot::{Baxter, add_baxter};
+use crate::sim::{Appearance, CameraRig, RenderQuality, SimError, World, WorldBuilder};
+use mujoco_rs::prelude::*;
+use std::path::Path;
+
+/// Why a scene could not be made into a world.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneWorldError {
+    /// An object's files could not be read.
+    #[error(transparent)]
+    Library(#[from] LibraryError),
+    /// MuJoCo refused the model or a name is missing.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+}
+
+/// A scene's world and where its parts are in MuJoCo.
+pub struct SceneWorld {
+    /// The world.
+    pub world: World,
+    /// Baxter's handles.
+    pub baxter: Baxter,
+    /// Scene object ids and their MuJoCo body ids, in scene order.
+    pub bodies: Vec<(String, usize)>,
+    /// qpos address of each object's free joint, in scene order.
+    pub free_qpos: Vec<usize>,
+}
+
+impl SceneWorld {
+    /// The MuJoCo body id of scene object `id`.
+    pub fn body(&self, id: &str) -> Option<usize> {
+        self.bodies.iter().find(|(i, _)| i == id).map(|&(_, b)| b)
+    }
+
+    /// The pose of scene object `index` now.
+    pub fn object_pose(&self, index: usize) -> Pose {
+        let q = &self.world.data().qpos()[self.free_qpos[index]..self.free_qpos[index] + 7];
+        Pose::from(&crate::geometry::PoseRecord {
+            position: [q[0], q[1], q[2]],
+            quaternion_wxyz: [q[3], q[4], q[5], q[6]],
+        })
+    }
+}
+
+/// The camera rig of a scene.
+pub fn scene_camera(camera: &SceneCamera) -> CameraRig {
+    CameraRig {
+        intrinsics: Intrinsics::D415_640X480,
+        actual: CameraPose {
+            world_from_camera: Pose::from(&camera.actual),
+        },
+        calibrated: CameraPose {
+            world_from_camera: Pose::from(&camera.calibrated),
+        },
+    }
+}
+
+/// Builds the world of `objects` (scene id, record, pose) with `camera` and `appearance`,
+/// Baxter at home.
+pub fn assemble(
+    lib_dir: &Path,
+    objects: &[(String, &ObjectRecord, Pose)],
+    camera: CameraRig,
+    appearance: Appearance,
+    quality: RenderQuality,
+) -> Result<SceneWorld, SceneWorldError> {
+    let mut builder = WorldBuilder::tabletop(quality);
+    builder.set_camera(camera).set_appearance(appearance);
+    add_baxter(&mut builder);
+    for (id, record, pose) in objects {
+        let (assets, body) = object_body(lib_dir, record, id, pose)?;
+        assets.into_iter().for_each(|a| {
+            builder.add_asset(a);
+        });
+        builder.add_body(body);
+    }
+    let mut world = builder.build()?;
+    let baxter = Baxter::find(&world)?;
+    baxter.reset_home(&mut world);
+    let mut bodies = Vec::new();
+    let mut free_qpos = Vec::new();
+    for (id, _, _) in objects {
+        bodies.push((id.clone(), world.body_id(id)?));
+        let joint = world
+            .model()
+            .name_to_id(MjtObjBase::mjOBJ_JOINT, &format!("{id}_free"))
+            .ok_or_else(|| SimError::UnknownName {
+                kind: "joint",
+                name: format!("{id}_free"),
+            })?;
+        free_qpos.push(world.model().jnt_qposadr()[joint] as usize);
+    }
+    Ok(SceneWorld {
+        world,
+        baxter,
+        bodies,
+        free_qpos,
+    })
+}
+
+/// The world of a loaded scene, objects at their settled poses.
+pub fn scene_world(
+    scene: &SceneFile,
+    library: &Library,
+    lib_dir: &Path,
+    quality: RenderQuality,
+) -> Result<SceneWorld, SceneWorldError> {
+    let records = scene.records(library);
+    let objects: Vec<(String, &ObjectRecord, Pose)> = scene
+        .objects
+        .iter()
+        .zip(records)
+        .map(|(o, r)| (o.id.clone(), r, Pose::from(&o.pose)))
+        .collect();
+    assemble(
+        lib_dir,
+        &objects,
+        scene_camera(&scene.camera),
+        scene.appearance,
+        quality,
+    )
+}

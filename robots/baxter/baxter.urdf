@@ -5,7 +5,9 @@
      Rethink's electric gripper, set up as in Cheang et al. (ICRA 2022): left fingers close
      0-2.5 cm, right 2-6 cm. Each finger link's frame sits on its pad's inner face, so the
      opening between the pads is 2 x (finger joint origin |y| + joint position); the r finger
-     mimics the l finger, as one motor drives both through the real gripper's gearing. -->
+     mimics the l finger, as one motor drives both through the real gripper's gearing. Both
+     grippers carry the narrow (1.725 cm) standard-length fingers, so that a side grasp fits
+     a bottle's neck. -->
 <robot name="baxter">
   <material name="rethink_red"><color rgba="0.55 0.08 0.07 1"/></material>
   <material name="dark_grey"><color rgba="0.18 0.18 0.2 1"/></material>
@@ -283,25 +285,25 @@
     <inertial>
       <origin xyz="0 0.007 0.0375" rpy="0 0 0"/>
       <mass value="0.02"/>
-      <inertia ixx="9.481667e-06" ixy="0" ixz="0" iyy="1.4422168e-05" iyz="0" izz="5.153835e-06"/>
+      <inertia ixx="9.481667e-06" ixy="0" ixz="0" iyy="9.870937e-06" iyz="0" izz="6.02604e-07"/>
     </inertial>
     <visual>
       <origin xyz="0 0.007 0.0375" rpy="0 0 0"/>
-      <geometry><box size="0.05503 0.008 0.075"/></geometry>
+      <geometry><box size="0.01725 0.008 0.075"/></geometry>
       <material name="steel"/>
     </visual>
     <collision>
       <origin xyz="0 0.007 0.0375" rpy="0 0 0"/>
-      <geometry><box size="0.05503 0.008 0.075"/></geometry>
+      <geometry><box size="0.01725 0.008 0.075"/></geometry>
     </collision>
     <visual>
       <origin xyz="0 0.0015 0.06" rpy="0 0 0"/>
-      <geometry><box size="0.05503 0.003 0.03"/></geometry>
+      <geometry><box size="0.01725 0.003 0.03"/></geometry>
       <material name="pad_black"/>
     </visual>
     <collision>
       <origin xyz="0 0.0015 0.06" rpy="0 0 0"/>
-      <geometry><box size="0.05503 0.003 0.03"/></geometry>
+      <geometry><box size="0.01725 0.003 0.03"/></geometry>
     </collision>
   </link>
   <joint name="right_gripper_l_finger" type="prismatic">
@@ -315,25 +317,25 @@
     <inertial>
       <origin xyz="0 0.007 0.0375" rpy="0 0 0"/>
       <mass value="0.02"/>
-      <inertia ixx="9.481667e-06" ixy="0" ixz="0" iyy="1.4422168e-05" iyz="0" izz="5.153835e-06"/>
+      <inertia ixx="9.481667e-06" ixy="0" ixz="0" iyy="9.870937e-06" iyz="0" izz="6.02604e-07"/>
     </inertial>
     <visual>
       <origin xyz="0 0.007 0.0375" rpy="0 0 0"/>
-      <geometry><box size="0.05503 0.008 0.075"/></geometry>
+      <geometry><box size="0.01725 0.008 0.075"/></geometry>
       <material name="steel"/>
     </visual>
     <collision>
       <origin xyz="0 0.007 0.0375" rpy="0 0 0"/>
-      <geometry><box size="0.05503 0.008 0.075"/></geometry>
+      <geometry><box size="0.01725 0.008 0.075"/></geometry>
     </collision>
     <visual>
       <origin xyz="0 0.0015 0.06" rpy="0 0 0"/>
-      <geometry><box size="0.05503 0.003 0.03"/></geometry>
+      <geometry><box size="0.01725 0.003 0.03"/></geometry>
       <material name="pad_black"/>
     </visual>
     <collision>
       <origin xyz="0 0.0015 0.06" rpy="0 0 0"/>
-      <geometry><box size="0.05503 0.003 0.03"/></geometry>
+      <geometry><box size="0.01725 0.003 0.03"/></geometry>
     </collision>
   </link>
   <joint name="right_gripper_r_finger" type="prismatic">

@@ -34,9 +34,38 @@ enum Command {
     /// reachability map.
     #[command(subcommand)]
     Robot(RobotCommand),
+    /// Run the grasping benchmark: every scene × instruction × method, judged in MuJoCo; writes
+    /// episodes.csv, summary.csv, table.md/table.csv (the paper's Table IV) and run.json.
+    Bench(BenchArgs),
     /// The benchmark scenes: generate them from seeds, or draw one with its instructions.
     #[command(subcommand)]
     Scenes(ScenesCommand),
+}
+
+#[derive(Args, Debug)]
+struct BenchArgs {
+    /// Folder of scene_*.json files.
+    #[arg(long, default_value = "scenes")]
+    scenes: PathBuf,
+    /// Object library folder.
+    #[arg(long, default_value = "objects")]
+    objects: PathBuf,
+    /// Methods to run (repeat the option; default: all). `oracle`: ground-truth grounding and
+    /// pose into the 6-DoF planner; `ingress-oracle`: ground-truth 2D box into the INGRESS-style
+    /// top-down planner.
+    #[arg(long = "method")]
+    methods: Vec<String>,
+    /// Output folder (default: results/<UTC timestamp>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads; scenes run in parallel and results do not depend on it (default: all
+    /// cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Also write a PNG per episode (the planned grasp on the camera image, and the top of the
+    /// lift) under OUT/images/.
+    #[arg(long)]
+    images: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -222,6 +251,7 @@ impl Cli {
             Command::Render(args) => render(args),
             Command::Encode(args) => encode(args),
             Command::Objects(ObjectsCommand::Generate(args)) => generate_objects(args),
+            Command::Bench(args) => bench(args),
             Command::Scenes(ScenesCommand::Generate(args)) => generate_scenes(args),
             Command::Scenes(ScenesCommand::Show(args)) => show_scene(args),
             Command::Robot(RobotCommand::Fk(args)) => robot_fk(args),
@@ -471,5 +501,59 @@ fn show_scene(args: ScenesShowArgs) -> Result<()> {
     let out = args.out.unwrap_or_else(|| args.file.with_extension("png"));
     imaging::write_rgb_png(&out, sheet.width, sheet.height, &sheet.rgb)?;
     println!("wrote {}", out.display());
+    Ok(())
+}
+
+fn bench(args: BenchArgs) -> Result<()> {
+    use langgrasp::bench;
+    let methods = if args.methods.is_empty() {
+        bench::METHODS.to_vec()
+    } else {
+        args.methods
+            .iter()
+            .map(|m| bench::method(m).map_err(|e| anyhow::anyhow!("--method: {e}")))
+            .collect::<Result<Vec<_>>>()?
+    };
+    let jobs = args.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
+    if jobs == 0 {
+        anyhow::bail!("--jobs 0: give at least one worker");
+    }
+    let out = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("results").join(bench::run::utc_timestamp()));
+    let options = bench::BenchOptions {
+        scenes_dir: args.scenes,
+        objects_dir: args.objects,
+        methods,
+        out,
+        jobs,
+        images: args.images,
+        command: std::env::args().collect::<Vec<_>>().join(" "),
+    };
+    let library = objects::Library::load(&options.objects_dir)?;
+    let scenes = bench::run::load_scenes(&options.scenes_dir, &library)?;
+    let total = bench::run::episode_count(&scenes, &options.methods);
+    let bar = indicatif::ProgressBar::new(total as u64).with_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} episodes [{elapsed_precise} elapsed, ~{eta} left]",
+        )
+        .expect("valid template"),
+    );
+    let result = bench::run_bench(&options, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    print!(
+        "{}",
+        std::fs::read_to_string(options.out.join("summary.csv"))?
+    );
+    println!(
+        "{} episodes in {:.1} s; wrote {}",
+        result.episodes.len(),
+        result.wall_s,
+        options.out.display()
+    );
     Ok(())
 }

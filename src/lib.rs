@@ -8,9 +8,12 @@
 //! and what they share: [`geometry`] (frames, intrinsics, back-projection), [`imaging`] (PNG
 //! output) and [`native`] (finding the fetched native libraries).
 
+pub mod bench;
 pub mod files;
 pub mod geometry;
+pub mod grasp;
 pub mod imaging;
+pub mod metrics;
 pub mod native;
 pub mod objects;
 pub mod perception;

@@ -52,6 +52,28 @@ impl Canvas {
         }
     }
 
+    /// Draws a line `thickness` pixels wide from (x0, y0) to (x1, y1) (clipped to the canvas).
+    pub fn line(&mut self, from: (f64, f64), to: (f64, f64), thickness: u32, colour: [u8; 3]) {
+        let steps = (to.0 - from.0)
+            .abs()
+            .max((to.1 - from.1).abs())
+            .ceil()
+            .max(1.0) as usize;
+        let r = thickness as i64 / 2;
+        for i in 0..=steps {
+            let t = i as f64 / steps as f64;
+            let (x, y) = (from.0 + t * (to.0 - from.0), from.1 + t * (to.1 - from.1));
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    let (px, py) = (x.round() as i64 + dx, y.round() as i64 + dy);
+                    if px >= 0 && py >= 0 {
+                        self.put(px as u32, py as u32, colour);
+                    }
+                }
+            }
+        }
+    }
+
     /// Draws `text` with its top-left corner at (x, y).
     pub fn text(&mut self, x: u32, y: u32, scale: u32, text: &str, colour: [u8; 3]) {
         font::rasterize(text, x, y, scale, |px, py| self.put(px, py, colour));

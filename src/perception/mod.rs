@@ -1,7 +1,10 @@
 //! Perception: what the robot makes of the camera image and the instruction.
 //!
-//! For now the language encoder; the grounding and pose stages come with their issues.
+//! - [`stages`]: the grounding and pose stage traits, their inputs and outputs, and the oracle
+//!   implementations;
+//! - [`language`]: the sentence encoder (tokenizers + MiniLM through ort).
 
 pub mod language;
+pub mod stages;
 
 pub use language::{TextEncoder, TokenFeatures};

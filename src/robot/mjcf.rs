@@ -23,13 +23,16 @@ pub const FINGER_KV: f64 = 40.0;
 /// Reflected mass of the finger drive, kg.
 pub const FINGER_ARMATURE: f64 = 0.1;
 /// Finger pads: rubber-like sliding, torsional and rolling friction.
-pub const PAD_FRICTION: [f64; 3] = [1.5, 0.02, 0.0001];
+pub const PAD_FRICTION: [f64; 3] = [1.5, 0.02, 0.01];
 /// Pad contacts are stiffer than the default (time constant at 2 time steps, critical damping).
 pub const PAD_SOLREF: [f64; 2] = [0.004, 1.0];
 /// Pad contact impedance.
 pub const PAD_SOLIMP: [f64; 5] = [0.95, 0.99, 0.001, 0.5, 2.0];
+/// Pad contacts take the pads' parameters whatever they touch (MuJoCo's geom priority), so that
+/// thin walls do not go soft under the squeeze.
+pub const PAD_PRIORITY: u32 = 1;
 /// Pads resist twisting as well as sliding (torsional friction).
-pub const PAD_CONDIM: u32 = 4;
+pub const PAD_CONDIM: u32 = 6;
 /// Robot geoms collide with the world (table, objects) but not with each other: contype 2
 /// never matches conaffinity 1 between two robot geoms.
 const ROBOT_CONTYPE: u32 = 2;
@@ -209,6 +212,7 @@ fn link_geoms(spec: &LinkSpec) -> Vec<Element> {
             g.set("solref", crate::sim::mjcf::join(&PAD_SOLREF));
             g.set("solimp", crate::sim::mjcf::join(&PAD_SOLIMP));
             g.set("condim", PAD_CONDIM);
+            g.set("priority", PAD_PRIORITY);
         }
         g
     });

@@ -39,10 +39,11 @@ pub const SETTLE_S: f64 = 1.0;
 pub const MIN_VISIBLE: f64 = 0.6;
 /// A settled object may lean at most this much, radians.
 pub const MAX_TILT_RAD: f64 = 0.087;
-/// Calibration error of the camera: σ of the position per axis, metres.
-pub const CAMERA_POSITION_SIGMA_M: f64 = 0.004;
-/// Calibration error of the camera: σ of the rotation per axis, radians (0.3°).
-pub const CAMERA_ROTATION_SIGMA_RAD: f64 = 0.005_236;
+/// Calibration error of the camera: σ of the position per axis, metres (a good hand-eye
+/// calibration; together with the rotation, about 4 mm at the table).
+pub const CAMERA_POSITION_SIGMA_M: f64 = 0.002;
+/// Calibration error of the camera: σ of the rotation per axis, radians (0.1°).
+pub const CAMERA_ROTATION_SIGMA_RAD: f64 = 0.001_745;
 const PLACEMENT_TRIES: usize = 400;
 const SCENE_TRIES: usize = 40;
 

@@ -16,5 +16,6 @@ pub use profile::{ProfileError, RenderProfile, physics_steps_per_second, profile
 pub use render::{Frame, NO_INSTANCE, PassTimings, RenderError, RenderTimings, Renderer};
 pub use sensor::{DepthSensor, axial_sigma, transparent_geoms};
 pub use world::{
-    Appearance, FLOOR_Z, RenderQuality, SimError, TABLE, TIMESTEP, Table, World, WorldBuilder,
+    Appearance, FLOOR_Z, RenderQuality, SimError, Snapshot, TABLE, TIMESTEP, Table, World,
+    WorldBuilder,
 };

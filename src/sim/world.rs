@@ -296,6 +296,15 @@ impl WorldBuilder {
     }
 }
 
+/// A saved simulation state (time restarts at zero on restore).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Snapshot {
+    qpos: Vec<f64>,
+    qvel: Vec<f64>,
+    ctrl: Vec<f64>,
+    act: Vec<f64>,
+}
+
 /// A compiled world: the constant model and its changing state (MuJoCo's split).
 pub struct World {
     model: Arc<MjModel>,
@@ -381,6 +390,27 @@ impl World {
             self.data.step();
         }
         self.check_stable()
+    }
+
+    /// The state to come back to: positions, velocities, controls and time.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            qpos: self.data.qpos().to_vec(),
+            qvel: self.data.qvel().to_vec(),
+            ctrl: self.data.ctrl().to_vec(),
+            act: self.data.act().to_vec(),
+        }
+    }
+
+    /// Returns to a snapshot with fresh solver state (warm starts cleared), so that what follows
+    /// does not depend on what ran before: the same snapshot always gives the same future.
+    pub fn restore(&mut self, snapshot: &Snapshot) {
+        self.data = MjData::new(self.model.clone());
+        self.data.qpos_mut().copy_from_slice(&snapshot.qpos);
+        self.data.qvel_mut().copy_from_slice(&snapshot.qvel);
+        self.data.ctrl_mut().copy_from_slice(&snapshot.ctrl);
+        self.data.act_mut().copy_from_slice(&snapshot.act);
+        self.data.forward();
     }
 
     /// Recomputes positions and contacts for the current state without advancing time.

@@ -1,0 +1,264 @@
+//! The benchmark's tables from its episodes: episodes.csv, summary.csv, and the paper's
+//! Table IV layout (per scene × per category L_Auc and G_Suc) as table.md and table.csv.
+
+use super::episode::EpisodeRecord;
+use crate::metrics::rate_percent;
+use std::fmt::Write;
+
+/// Categories in table order (the scenes' three).
+pub const TABLE_CATEGORIES: [&str; 3] = ["bottle", "bowl", "mug"];
+
+/// Counts of one cell.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Tally {
+    /// Episodes.
+    pub episodes: usize,
+    /// Localized ones.
+    pub localized: usize,
+    /// Grasped ones.
+    pub grasped: usize,
+}
+
+impl Tally {
+    /// Tally of the episodes for which `keep` holds.
+    pub fn of<'a>(
+        episodes: impl IntoIterator<Item = &'a EpisodeRecord>,
+        keep: impl Fn(&EpisodeRecord) -> bool,
+    ) -> Tally {
+        episodes
+            .into_iter()
+            .filter(|e| keep(e))
+            .fold(Tally::default(), |t, e| Tally {
+                episodes: t.episodes + 1,
+                localized: t.localized + usize::from(e.localized),
+                grasped: t.grasped + usize::from(e.grasped),
+            })
+    }
+
+    /// L_Auc in percent.
+    pub fn l_auc(&self) -> Option<f64> {
+        rate_percent(self.localized, self.episodes)
+    }
+
+    /// G_Suc in percent.
+    pub fn g_suc(&self) -> Option<f64> {
+        rate_percent(self.grasped, self.episodes)
+    }
+}
+
+fn percent(v: Option<f64>) -> String {
+    v.map(|p| format!("{p:.2}")).unwrap_or_default()
+}
+
+/// A CSV field, quoted when it holds a comma, quote or newline.
+pub fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+fn optional(v: Option<f64>, digits: usize) -> String {
+    v.map(|x| format!("{x:.digits$}")).unwrap_or_default()
+}
+
+/// episodes.csv: one row per episode, everything the run decides (and so the same for any
+/// number of jobs); wall-clock timings go to [`timings_csv`].
+pub fn episodes_csv(episodes: &[EpisodeRecord]) -> String {
+    let mut out = String::from(
+        "scene,instruction,type,text,target,category,method,chosen,localized,grasped,failure,detail,arm,feature,position_error_cm,rotation_error_deg,simulated_s\n",
+    );
+    for e in episodes {
+        let fields = [
+            e.scene.clone(),
+            e.instruction.clone(),
+            e.kind.clone(),
+            csv_field(&e.text),
+            e.target.clone(),
+            e.category.clone(),
+            e.method.clone(),
+            e.chosen.clone(),
+            u8::from(e.localized).to_string(),
+            u8::from(e.grasped).to_string(),
+            e.failure.clone(),
+            csv_field(&e.detail),
+            e.arm.clone(),
+            e.feature.clone(),
+            optional(e.position_error_cm, 3),
+            optional(e.rotation_error_deg, 3),
+            format!("{:.3}", e.simulated_s),
+        ];
+        out.push_str(&fields.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// timings.csv: per episode, wall-clock milliseconds of perception + planning and of physics
+/// (0 when the episode replayed an identical plan's run), and the scene frame's render time.
+pub fn timings_csv(episodes: &[EpisodeRecord]) -> String {
+    let mut out = String::from("scene,instruction,method,plan_ms,physics_ms,render_ms\n");
+    for e in episodes {
+        let _ = writeln!(
+            out,
+            "{},{},{},{:.3},{:.3},{:.3}",
+            e.scene, e.instruction, e.method, e.plan_ms, e.physics_ms, e.render_ms
+        );
+    }
+    out
+}
+
+/// The methods in the order they first appear.
+fn methods_of(episodes: &[EpisodeRecord]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for e in episodes {
+        if !out.contains(&e.method) {
+            out.push(e.method.clone());
+        }
+    }
+    out
+}
+
+fn scenes_of(episodes: &[EpisodeRecord]) -> Vec<String> {
+    let mut out: Vec<String> = episodes.iter().map(|e| e.scene.clone()).collect();
+    out.sort();
+    out.dedup();
+    out
+}
+
+/// summary.csv: `method,category,episodes,localized,grasped,l_auc,g_suc` for each category and
+/// `all`.
+pub fn summary_csv(episodes: &[EpisodeRecord]) -> String {
+    let mut out = String::from("method,category,episodes,localized,grasped,l_auc,g_suc\n");
+    for m in methods_of(episodes) {
+        for category in TABLE_CATEGORIES.iter().copied().chain(["all"]) {
+            let t = Tally::of(episodes, |e| {
+                e.method == m && (category == "all" || e.category == category)
+            });
+            let _ = writeln!(
+                out,
+                "{m},{category},{},{},{},{},{}",
+                t.episodes,
+                t.localized,
+                t.grasped,
+                percent(t.l_auc()),
+                percent(t.g_suc())
+            );
+        }
+    }
+    out
+}
+
+/// table.csv: every (method, scene or `all`, category or `all`) cell.
+pub fn table_csv(episodes: &[EpisodeRecord]) -> String {
+    let mut out = String::from("method,scene,category,episodes,localized,grasped,l_auc,g_suc\n");
+    let scenes = scenes_of(episodes);
+    for m in methods_of(episodes) {
+        for scene in scenes.iter().map(String::as_str).chain(["all"]) {
+            for category in TABLE_CATEGORIES.iter().copied().chain(["all"]) {
+                let t = Tally::of(episodes, |e| {
+                    e.method == m
+                        && (scene == "all" || e.scene == scene)
+                        && (category == "all" || e.category == category)
+                });
+                let _ = writeln!(
+                    out,
+                    "{m},{scene},{category},{},{},{},{},{}",
+                    t.episodes,
+                    t.localized,
+                    t.grasped,
+                    percent(t.l_auc()),
+                    percent(t.g_suc())
+                );
+            }
+        }
+    }
+    out
+}
+
+/// table.md: per method, rows of scenes and columns of categories, each cell L_Auc / G_Suc,
+/// as in the paper's Table IV, plus the overall row and column.
+pub fn table_md(episodes: &[EpisodeRecord]) -> String {
+    let mut out = String::from(
+        "# Grasping benchmark: L_Auc / G_Suc (%) per scene and category\n\nL_Auc = localized / episodes, G_Suc = grasped / episodes (DESIGN.md). Empty: no episodes.\n",
+    );
+    let scenes = scenes_of(episodes);
+    for m in methods_of(episodes) {
+        let _ = write!(out, "\n## {m}\n\n| scene |");
+        for c in TABLE_CATEGORIES {
+            let _ = write!(out, " {c} L_Auc | {c} G_Suc |");
+        }
+        out.push_str(" overall L_Auc | overall G_Suc | episodes |\n|---|");
+        out.push_str(&"---:|".repeat(2 * TABLE_CATEGORIES.len() + 3));
+        out.push('\n');
+        for scene in scenes.iter().map(String::as_str).chain(["overall"]) {
+            let _ = write!(out, "| {scene} |");
+            let in_scene =
+                |e: &EpisodeRecord| e.method == m && (scene == "overall" || e.scene == scene);
+            for c in TABLE_CATEGORIES {
+                let t = Tally::of(episodes, |e| in_scene(e) && e.category == c);
+                let _ = write!(out, " {} | {} |", percent(t.l_auc()), percent(t.g_suc()));
+            }
+            let t = Tally::of(episodes, in_scene);
+            let _ = writeln!(
+                out,
+                " {} | {} | {} |",
+                percent(t.l_auc()),
+                percent(t.g_suc()),
+                t.episodes
+            );
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(scene: &str, category: &str, localized: bool, grasped: bool) -> EpisodeRecord {
+        EpisodeRecord {
+            scene: scene.into(),
+            instruction: "i01".into(),
+            kind: "a".into(),
+            text: "Grasp the mug, please".into(),
+            target: "o1".into(),
+            category: category.into(),
+            method: "oracle".into(),
+            chosen: "o1".into(),
+            localized,
+            grasped,
+            failure: String::new(),
+            detail: String::new(),
+            arm: "left".into(),
+            feature: "rim".into(),
+            position_error_cm: None,
+            rotation_error_deg: None,
+            plan_ms: 1.0,
+            physics_ms: 2.0,
+            render_ms: 3.0,
+            simulated_s: 4.0,
+        }
+    }
+
+    #[test]
+    fn summary_counts_per_category_and_overall() {
+        let e = vec![
+            record("scene_01", "mug", true, true),
+            record("scene_01", "mug", true, false),
+            record("scene_02", "bowl", false, false),
+        ];
+        let s = summary_csv(&e);
+        assert!(s.contains("oracle,mug,2,2,1,100.00,50.00\n"), "{s}");
+        assert!(s.contains("oracle,bowl,1,0,0,0.00,0.00\n"), "{s}");
+        assert!(s.contains("oracle,bottle,0,0,0,,\n"), "{s}");
+        assert!(s.contains("oracle,all,3,2,1,66.67,33.33\n"), "{s}");
+    }
+
+    #[test]
+    fn text_with_commas_is_quoted() {
+        let csv = episodes_csv(&[record("scene_01", "mug", true, true)]);
+        assert!(csv.contains(",\"Grasp the mug, please\","), "{csv}");
+    }
+}

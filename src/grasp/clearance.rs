@@ -1,0 +1,233 @@
+//! Whether a gripper can move along its approach without hitting anything the robot knows of:
+//! the table (a fixed part of the cell) and the points the depth camera sees, less those of the
+//! target itself.
+
+use super::PRE_GRASP_M;
+use crate::geometry::{Pose, Vector3};
+use crate::perception::stages::{Estimate, Observation};
+use crate::robot::description::Primitive;
+use crate::robot::grip::backed_off;
+use crate::robot::{ArmChain, ArmJoints, RobotDescription};
+use crate::sim::TABLE;
+
+/// Depth pixels are sampled on this grid for the obstacle cloud.
+pub const CLOUD_STRIDE: u32 = 3;
+/// Points this close above the table top are the table (noise included), metres.
+pub const TABLE_BAND_M: f64 = 0.01;
+/// The target's own points: within its estimated box grown by this much, metres.
+pub const TARGET_MARGIN_M: f64 = 0.015;
+/// Finger tips must stay this far above the table at the grasp, metres.
+pub const TABLE_CLEARANCE_M: f64 = 0.004;
+/// Boxes of the gripper are grown by this much when checking, metres.
+pub const GRIPPER_MARGIN_M: f64 = 0.004;
+/// Steps along the approach at which the gripper is checked, metres.
+pub const SWEEP_STEP_M: f64 = 0.01;
+
+/// An axis-aligned box in the grip frame: (min, max) corners.
+type GripBox = ([f64; 3], [f64; 3]);
+
+/// The gripper's solid parts in the grip frame (z approaching, y closing), open to `opening`:
+/// two fingers (1.7 cm wide, 7.5 cm long, tips 1.5 cm past the grip site) and the gripper
+/// base.
+fn gripper_boxes(opening: f64) -> [GripBox; 3] {
+    let half = opening / 2.0;
+    let finger = |sign: f64| -> GripBox {
+        let (a, b) = (sign * half, sign * (half + 0.011));
+        ([-0.0087, a.min(b), -0.06], [0.0087, a.max(b), 0.015])
+    };
+    [
+        finger(1.0),
+        finger(-1.0),
+        ([-0.025, -0.055, -0.10], [0.025, 0.055, -0.06]),
+    ]
+}
+
+/// The depth points that could be in the way: above the table, outside the target's estimated
+/// box, in the world frame.
+pub fn obstacle_cloud(obs: &Observation, target: Option<&Estimate>) -> Vec<Vector3> {
+    let k = &obs.intrinsics;
+    let mut points = Vec::new();
+    for v in (0..k.height).step_by(CLOUD_STRIDE as usize) {
+        for u in (0..k.width).step_by(CLOUD_STRIDE as usize) {
+            let z = obs.depth_m[v as usize * k.width as usize + u as usize];
+            if !(z > 0.0 && z.is_finite()) {
+                continue;
+            }
+            let p = obs
+                .camera
+                .to_world(&k.unproject(u as f64, v as f64, z as f64))
+                .coords;
+            if p.z < TABLE.top_z + TABLE_BAND_M {
+                continue;
+            }
+            if target.is_some_and(|e| inside_box(e, &p, TARGET_MARGIN_M)) {
+                continue;
+            }
+            points.push(p);
+        }
+    }
+    points
+}
+
+fn inside_box(e: &Estimate, p: &Vector3, margin: f64) -> bool {
+    let local = e.pose.inverse_transform_point(&(*p).into());
+    (0..3).all(|i| local[i].abs() <= e.size[i] / 2.0 + margin)
+}
+
+/// Why an approach is not clear.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Blocked {
+    /// The finger tips would go into the table.
+    Table,
+    /// Depth points lie in the gripper's way, this far before the grasp (metres).
+    Points {
+        /// Distance before the grasp where the first hit is.
+        at_m: f64,
+    },
+}
+
+/// Checks the gripper, open to `opening`, from the pre-grasp to `grasp` against the table and
+/// `cloud`.
+pub fn approach_clear(grasp: &Pose, opening: f64, cloud: &[Vector3]) -> Result<(), Blocked> {
+    let boxes = gripper_boxes(opening);
+    if fingertip_height(grasp, &boxes) < TABLE.top_z + TABLE_CLEARANCE_M {
+        return Err(Blocked::Table);
+    }
+    let pre = backed_off(grasp, PRE_GRASP_M);
+    sweep_clear(&pre, grasp, opening, cloud)
+}
+
+/// Checks the gripper, open to `opening`, moving in a straight line from `from` to `to`
+/// (orientation of `to`) against `cloud`; a hit reports its distance before `to`.
+pub fn sweep_clear(from: &Pose, to: &Pose, opening: f64, cloud: &[Vector3]) -> Result<(), Blocked> {
+    let boxes = gripper_boxes(opening);
+    let line = to.translation.vector - from.translation.vector;
+    let length = line.norm();
+    let steps = (length / SWEEP_STEP_M).ceil().max(1.0) as usize;
+    for s in 0..=steps {
+        let back = length * s as f64 / steps as f64;
+        let mut pose = *to;
+        if length > 0.0 {
+            pose.translation.vector -= line / length * back;
+        }
+        let inverse = pose.inverse();
+        let hit = cloud.iter().any(|p| {
+            let q = inverse.transform_point(&(*p).into());
+            boxes.iter().any(|(lo, hi)| {
+                (0..3).all(|i| q[i] >= lo[i] - GRIPPER_MARGIN_M && q[i] <= hi[i] + GRIPPER_MARGIN_M)
+            })
+        });
+        if hit {
+            return Err(Blocked::Points { at_m: back });
+        }
+    }
+    Ok(())
+}
+
+/// Arm links are grown by this much when checked against the cloud, metres.
+pub const LINK_MARGIN_M: f64 = 0.01;
+/// Joint-space motions are checked at this many configurations.
+pub const PATH_SAMPLES: usize = 24;
+
+/// Checks the arm's links (their URDF collision shapes, grown by [`LINK_MARGIN_M`]) along a
+/// joint path — piecewise linear through `waypoints` — against `cloud`.
+pub fn arm_path_clear(
+    chain: &ArmChain,
+    waypoints: &[ArmJoints],
+    cloud: &[Vector3],
+) -> Result<(), String> {
+    if cloud.is_empty() || waypoints.is_empty() {
+        return Ok(());
+    }
+    let description = RobotDescription::baxter();
+    let samples = sample_path(waypoints, PATH_SAMPLES);
+    for q in &samples {
+        for (link, pose) in chain.link_poses(q) {
+            let Some(spec) = description.link(link) else {
+                continue;
+            };
+            for shape in &spec.collisions {
+                let frame = pose * shape.origin;
+                let inverse = frame.inverse();
+                if cloud.iter().any(|p| {
+                    inside_shape(
+                        &shape.primitive,
+                        &inverse.transform_point(&(*p).into()).coords,
+                    )
+                }) {
+                    return Err(format!("the {link} would pass through seen points"));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `n` configurations spread evenly (by joint-space length) along a piecewise-linear path.
+fn sample_path(waypoints: &[ArmJoints], n: usize) -> Vec<ArmJoints> {
+    if waypoints.len() == 1 {
+        return waypoints.to_vec();
+    }
+    let trajectory = crate::robot::JointTrajectory::new(waypoints.to_vec(), 1.0, 1.0);
+    (0..=n)
+        .map(|i| {
+            trajectory
+                .sample(trajectory.duration() * i as f64 / n as f64)
+                .0
+        })
+        .collect()
+}
+
+fn inside_shape(p: &Primitive, q: &Vector3) -> bool {
+    let m = LINK_MARGIN_M;
+    match *p {
+        Primitive::Box(size) => (0..3).all(|i| q[i].abs() <= size[i] / 2.0 + m),
+        Primitive::Cylinder { radius, length } => {
+            q.z.abs() <= length / 2.0 + m && q.x * q.x + q.y * q.y <= (radius + m).powi(2)
+        }
+        Primitive::Sphere(r) => q.norm() <= r + m,
+    }
+}
+
+/// The lowest point of the gripper's boxes at `pose`.
+fn fingertip_height(pose: &Pose, boxes: &[GripBox]) -> f64 {
+    let mut lowest = f64::INFINITY;
+    for (lo, hi) in boxes {
+        for corner in 0..8 {
+            let c = Vector3::new(
+                if corner & 1 == 0 { lo[0] } else { hi[0] },
+                if corner & 2 == 0 { lo[1] } else { hi[1] },
+                if corner & 4 == 0 { lo[2] } else { hi[2] },
+            );
+            lowest = lowest.min(pose.transform_point(&c.into()).z);
+        }
+    }
+    lowest
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::grip::top_down;
+
+    #[test]
+    fn a_point_between_the_fingers_is_clear_and_one_under_a_finger_is_not() {
+        let grasp = top_down(Vector3::new(0.6, 0.0, TABLE.top_z + 0.05), 0.0);
+        // Between the pads (the target's place).
+        assert!(
+            approach_clear(&grasp, 0.025, &[Vector3::new(0.6, 0.0, TABLE.top_z + 0.05)]).is_ok()
+        );
+        // Under the +y finger, 4 cm above the grasp: the finger sweeps through it.
+        let p = Vector3::new(0.6, 0.018, TABLE.top_z + 0.09);
+        assert!(matches!(
+            approach_clear(&grasp, 0.025, &[p]),
+            Err(Blocked::Points { .. })
+        ));
+    }
+
+    #[test]
+    fn fingers_may_not_reach_into_the_table() {
+        let grasp = top_down(Vector3::new(0.6, 0.0, TABLE.top_z + 0.01), 0.0);
+        assert_eq!(approach_clear(&grasp, 0.025, &[]), Err(Blocked::Table));
+    }
+}

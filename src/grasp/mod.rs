@@ -1,0 +1,112 @@
+//! Grasping: planners that turn what perception gives (a box and depth, or a category-level
+//! pose and size) into a grasp for one of Baxter's arms, and the execution and judging of it in
+//! MuJoCo.
+//!
+//! - [`GraspPlanner`]: the planner stage; [`SixDofPlanner`] (category-aware, from an estimate)
+//!   and [`IngressPlanner`] (top-down, from a 2D box);
+//! - [`clearance`]: the approach checked against the table and the depth cloud;
+//! - [`execute`]: pre-grasp → approach → close → lift → hold, through the actuators only;
+//! - [`judge`]: the success rule of DESIGN.md, in one place.
+
+pub mod clearance;
+pub mod execute;
+pub mod ingress;
+pub mod judge;
+pub mod six_dof;
+
+pub use execute::{Execution, execute};
+pub use ingress::IngressPlanner;
+pub use judge::{Failure, LiftJudge};
+pub use six_dof::SixDofPlanner;
+
+use crate::geometry::Pose;
+use crate::perception::stages::{Estimate, Grounding, Observation};
+use crate::robot::{Arm, ArmJoints};
+
+/// Pre-grasps stand this far back along the approach, metres.
+pub const PRE_GRASP_M: f64 = 0.10;
+/// The lift after closing, metres (DESIGN.md: the judge wants 10 cm of it held).
+pub const LIFT_M: f64 = 0.15;
+/// The arm comes from home to this far above the pre-grasp, then descends straight to it.
+pub const ABOVE_M: f64 = 0.15;
+
+/// A grasp ready to execute: where the grip site goes, how it gets there, and how far the
+/// fingers open.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraspPlan {
+    /// The arm (and so the gripper).
+    pub arm: Arm,
+    /// What is grasped: `body`, `neck`, `rim`, `handle`, `centre`.
+    pub feature: String,
+    /// Grip-site pose at the grasp.
+    pub grasp: Pose,
+    /// Joint angles at the pre-grasp.
+    pub pre_grasp: ArmJoints,
+    /// Joint path of the straight descent from above the pre-grasp to it.
+    pub descent: Vec<ArmJoints>,
+    /// Joint path of the straight approach, pre-grasp to grasp.
+    pub approach: Vec<ArmJoints>,
+    /// Joint path of the straight lift.
+    pub lift: Vec<ArmJoints>,
+    /// Joint angles above the pre-grasp that the arm passes through from home.
+    pub above: ArmJoints,
+    /// Pad-to-pad opening while approaching, metres.
+    pub opening: f64,
+}
+
+/// Why no grasp was planned.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// The planner needs an input the method does not provide.
+    #[error("the {planner} planner needs {what}")]
+    MissingInput {
+        /// Planner name.
+        planner: &'static str,
+        /// What is missing.
+        what: &'static str,
+    },
+    /// No gripper fits any grasp feature.
+    #[error("no gripper fits: {0}")]
+    NoFit(String),
+    /// Every candidate failed; the reasons of the first few.
+    #[error("no candidate works ({tried} tried): {reasons}")]
+    NoCandidate {
+        /// Candidates tried.
+        tried: usize,
+        /// Whether every candidate failed for reach (IK), not for collisions.
+        unreachable: bool,
+        /// Reasons, `;`-separated.
+        reasons: String,
+    },
+}
+
+impl PlanError {
+    /// Whether the failure is one of reach (IK), as opposed to collision or fit.
+    pub fn is_unreachable(&self) -> bool {
+        matches!(
+            self,
+            PlanError::NoCandidate {
+                unreachable: true,
+                ..
+            }
+        )
+    }
+}
+
+/// What a planner may use: the observation, the grounding, and the estimate when the method has
+/// a pose stage.
+#[derive(Clone, Copy, Debug)]
+pub struct PlanInput<'a> {
+    /// The sensor frame and calibrated camera.
+    pub observation: &'a Observation<'a>,
+    /// Stage 1's output.
+    pub grounding: &'a Grounding,
+    /// Stage 2's output, if the method has one.
+    pub estimate: Option<&'a Estimate>,
+}
+
+/// The grasp-planning stage.
+pub trait GraspPlanner {
+    /// A grasp for the grounded target.
+    fn plan(&self, input: &PlanInput) -> Result<GraspPlan, PlanError>;
+}

@@ -1,0 +1,310 @@
+//! The category-aware 6-DoF planner: grasp candidates from the estimated pose and size alone
+//! (a bottle by its body or neck from the side, a bowl by its rim, a mug by its rim or
+//! handle), ranked by preference and kept only when the gripper fits, IK reaches the
+//! pre-grasp, the straight approach and the lift, and the approach is clear.
+
+use super::clearance::{Blocked, approach_clear, arm_path_clear, obstacle_cloud, sweep_clear};
+use super::{ABOVE_M, GraspPlan, GraspPlanner, LIFT_M, PRE_GRASP_M, PlanError, PlanInput};
+use crate::geometry::{Pose, Vector3};
+use crate::objects::Category;
+use crate::perception::stages::Estimate;
+use crate::robot::grip::{backed_off, grip_pose, side, top_down};
+use crate::robot::{
+    Arm, ArmChain, ArmJoints, DampedLeastSquares, IkSolver, home, opening_range, solve_path,
+    straight_line,
+};
+
+/// Category priors for the parts a size estimate cannot show (metres): a bottle's neck…
+pub const NECK_DIAMETER_PRIOR: f64 = 0.026;
+/// …the wall thickness at a rim…
+pub const RIM_THICKNESS_PRIOR: f64 = 0.005;
+/// …and a mug handle's bar.
+pub const HANDLE_BAR_PRIOR: f64 = 0.010;
+/// A rim is pinched this far below its top (the grip site is at the pads' centre).
+pub const RIM_DEPTH_M: f64 = 0.014;
+/// A neck is held this far below the bottle's top (under the cap's lip).
+pub const NECK_BELOW_TOP_M: f64 = 0.024;
+/// A body is held at this fraction of the height from the bottom.
+pub const BODY_HEIGHT_FRACTION: f64 = 0.3;
+/// A bowl's wall curves inward below its rim, so bowl rim pinches lean their finger tips toward
+/// the bowl's centre by these angles (radians, most preferred first); a mug's wall is upright.
+pub const BOWL_RIM_TILTS: [f64; 3] = [0.45, 0.25, 0.0];
+/// Rim grasps keep this far (radians) from a mug's handle.
+pub const HANDLE_KEEPOUT_RAD: f64 = 0.9;
+/// Side-grasp headings tried, relative to the line from the shoulder (radians).
+const HEADING_OFFSETS: [f64; 5] = [0.0, -0.4, 0.4, -0.8, 0.8];
+/// Rim angles tried, relative to the direction of the arm's shoulder (radians).
+const RIM_OFFSETS: [f64; 9] = [0.0, -0.4, 0.4, -0.8, 0.8, -1.2, 1.2, -1.6, 1.6];
+/// Finger yaws tried for top-down grasps of a symmetric part.
+const YAWS: [f64; 4] = [0.0, 0.785, 1.571, 2.356];
+/// Reasons kept in a failure message.
+const REASONS_KEPT: usize = 4;
+
+/// One grasp to try.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Candidate {
+    /// Feature name.
+    pub feature: &'static str,
+    /// Arm.
+    pub arm: Arm,
+    /// Grip-site pose.
+    pub grasp: Pose,
+    /// Opening while approaching.
+    pub opening: f64,
+}
+
+/// The category-aware planner.
+#[derive(Clone, Debug, Default)]
+pub struct SixDofPlanner {
+    solver: DampedLeastSquares,
+}
+
+impl GraspPlanner for SixDofPlanner {
+    fn plan(&self, input: &PlanInput) -> Result<GraspPlan, PlanError> {
+        let estimate = input.estimate.ok_or(PlanError::MissingInput {
+            planner: "6-DoF",
+            what: "a pose estimate",
+        })?;
+        let candidates = candidates(estimate);
+        if candidates.is_empty() {
+            return Err(PlanError::NoFit(format!(
+                "no feature of the {} (size {:.1} × {:.1} × {:.1} cm) fits either gripper",
+                estimate.category.name(),
+                estimate.size[0] * 100.0,
+                estimate.size[1] * 100.0,
+                estimate.size[2] * 100.0
+            )));
+        }
+        let cloud = obstacle_cloud(input.observation, Some(estimate));
+        let mut reasons = Vec::new();
+        let mut unreachable = true;
+        for c in &candidates {
+            match self.check(c, &cloud) {
+                Ok(plan) => return Ok(plan),
+                Err((reason, reach)) => {
+                    unreachable &= reach;
+                    if reasons.len() < REASONS_KEPT {
+                        reasons.push(format!("{} ({:?} arm): {reason}", c.feature, c.arm));
+                    }
+                }
+            }
+        }
+        Err(PlanError::NoCandidate {
+            tried: candidates.len(),
+            unreachable,
+            reasons: reasons.join("; "),
+        })
+    }
+}
+
+impl SixDofPlanner {
+    /// Makes the plan for candidate `c`, or says why not (and whether for reach).
+    fn check(&self, c: &Candidate, cloud: &[Vector3]) -> Result<GraspPlan, (String, bool)> {
+        let pre = backed_off(&c.grasp, PRE_GRASP_M);
+        approach_clear(&c.grasp, c.opening, cloud)
+            .and_then(|()| sweep_clear(&raised(&pre), &pre, c.opening, cloud))
+            .map_err(|b| {
+                let why = match b {
+                    Blocked::Table => "the fingers would hit the table".to_string(),
+                    Blocked::Points { at_m } => {
+                        format!(
+                            "something is in the way {:.0} cm before the grasp",
+                            at_m * 100.0
+                        )
+                    }
+                };
+                (why, false)
+            })?;
+        let plan = plan_motion(&self.solver, c).map_err(|why| (why, true))?;
+        let chain = ArmChain::baxter(c.arm);
+        let motion: Vec<ArmJoints> = std::iter::once(home(c.arm))
+            .chain(plan.descent.iter().copied())
+            .collect();
+        arm_path_clear(&chain, &motion, cloud).map_err(|why| (why, false))?;
+        Ok(plan)
+    }
+}
+
+/// `pose` raised by [`ABOVE_M`].
+pub fn raised(pose: &Pose) -> Pose {
+    let mut p = *pose;
+    p.translation.vector.z += ABOVE_M;
+    p
+}
+
+/// Solves the motion of a candidate: above and pre-grasp from home, the straight approach and
+/// the lift.
+pub fn plan_motion(solver: &dyn IkSolver, c: &Candidate) -> Result<GraspPlan, String> {
+    let chain = ArmChain::baxter(c.arm);
+    let start = home(c.arm);
+    let pre = backed_off(&c.grasp, PRE_GRASP_M);
+    let above = raised(&pre);
+    let q_pre = solver
+        .solve(&chain, &pre, &start)
+        .map_err(|e| format!("pre-grasp: {e}"))?;
+    let q_above = solver
+        .solve(&chain, &above, &q_pre)
+        .map_err(|e| format!("above the pre-grasp: {e}"))?;
+    let descent = solve_path(&chain, solver, &q_above, &straight_line(&above, &pre))
+        .map_err(|e| format!("descent: {e}"))?;
+    let q_pre = *descent.last().expect("paths have waypoints");
+    let approach = solve_path(&chain, solver, &q_pre, &straight_line(&pre, &c.grasp))
+        .map_err(|e| format!("approach: {e}"))?;
+    let mut lifted = c.grasp;
+    lifted.translation.vector.z += LIFT_M;
+    let at_grasp = *approach.last().expect("paths have waypoints");
+    let lift = solve_path(&chain, solver, &at_grasp, &straight_line(&c.grasp, &lifted))
+        .map_err(|e| format!("lift: {e}"))?;
+    Ok(GraspPlan {
+        arm: c.arm,
+        feature: c.feature.to_string(),
+        grasp: c.grasp,
+        pre_grasp: q_pre,
+        descent,
+        approach,
+        lift,
+        above: q_above,
+        opening: opening_range(c.arm).max,
+    })
+}
+
+/// The arms whose gripper fits a feature `width` wide.
+fn arms_for(width: f64) -> Vec<Arm> {
+    [Arm::Left, Arm::Right]
+        .into_iter()
+        .filter(|&a| opening_range(a).fits(width))
+        .collect()
+}
+
+/// Heading (radians, from the base's x axis) from `arm`'s shoulder to `p`.
+fn heading_from_shoulder(arm: Arm, p: &Vector3) -> f64 {
+    let s = ArmChain::baxter(arm).shoulder();
+    (p.y - s.y).atan2(p.x - s.x)
+}
+
+/// Every candidate for `e`, most preferred first.
+pub fn candidates(e: &Estimate) -> Vec<Candidate> {
+    match e.category {
+        Category::Bottle | Category::Can => bottle_candidates(e),
+        Category::Bowl => {
+            rim_candidates(e, Vector3::zeros(), e.size[0] / 2.0, None, &BOWL_RIM_TILTS)
+        }
+        Category::Mug => mug_candidates(e),
+    }
+}
+
+/// Points along the object's axis: `from_bottom` metres above its bottom.
+fn on_axis(e: &Estimate, from_bottom: f64) -> Vector3 {
+    e.pose
+        .transform_point(&Vector3::new(0.0, from_bottom - e.size[1] / 2.0, 0.0).into())
+        .coords
+}
+
+fn bottle_candidates(e: &Estimate) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    let body = on_axis(e, BODY_HEIGHT_FRACTION * e.size[1]);
+    let neck = on_axis(e, e.size[1] - NECK_BELOW_TOP_M);
+    let sides = [
+        ("body", body, e.size[0]),
+        ("neck", neck, NECK_DIAMETER_PRIOR),
+    ];
+    for (feature, point, width) in sides {
+        if e.category == Category::Can && feature == "neck" {
+            continue;
+        }
+        for arm in arms_for(width) {
+            let radial = heading_from_shoulder(arm, &point);
+            for off in HEADING_OFFSETS {
+                out.push(Candidate {
+                    feature,
+                    arm,
+                    grasp: side(point, radial + off),
+                    opening: opening_range(arm).max,
+                });
+            }
+        }
+    }
+    if e.category == Category::Bottle {
+        let cap = on_axis(e, e.size[1] - 0.015);
+        for arm in arms_for(NECK_DIAMETER_PRIOR) {
+            for yaw in YAWS {
+                out.push(Candidate {
+                    feature: "neck",
+                    arm,
+                    grasp: top_down(cap, yaw),
+                    opening: opening_range(arm).max,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Rim pinches around a circle of `radius` about the canonical point `centre` (the body's axis),
+/// nearest the arm first, skipping angles within the keep-out of `avoid` (a canonical
+/// direction, the handle).
+fn rim_candidates(
+    e: &Estimate,
+    centre: Vector3,
+    radius: f64,
+    avoid: Option<Vector3>,
+    tilts: &[f64],
+) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    let rim_radius = radius - RIM_THICKNESS_PRIOR / 2.0;
+    let axis_top = e
+        .pose
+        .transform_point(&(centre + Vector3::new(0.0, e.size[1] / 2.0 - RIM_DEPTH_M, 0.0)).into())
+        .coords;
+    let avoid_world = avoid.map(|d| e.pose.rotation * d);
+    for arm in arms_for(RIM_THICKNESS_PRIOR) {
+        let toward = heading_from_shoulder(arm, &axis_top) + std::f64::consts::PI;
+        for off in RIM_OFFSETS {
+            let theta = toward + off;
+            let radial = Vector3::new(theta.cos(), theta.sin(), 0.0);
+            if let Some(h) = avoid_world {
+                let h = Vector3::new(h.x, h.y, 0.0).normalize();
+                if radial.dot(&h) > HANDLE_KEEPOUT_RAD.cos() {
+                    continue;
+                }
+            }
+            let point = axis_top + radial * rim_radius;
+            for &tilt in tilts {
+                let approach = -Vector3::z() * tilt.cos() - radial * tilt.sin();
+                out.push(Candidate {
+                    feature: "rim",
+                    arm,
+                    grasp: grip_pose(point, approach, radial),
+                    opening: opening_range(arm).max,
+                });
+            }
+        }
+    }
+    out
+}
+
+fn mug_candidates(e: &Estimate) -> Vec<Candidate> {
+    // The box centre lies between the body's axis and the handle (canonical +x).
+    let axis_offset = -(e.size[0] - e.size[2]) / 2.0;
+    let mut out = rim_candidates(
+        e,
+        Vector3::new(axis_offset, 0.0, 0.0),
+        e.size[2] / 2.0,
+        Some(Vector3::x()),
+        &[0.0],
+    );
+    let bar = e
+        .pose
+        .transform_point(&Vector3::new(e.size[0] / 2.0 - HANDLE_BAR_PRIOR / 2.0, 0.0, 0.0).into())
+        .coords;
+    let across = e.pose.rotation * Vector3::z();
+    for arm in arms_for(HANDLE_BAR_PRIOR) {
+        out.push(Candidate {
+            feature: "handle",
+            arm,
+            grasp: grip_pose(bar, -Vector3::z(), across),
+            opening: opening_range(arm).max,
+        });
+    }
+    out
+}

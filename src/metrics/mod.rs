@@ -1,0 +1,98 @@
+//! The harness's metric definitions (DESIGN.md), one place each: grounding hit, localization,
+//! pose errors with the symmetry rules, and the paper's rates L_Auc and G_Suc.
+
+use crate::geometry::{Pose, Vector3};
+use crate::objects::Symmetry;
+
+/// A grounding hits when its mask overlaps the target's visible mask by at least this IoU.
+pub const GROUNDING_IOU: f64 = 0.5;
+
+/// Intersection over union of two masks of the same image.
+pub fn mask_iou(a: &[bool], b: &[bool]) -> f64 {
+    let (mut inter, mut union) = (0usize, 0usize);
+    for (&x, &y) in a.iter().zip(b) {
+        inter += usize::from(x && y);
+        union += usize::from(x || y);
+    }
+    if union == 0 {
+        0.0
+    } else {
+        inter as f64 / union as f64
+    }
+}
+
+/// Whether world point `p` lies inside the box of `size` at `pose` (world from canonical).
+pub fn inside_box(pose: &Pose, size: &[f64; 3], p: &Vector3) -> bool {
+    let local = pose.inverse_transform_point(&(*p).into());
+    (0..3).all(|i| local[i].abs() <= size[i] / 2.0)
+}
+
+/// Localized (counts toward L_Auc): a grounding hit, and the method's 3D point for the target
+/// (its estimated box centre, or a 2D method's back-projected box centre) inside the target's
+/// true box.
+pub fn localized(
+    grounding_hit: bool,
+    point: Option<&Vector3>,
+    truth: &Pose,
+    size: &[f64; 3],
+) -> bool {
+    grounding_hit && point.is_some_and(|p| inside_box(truth, size, p))
+}
+
+/// Rotation error in degrees: for objects symmetric about their y axis, the angle between the
+/// estimated and true y axes; otherwise the full relative rotation angle.
+pub fn rotation_error_deg(symmetry: Symmetry, estimate: &Pose, truth: &Pose) -> f64 {
+    match symmetry {
+        Symmetry::AboutY => {
+            let a = estimate.rotation * Vector3::y();
+            let b = truth.rotation * Vector3::y();
+            a.dot(&b).clamp(-1.0, 1.0).acos().to_degrees()
+        }
+        Symmetry::None => estimate.rotation.angle_to(&truth.rotation).to_degrees(),
+    }
+}
+
+/// Translation error in centimetres.
+pub fn translation_error_cm(estimate: &Pose, truth: &Pose) -> f64 {
+    (estimate.translation.vector - truth.translation.vector).norm() * 100.0
+}
+
+/// A rate in percent (L_Auc = T/(T+F), G_Suc = S/(S+F)); `None` with no episodes.
+pub fn rate_percent(hits: usize, episodes: usize) -> Option<f64> {
+    (episodes > 0).then(|| 100.0 * hits as f64 / episodes as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::UnitQuaternion;
+
+    #[test]
+    fn a_symmetric_object_turned_about_y_has_no_rotation_error_and_a_mug_does() {
+        let truth = Pose::identity();
+        let mut turned = Pose::identity();
+        turned.rotation = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 1.0);
+        assert!(rotation_error_deg(Symmetry::AboutY, &turned, &truth) < 1e-9);
+        assert!(
+            (rotation_error_deg(Symmetry::None, &turned, &truth) - 1f64.to_degrees()).abs() < 1e-9
+        );
+    }
+
+    #[test]
+    fn localization_needs_the_hit_and_the_point_inside() {
+        let truth = Pose::translation(0.6, 0.0, -0.1);
+        let size = [0.1, 0.2, 0.1];
+        let inside = Vector3::new(0.62, 0.0, -0.05);
+        let outside = Vector3::new(0.7, 0.0, -0.1);
+        assert!(localized(true, Some(&inside), &truth, &size));
+        assert!(!localized(true, Some(&outside), &truth, &size));
+        assert!(!localized(false, Some(&inside), &truth, &size));
+        assert!(!localized(true, None, &truth, &size));
+    }
+
+    #[test]
+    fn iou_of_masks() {
+        assert_eq!(mask_iou(&[true, true, false], &[true, false, false]), 0.5);
+        assert_eq!(mask_iou(&[false], &[false]), 0.0);
+    }
+}

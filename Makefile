@@ -12,9 +12,10 @@ deps:
 build: deps
 	$(CARGO) build --release --locked
 
-# The main job. Until the benchmark exists: render the default world and write its images.
+# The main job: every committed scene × instruction × method, judged in MuJoCo; tables under
+# results/<UTC timestamp>/ (set BENCH_OUT to choose the folder).
 bench: build
-	./target/release/langgrasp render --out $(OUT)
+	./target/release/langgrasp bench $(if $(BENCH_OUT),--out $(BENCH_OUT),)
 
 # Unit and integration tests (real MuJoCo, real ONNX Runtime, real models).
 test: deps

@@ -1,0 +1,59 @@
+//! The benchmark run: the same episodes whatever the number of jobs, the tables written whole,
+//! and the oracle grasping what it is asked for.
+
+use langgrasp::bench::{BenchOptions, METHODS, run_bench};
+use langgrasp::objects::Library;
+use std::path::PathBuf;
+
+fn two_scenes() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("langgrasp-bench-scenes-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for name in ["scene_03.json", "scene_07.json"] {
+        std::fs::copy(langgrasp::scene::default_dir().join(name), dir.join(name)).unwrap();
+    }
+    dir
+}
+
+fn options(scenes: &PathBuf, out: &str, jobs: usize) -> BenchOptions {
+    BenchOptions {
+        scenes_dir: scenes.clone(),
+        objects_dir: Library::default_dir(),
+        methods: METHODS.to_vec(),
+        out: std::env::temp_dir().join(format!("langgrasp-bench-{}-{out}", std::process::id())),
+        jobs,
+        images: false,
+        command: "test".into(),
+    }
+}
+
+#[test]
+fn two_jobs_give_the_same_episodes_as_one_and_every_table_is_written() {
+    let scenes = two_scenes();
+    let serial = options(&scenes, "serial", 1);
+    let parallel = options(&scenes, "parallel", 2);
+    run_bench(&serial, &|| {}).unwrap();
+    let result = run_bench(&parallel, &|| {}).unwrap();
+    let read = |o: &BenchOptions, f: &str| std::fs::read_to_string(o.out.join(f)).unwrap();
+    assert_eq!(
+        read(&serial, "episodes.csv"),
+        read(&parallel, "episodes.csv")
+    );
+    assert_eq!(read(&serial, "summary.csv"), read(&parallel, "summary.csv"));
+    let summary = read(&parallel, "summary.csv");
+    assert!(summary.starts_with("method,category,episodes,localized,grasped,l_auc,g_suc\n"));
+    for file in ["table.md", "table.csv", "timings.csv", "run.json"] {
+        assert!(parallel.out.join(file).exists(), "{file}");
+    }
+    let oracle: Vec<_> = result
+        .episodes
+        .iter()
+        .filter(|e| e.method == "oracle")
+        .collect();
+    let grasped = oracle.iter().filter(|e| e.grasped).count();
+    assert!(
+        grasped * 10 >= oracle.len() * 9,
+        "oracle grasped {grasped} of {}",
+        oracle.len()
+    );
+    assert!(oracle.iter().all(|e| e.localized));
+}

@@ -1,0 +1,86 @@
+//! Grasping in MuJoCo: for a known pose of a known object of each category, the 6-DoF planner's
+//! first choice (its best-ranked feasible candidate) lifts it and the judge calls it a success.
+
+use langgrasp::grasp::six_dof::candidates;
+use langgrasp::grasp::{GraspPlanner, PlanInput, SixDofPlanner, execute};
+use langgrasp::objects::{Library, ObjectRecord, upright_pose};
+use langgrasp::perception::stages::{Estimate, Grounding, Observation, mask_box};
+use langgrasp::scene::world::assemble;
+use langgrasp::sim::{
+    Appearance, CameraRig, DepthSensor, RenderQuality, Renderer, TABLE, transparent_geoms,
+};
+
+/// Places library object `id` alone on the table at (x, y, yaw), plans with the true pose and
+/// runs the plan; returns the feature grasped.
+fn lift_alone(id: &str, x: f64, y: f64, yaw: f64) -> String {
+    let dir = Library::default_dir();
+    let library = Library::load(&dir).unwrap();
+    let record: &ObjectRecord = library.get(id, &dir).unwrap();
+    let pose = upright_pose(record, x, y, TABLE.top_z + 0.001, yaw);
+    let objects = vec![("o1".to_string(), record, pose)];
+    let mut sw = assemble(
+        &dir,
+        &objects,
+        CameraRig::d415_on_base(),
+        Appearance::default(),
+        RenderQuality::default(),
+    )
+    .unwrap();
+    sw.world.step(250).unwrap();
+    let mut renderer = Renderer::new(&sw.world).unwrap();
+    let frame = renderer.render(&mut sw.world).unwrap();
+    let depth = DepthSensor::d415(1).measure(&frame, &transparent_geoms(sw.world.model()));
+    let body = sw.bodies[0].1;
+    let mask: Vec<bool> = frame.instance.iter().map(|&b| b as usize == body).collect();
+    let obs = Observation {
+        rgb: &frame.rgb,
+        depth_m: &depth,
+        intrinsics: frame.intrinsics,
+        camera: frame.camera,
+        instruction: "",
+    };
+    let grounding = Grounding {
+        bbox: mask_box(&mask, &frame.intrinsics).unwrap(),
+        mask: Some(mask),
+        category: record.category,
+        score: 1.0,
+    };
+    let estimate = Estimate {
+        category: record.category,
+        pose: sw.object_pose(0),
+        size: record.size,
+    };
+    let input = PlanInput {
+        observation: &obs,
+        grounding: &grounding,
+        estimate: Some(&estimate),
+    };
+    let plan = SixDofPlanner::default().plan(&input).unwrap();
+    assert!(
+        candidates(&estimate).iter().any(|c| c.grasp == plan.grasp),
+        "the plan is a candidate"
+    );
+    let run = execute(&mut sw, 0, &plan);
+    assert_eq!(run.failure, None, "{id}: {:?} {}", run.failure, run.detail);
+    plan.feature
+}
+
+#[test]
+fn slim_bottle_body_grasp_lifts_it() {
+    assert_eq!(lift_alone("bottle_bench_04", 0.62, -0.12, 0.0), "body");
+}
+
+#[test]
+fn wide_bottle_neck_grasp_lifts_it() {
+    assert_eq!(lift_alone("bottle_bench_08", 0.62, -0.12, 0.0), "neck");
+}
+
+#[test]
+fn bowl_rim_grasp_lifts_bowl() {
+    assert_eq!(lift_alone("bowl_bench_04", 0.60, 0.12, 0.0), "rim");
+}
+
+#[test]
+fn mug_rim_grasp_lifts_mug() {
+    assert_eq!(lift_alone("mug_bench_02", 0.60, 0.12, 1.0), "rim");
+}

@@ -3,7 +3,10 @@ SHELL := /bin/bash
 CARGO ?= cargo
 OUT ?= results/render
 
-.PHONY: deps build bench test lint fmt clippy profile clean-deps
+.PHONY: deps build bench test lint fmt clippy profile clean-deps train
+
+TRAIN_IMAGES ?= 400
+EVAL_IMAGES ?= 60
 
 # Fetch MuJoCo, ONNX Runtime and the language model (pinned, checksummed) into .deps/.
 deps:
@@ -25,6 +28,15 @@ test: deps
 profile: build
 	./target/release/langgrasp render --out $(OUT) --profile
 	./target/release/langgrasp robot ik-bench
+
+# Reproduces models/: the train split's meshes, rendered training images, burn training and
+# ONNX export (langgrasp-train), then the evaluation on rendered benchmark images.
+train: build
+	./target/release/langgrasp objects generate --no-sheet
+	./target/release/langgrasp dataset --split train --images $(TRAIN_IMAGES) --out out/train-data
+	$(CARGO) run --release --locked -p langgrasp-train -- --data out/train-data --out models
+	./target/release/langgrasp dataset --split benchmark --images $(EVAL_IMAGES) --out out/eval-data
+	./target/release/langgrasp eval-pose --data out/eval-data --models models --out models/eval.json --dump out/eval-dump.jsonl
 
 fmt:
 	$(CARGO) fmt --check

@@ -37,6 +37,12 @@ enum Command {
     /// Run the grasping benchmark: every scene × instruction × method, judged in MuJoCo; writes
     /// episodes.csv, summary.csv, table.md/table.csv (the paper's Table IV) and run.json.
     Bench(BenchArgs),
+    /// Render training or evaluation images of randomised tabletop scenes (rgb.png, depth.png,
+    /// instances.png, meta.json per image).
+    Dataset(DatasetArgs),
+    /// Evaluate the learned pose stage on rendered benchmark-split images (NOCS metrics),
+    /// printing the box/mask × with/without segmentation ablation.
+    EvalPose(EvalPoseArgs),
     /// The benchmark scenes: generate them from seeds, or draw one with its instructions.
     #[command(subcommand)]
     Scenes(ScenesCommand),
@@ -50,9 +56,13 @@ struct BenchArgs {
     /// Object library folder.
     #[arg(long, default_value = "objects")]
     objects: PathBuf,
+    /// Learned models folder.
+    #[arg(long, default_value = "models")]
+    models: PathBuf,
     /// Methods to run (repeat the option; default: all). `oracle`: ground-truth grounding and
     /// pose into the 6-DoF planner; `ingress-oracle`: ground-truth 2D box into the INGRESS-style
-    /// top-down planner.
+    /// top-down planner; `oracle-grounding`: ground-truth mask into the learned segmenter and
+    /// estimator, then the 6-DoF planner.
     #[arg(long = "method")]
     methods: Vec<String>,
     /// Output folder (default: results/<UTC timestamp>).
@@ -66,6 +76,77 @@ struct BenchArgs {
     /// lift) under OUT/images/.
     #[arg(long)]
     images: bool,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum SplitArg {
+    /// Training instances (what `make train` learns from).
+    Train,
+    /// Benchmark instances (evaluation only; never used for training).
+    Benchmark,
+}
+
+#[derive(Args, Debug)]
+struct DatasetArgs {
+    /// Which instances the scenes are made of.
+    #[arg(long, value_enum)]
+    split: SplitArg,
+    /// Number of images.
+    #[arg(long)]
+    images: usize,
+    /// Output folder (one numbered folder per image).
+    #[arg(long)]
+    out: PathBuf,
+    /// Master seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Object library folder (the train split's meshes come from `langgrasp objects generate`).
+    #[arg(long, default_value = "objects")]
+    objects: PathBuf,
+    /// Worker threads (default: all cores; images do not depend on it).
+    #[arg(long)]
+    jobs: Option<usize>,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum CropArg {
+    /// The ground-truth mask.
+    Mask,
+    /// The ground-truth 2D box.
+    Bbox,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum OnOff {
+    /// Segment the crop's points first.
+    On,
+    /// Give the estimator every crop point.
+    Off,
+}
+
+#[derive(Args, Debug)]
+struct EvalPoseArgs {
+    /// Rendered evaluation images (`langgrasp dataset --split benchmark`).
+    #[arg(long)]
+    data: PathBuf,
+    /// Crop for the JSON report.
+    #[arg(long, value_enum, default_value = "mask")]
+    crop: CropArg,
+    /// Segmentation for the JSON report.
+    #[arg(long, value_enum, default_value = "on")]
+    seg: OnOff,
+    /// The ONNX models folder.
+    #[arg(long, default_value = "models")]
+    models: PathBuf,
+    /// Evaluate at most this many images.
+    #[arg(long)]
+    images: Option<usize>,
+    /// Write the report JSON here (`{"all": {...}, "bottle": {...}, ...}`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write one JSON line per evaluated instance here.
+    #[arg(long)]
+    dump: Option<PathBuf>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -252,6 +333,8 @@ impl Cli {
             Command::Encode(args) => encode(args),
             Command::Objects(ObjectsCommand::Generate(args)) => generate_objects(args),
             Command::Bench(args) => bench(args),
+            Command::Dataset(args) => dataset(args),
+            Command::EvalPose(args) => eval_pose(args),
             Command::Scenes(ScenesCommand::Generate(args)) => generate_scenes(args),
             Command::Scenes(ScenesCommand::Show(args)) => show_scene(args),
             Command::Robot(RobotCommand::Fk(args)) => robot_fk(args),
@@ -528,6 +611,7 @@ fn bench(args: BenchArgs) -> Result<()> {
     let options = bench::BenchOptions {
         scenes_dir: args.scenes,
         objects_dir: args.objects,
+        models_dir: args.models,
         methods,
         out,
         jobs,
@@ -555,5 +639,90 @@ fn bench(args: BenchArgs) -> Result<()> {
         result.wall_s,
         options.out.display()
     );
+    Ok(())
+}
+
+fn dataset(args: DatasetArgs) -> Result<()> {
+    use langgrasp::dataset::render::render_image;
+    use rayon::prelude::*;
+    let split = match args.split {
+        SplitArg::Train => Split::Train,
+        SplitArg::Benchmark => Split::Benchmark,
+    };
+    let library = objects::Library::load(&args.objects)?;
+    let jobs = args.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()?;
+    let bar = indicatif::ProgressBar::new(args.images as u64);
+    pool.install(|| {
+        (0..args.images).into_par_iter().try_for_each(|i| {
+            render_image(&library, &args.objects, split, args.seed, i, &args.out)?;
+            bar.inc(1);
+            Ok::<(), anyhow::Error>(())
+        })
+    })?;
+    bar.finish_and_clear();
+    println!(
+        "wrote {} {} images to {}",
+        args.images,
+        split.name(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+fn eval_pose(args: EvalPoseArgs) -> Result<()> {
+    use langgrasp::dataset::crops::CropKind;
+    use langgrasp::perception::evaluate::evaluate;
+    use langgrasp::perception::pose_net::LearnedPose;
+    let mut chosen = None;
+    println!(
+        "| crop | segmentation | IoU25 | IoU50 | IoU75 | 5°2cm | 5°5cm | 10°2cm | 10°5cm | instances |"
+    );
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for (crop, crop_arg) in [
+        (CropKind::Bbox, CropArg::Bbox),
+        (CropKind::Mask, CropArg::Mask),
+    ] {
+        for (segment, seg_arg) in [(false, OnOff::Off), (true, OnOff::On)] {
+            let mut pose = LearnedPose::load(&args.models, crop, segment)?;
+            let (report, results) = evaluate(&mut pose, &args.data, args.images)?;
+            let a = &report["all"];
+            println!(
+                "| {crop_arg:?} | {seg_arg:?} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} |",
+                a.iou25,
+                a.iou50,
+                a.iou75,
+                a.deg5_cm2,
+                a.deg5_cm5,
+                a.deg10_cm2,
+                a.deg10_cm5,
+                a.count
+            );
+            if crop_arg == args.crop && seg_arg == args.seg {
+                chosen = Some((report, results));
+            }
+        }
+    }
+    let (report, results) = chosen.expect("every combination ran");
+    let json = serde_json::to_string_pretty(&report)? + "\n";
+    match &args.out {
+        Some(path) => langgrasp::files::write_atomically(path, json.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?,
+        None => print!("{json}"),
+    }
+    if let Some(path) = &args.dump {
+        let lines: String = results
+            .iter()
+            .map(|r| serde_json::to_string(r).map(|l| l + "\n"))
+            .collect::<Result<_, _>>()?;
+        langgrasp::files::write_atomically(path, lines.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
     Ok(())
 }

@@ -9,6 +9,7 @@
 //! output) and [`native`] (finding the fetched native libraries).
 
 pub mod bench;
+pub mod dataset;
 pub mod files;
 pub mod geometry;
 pub mod grasp;

@@ -3,7 +3,7 @@
 
 use langgrasp::bench::{BenchOptions, METHODS, run_bench};
 use langgrasp::objects::Library;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 fn two_scenes() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("langgrasp-bench-scenes-{}", std::process::id()));
@@ -14,10 +14,11 @@ fn two_scenes() -> PathBuf {
     dir
 }
 
-fn options(scenes: &PathBuf, out: &str, jobs: usize) -> BenchOptions {
+fn options(scenes: &Path, out: &str, jobs: usize) -> BenchOptions {
     BenchOptions {
-        scenes_dir: scenes.clone(),
+        scenes_dir: scenes.to_path_buf(),
         objects_dir: Library::default_dir(),
+        models_dir: langgrasp::perception::pose_net::default_models_dir(),
         methods: METHODS.to_vec(),
         out: std::env::temp_dir().join(format!("langgrasp-bench-{}-{out}", std::process::id())),
         jobs,

@@ -2,12 +2,14 @@
 //! through the method's stages to the judged lift, with what it measured.
 
 use super::method::{GroundingStage, Method, PlannerStage, PoseStage};
+use crate::dataset::crops::CropKind;
 use crate::geometry::{Pose, Vector3};
 use crate::grasp::{
     Execution, Failure, GraspPlanner, IngressPlanner, PlanError, PlanInput, SixDofPlanner, execute,
 };
 use crate::metrics;
 use crate::objects::ObjectRecord;
+use crate::perception::pose_net::LearnedPose;
 use crate::perception::stages::{
     Estimate, Grounder, Grounding, Observation, OracleGrounder, OraclePose, PoseEstimator,
     TargetTruth, box_centre_point,
@@ -40,6 +42,10 @@ pub struct SceneContext<'a> {
     /// the start state, so the same plan on the same target always ends the same way, and
     /// instructions that lead to the same plan share one run.
     pub executions: HashMap<String, Execution>,
+    /// The learned pose stage, loaded on first use.
+    pub learned: Option<LearnedPose>,
+    /// Where the learned models are.
+    pub models_dir: std::path::PathBuf,
 }
 
 /// What one episode measured (a row of episodes.csv).
@@ -165,7 +171,14 @@ pub fn run_episode(
         .mask
         .as_ref()
         .is_some_and(|m| metrics::mask_iou(m, &target_mask) >= metrics::GROUNDING_IOU);
-    let estimate = match estimate(method, &truth, ctx, &obs, &grounding) {
+    let estimate = match estimate(
+        method,
+        &truth,
+        ctx.frame.camera_actual,
+        (&mut ctx.learned, &ctx.models_dir),
+        &obs,
+        &grounding,
+    ) {
         Ok(e) => e,
         Err(why) => return fail(row, Failure::NoOutput, why, started),
     };
@@ -269,16 +282,30 @@ fn ground(
     }
 }
 
+/// Stage 2 of `method`; the learned stage is loaded from the models folder on first use.
 fn estimate(
     method: Method,
     truth: &TargetTruth,
-    ctx: &SceneContext,
+    camera_actual: crate::geometry::CameraPose,
+    (learned, models): (&mut Option<LearnedPose>, &std::path::Path),
     obs: &Observation,
     grounding: &Grounding,
 ) -> Result<Option<Estimate>, String> {
     match method.pose {
         PoseStage::None => Ok(None),
-        PoseStage::Oracle => OraclePose::new(truth, ctx.frame.camera_actual)
+        PoseStage::LearnedMask => {
+            if learned.is_none() {
+                *learned = Some(
+                    LearnedPose::load(models, CropKind::Mask, true).map_err(|e| e.to_string())?,
+                );
+            }
+            let stage = learned.as_mut().expect("loaded above");
+            stage
+                .estimate(obs, grounding)
+                .map(Some)
+                .map_err(|e| e.to_string())
+        }
+        PoseStage::Oracle => OraclePose::new(truth, camera_actual)
             .estimate(obs, grounding)
             .map(Some)
             .map_err(|e| e.to_string()),

@@ -15,6 +15,8 @@ pub enum PoseStage {
     None,
     /// The true pose and size, seen through the calibrated camera.
     Oracle,
+    /// The learned segmenter and estimator (models/) on the grounding's mask crop.
+    LearnedMask,
 }
 
 /// How the grasp is planned.
@@ -42,7 +44,7 @@ pub struct Method {
 }
 
 /// Every method the benchmark knows, in table order.
-pub const METHODS: [Method; 2] = [
+pub const METHODS: [Method; 3] = [
     Method {
         name: "oracle",
         grounding: GroundingStage::Oracle,
@@ -56,6 +58,13 @@ pub const METHODS: [Method; 2] = [
         pose: PoseStage::None,
         planner: PlannerStage::Ingress,
         summary: "ground-truth 2D box → the INGRESS-style top-down planner",
+    },
+    Method {
+        name: "oracle-grounding",
+        grounding: GroundingStage::Oracle,
+        pose: PoseStage::LearnedMask,
+        planner: PlannerStage::SixDof,
+        summary: "ground-truth mask → crop → learned segmenter → learned estimator → the 6-DoF planner",
     },
 ];
 

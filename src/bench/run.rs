@@ -24,6 +24,8 @@ pub struct BenchOptions {
     pub scenes_dir: PathBuf,
     /// Object library folder.
     pub objects_dir: PathBuf,
+    /// Learned models folder (for methods with learned stages).
+    pub models_dir: PathBuf,
     /// Methods, in table order.
     pub methods: Vec<Method>,
     /// Output folder.
@@ -172,6 +174,8 @@ fn run_scene(
         depth,
         render_ms,
         executions: Default::default(),
+        learned: None,
+        models_dir: opts.models_dir.clone(),
     };
     let mut records = Vec::new();
     for instruction in &scene.instructions {

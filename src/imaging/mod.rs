@@ -19,6 +19,49 @@ pub enum ImageError {
         /// What failed.
         reason: String,
     },
+    /// The file could not be read or is not the expected kind of PNG.
+    #[error("cannot read {path}: {reason}")]
+    Read {
+        /// The file.
+        path: String,
+        /// What failed.
+        reason: String,
+    },
+}
+
+/// Reads a 16-bit grey PNG (as `write_gray16_png` writes them): width, height, values.
+pub fn read_gray16_png(path: &Path) -> Result<(u32, u32, Vec<u16>), ImageError> {
+    let fail = |reason: String| ImageError::Read {
+        path: path.display().to_string(),
+        reason,
+    };
+    let file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .map_err(|e| fail(e.to_string()))?;
+    let info = reader.info();
+    if info.color_type != png::ColorType::Grayscale || info.bit_depth != png::BitDepth::Sixteen {
+        return Err(fail(format!(
+            "is {:?} {:?}, expected 16-bit greyscale",
+            info.color_type, info.bit_depth
+        )));
+    }
+    let (w, h) = (info.width, info.height);
+    let mut buf = vec![
+        0u8;
+        reader
+            .output_buffer_size()
+            .ok_or_else(|| fail("too large".into()))?
+    ];
+    reader
+        .next_frame(&mut buf)
+        .map_err(|e| fail(e.to_string()))?;
+    let values = buf
+        .chunks_exact(2)
+        .take((w * h) as usize)
+        .map(|c| u16::from_be_bytes([c[0], c[1]]))
+        .collect();
+    Ok((w, h, values))
 }
 
 /// Writes a row-major RGB8 image.

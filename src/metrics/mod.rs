@@ -1,6 +1,8 @@
 //! The harness's metric definitions (DESIGN.md), one place each: grounding hit, localization,
 //! pose errors with the symmetry rules, and the paper's rates L_Auc and G_Suc.
 
+pub mod pose;
+
 use crate::geometry::{Pose, Vector3};
 use crate::objects::Symmetry;
 

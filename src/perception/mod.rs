@@ -4,7 +4,9 @@
 //!   implementations;
 //! - [`language`]: the sentence encoder (tokenizers + MiniLM through ort).
 
+pub mod evaluate;
 pub mod language;
+pub mod pose_net;
 pub mod stages;
 
 pub use language::{TextEncoder, TokenFeatures};

@@ -181,7 +181,9 @@ fn draw_objects<'a>(
     Ok(chosen)
 }
 
-fn random_appearance(rng: &mut ChaCha8Rng) -> Appearance {
+/// A random look: one of four table finishes, plain or checked, and random key, fill and ambient
+/// light.
+pub fn random_appearance(rng: &mut ChaCha8Rng) -> Appearance {
     // Table finishes: light wood, dark wood, grey laminate, white laminate.
     const TOPS: [[f64; 3]; 4] = [
         [0.66, 0.53, 0.40],
@@ -277,7 +279,7 @@ fn tilt(pose: &Pose) -> f64 {
 
 /// For each object, the fraction of its pixels visible in the full scene, against a render
 /// with the other objects moved out of view.
-fn visible_fractions(sw: &mut SceneWorld) -> Result<Vec<f64>, GenerateError> {
+pub fn visible_fractions(sw: &mut SceneWorld) -> Result<Vec<f64>, GenerateError> {
     let mut renderer = Renderer::new(&sw.world)?;
     let (full, _) = renderer.render_instances(&mut sw.world)?;
     let saved: Vec<f64> = sw.world.data().qpos().to_vec();

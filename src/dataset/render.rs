@@ -1,0 +1,378 @@
+//! Rendered training and evaluation images: randomised tabletop scenes of 3–6 library objects
+//! of all four categories, seen from random camera poses around the table, with random looks
+//! and the D415 depth model. Per image a folder with `rgb.png`, `depth.png` (16-bit mm),
+//! `instances.png` (16-bit: 0 background, k for the k-th instance of meta.json) and
+//! `meta.json`.
+
+use crate::geometry::{CameraPose, Intrinsics, Point3, Pose, PoseRecord, Vector3, backproject};
+use crate::imaging::{depth_to_millimetres, write_gray16_png, write_rgb_png};
+use crate::objects::{Category, Library, ObjectRecord, Split, upright_pose};
+use crate::perception::stages::mask_box;
+use crate::scene::file::footprint_radius;
+use crate::scene::generate::{random_appearance, visible_fractions};
+use crate::scene::world::assemble;
+use crate::sim::{CameraRig, DepthSensor, RenderQuality, Renderer, TABLE, transparent_geoms};
+use rand::seq::IndexedRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Dataset format version.
+pub const DATASET_VERSION: u32 = 1;
+/// Objects per image: at least…
+pub const MIN_OBJECTS: usize = 3;
+/// …and at most.
+pub const MAX_OBJECTS: usize = 6;
+/// Where object centres go on the table, x range.
+const PLACE_X: (f64, f64) = (0.45, 0.95);
+/// Where object centres go on the table, y range.
+const PLACE_Y: (f64, f64) = (-0.40, 0.40);
+/// Camera distance from the point it looks at, metres.
+const CAMERA_DISTANCE: (f64, f64) = (0.55, 1.0);
+/// Camera elevation above the table, radians (25°–65°).
+const CAMERA_ELEVATION: (f64, f64) = (0.44, 1.13);
+/// Camera azimuth about the robot's forward axis, radians (±45°).
+const CAMERA_AZIMUTH: f64 = 0.785;
+
+/// One object in an image, as meta.json records it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct InstanceMeta {
+    /// Its value in instances.png (1-based).
+    pub index: u16,
+    /// Library id.
+    pub object: String,
+    /// Category.
+    pub category: Category,
+    /// Camera (OpenCV) from canonical frame.
+    pub pose_in_camera: PoseRecord,
+    /// Canonical box extents, metres.
+    pub size: [f64; 3],
+    /// 2D box [x0, y0, x1, y1) in pixels, if visible.
+    pub bbox: Option<[u32; 4]>,
+    /// Visible pixels over the pixels it would cover alone.
+    pub visible_fraction: f64,
+    /// For mugs: whether the handle shows (decides its symmetry in evaluation).
+    pub handle_visible: bool,
+}
+
+/// meta.json of one image.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ImageMeta {
+    /// Format version.
+    pub version: u32,
+    /// The image's seed.
+    pub seed: u64,
+    /// Split the objects come from.
+    pub split: Split,
+    /// fx, fy, cx, cy, width, height.
+    pub intrinsics: Intrinsics,
+    /// World from camera (OpenCV).
+    pub camera: PoseRecord,
+    /// Depth scale of depth.png: metres per unit.
+    pub depth_scale: f64,
+    /// The objects.
+    pub instances: Vec<InstanceMeta>,
+}
+
+/// Why an image could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum DatasetError {
+    /// The library lacks a split.
+    #[error("the object library has no {0} instances: run `langgrasp objects generate`")]
+    NoObjects(&'static str),
+    /// Something failed building, simulating or rendering.
+    #[error("image {index}: {why}")]
+    Image {
+        /// Image index.
+        index: usize,
+        /// What failed.
+        why: String,
+    },
+    /// A file could not be read or written.
+    #[error("{path}: {why}")]
+    File {
+        /// File.
+        path: PathBuf,
+        /// What failed.
+        why: String,
+    },
+}
+
+/// The seed of image `index` of a dataset with master seed `seed` and split `split`.
+pub fn image_seed(seed: u64, split: Split, index: usize) -> u64 {
+    let salt = match split {
+        Split::Train => 0x7a1u64,
+        Split::Benchmark => 0xbe0,
+    };
+    seed.wrapping_mul(1_000_003)
+        .wrapping_add(salt << 32)
+        .wrapping_add(index as u64)
+}
+
+/// The folder of image `index` in `dir`.
+pub fn image_dir(dir: &Path, index: usize) -> PathBuf {
+    dir.join(format!("{index:06}"))
+}
+
+/// Renders image `index` into `dir`.
+pub fn render_image(
+    library: &Library,
+    lib_dir: &Path,
+    split: Split,
+    seed: u64,
+    index: usize,
+    dir: &Path,
+) -> Result<ImageMeta, DatasetError> {
+    let fail = |why: String| DatasetError::Image { index, why };
+    let image_seed = image_seed(seed, split, index);
+    let mut rng = ChaCha8Rng::seed_from_u64(image_seed);
+    let records = draw(library, split, &mut rng)?;
+    let placed = place(&records, &mut rng);
+    let objects: Vec<(String, &ObjectRecord, Pose)> = placed
+        .iter()
+        .enumerate()
+        .map(|(i, (r, p))| (format!("o{}", i + 1), *r, *p))
+        .collect();
+    let camera = random_camera(&placed, &mut rng);
+    let appearance = random_appearance(&mut rng);
+    let mut sw = assemble(
+        lib_dir,
+        &objects,
+        camera,
+        appearance,
+        RenderQuality::default(),
+    )
+    .map_err(|e| fail(e.to_string()))?;
+    let visible = visible_fractions(&mut sw).map_err(|e| fail(e.to_string()))?;
+    let mut renderer = Renderer::new(&sw.world).map_err(|e| fail(e.to_string()))?;
+    let frame = renderer
+        .render(&mut sw.world)
+        .map_err(|e| fail(e.to_string()))?;
+    let depth = DepthSensor::d415(image_seed).measure(&frame, &transparent_geoms(sw.world.model()));
+    let k = frame.intrinsics;
+    let mut index_image = vec![0u16; frame.instance.len()];
+    let mut instances = Vec::new();
+    for (i, (id, record, pose)) in objects.iter().enumerate() {
+        let body = sw.body(id).expect("assembled bodies");
+        let mask: Vec<bool> = frame.instance.iter().map(|&b| b as usize == body).collect();
+        for (slot, &m) in index_image.iter_mut().zip(&mask) {
+            if m {
+                *slot = (i + 1) as u16;
+            }
+        }
+        let bbox = mask_box(&mask, &k).map(|b| [b.x0, b.y0, b.x1, b.y1]);
+        let in_camera = frame.camera_actual.world_from_camera.inverse() * pose;
+        let handle_visible = record.category == Category::Mug
+            && handle_shows(
+                &k,
+                &frame.depth_m,
+                &mask,
+                &frame.camera_actual,
+                pose,
+                record,
+            );
+        instances.push(InstanceMeta {
+            index: (i + 1) as u16,
+            object: record.id.clone(),
+            category: record.category,
+            pose_in_camera: PoseRecord::from(&in_camera),
+            size: record.size,
+            bbox,
+            visible_fraction: visible[i],
+            handle_visible,
+        });
+    }
+    let meta = ImageMeta {
+        version: DATASET_VERSION,
+        seed: image_seed,
+        split,
+        intrinsics: k,
+        camera: PoseRecord::from(&frame.camera_actual.world_from_camera),
+        depth_scale: 0.001,
+        instances,
+    };
+    let folder = image_dir(dir, index);
+    let file_error = |path: &Path, why: String| DatasetError::File {
+        path: path.to_path_buf(),
+        why,
+    };
+    write_rgb_png(&folder.join("rgb.png"), k.width, k.height, &frame.rgb)
+        .map_err(|e| file_error(&folder, e.to_string()))?;
+    write_gray16_png(
+        &folder.join("depth.png"),
+        k.width,
+        k.height,
+        &depth_to_millimetres(&depth),
+    )
+    .map_err(|e| file_error(&folder, e.to_string()))?;
+    write_gray16_png(
+        &folder.join("instances.png"),
+        k.width,
+        k.height,
+        &index_image,
+    )
+    .map_err(|e| file_error(&folder, e.to_string()))?;
+    let text = serde_json::to_string_pretty(&meta).expect("meta serialises") + "\n";
+    let meta_path = folder.join("meta.json");
+    crate::files::write_atomically(&meta_path, text.as_bytes())
+        .map_err(|e| file_error(&meta_path, e.to_string()))?;
+    Ok(meta)
+}
+
+fn draw<'a>(
+    library: &'a Library,
+    split: Split,
+    rng: &mut ChaCha8Rng,
+) -> Result<Vec<&'a ObjectRecord>, DatasetError> {
+    let pool: Vec<&ObjectRecord> = library
+        .objects
+        .iter()
+        .filter(|o| o.split == split)
+        .collect();
+    if pool.is_empty() {
+        return Err(DatasetError::NoObjects(split.name()));
+    }
+    let n = rng.random_range(MIN_OBJECTS..=MAX_OBJECTS).min(pool.len());
+    let mut chosen: Vec<&ObjectRecord> = Vec::new();
+    while chosen.len() < n {
+        let category = *Category::ALL.choose(rng).expect("categories");
+        let of: Vec<&&ObjectRecord> = pool
+            .iter()
+            .filter(|o| o.category == category && !chosen.iter().any(|c| c.id == o.id))
+            .collect();
+        if let Some(o) = of.choose(rng) {
+            chosen.push(o);
+        }
+    }
+    Ok(chosen)
+}
+
+/// Upright, apart, random yaw; objects that find no room are left out.
+fn place<'a>(records: &[&'a ObjectRecord], rng: &mut ChaCha8Rng) -> Vec<(&'a ObjectRecord, Pose)> {
+    let mut placed: Vec<(&ObjectRecord, Pose)> = Vec::new();
+    for record in records {
+        let r = footprint_radius(record);
+        for _ in 0..200 {
+            let (x, y) = (
+                rng.random_range(PLACE_X.0..PLACE_X.1),
+                rng.random_range(PLACE_Y.0..PLACE_Y.1),
+            );
+            let apart = placed.iter().all(|(o, p)| {
+                let t = p.translation.vector;
+                ((x - t.x).powi(2) + (y - t.y).powi(2)).sqrt() >= r + footprint_radius(o) + 0.01
+            });
+            if apart {
+                let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+                placed.push((record, upright_pose(record, x, y, TABLE.top_z, yaw)));
+                break;
+            }
+        }
+    }
+    placed
+}
+
+/// A camera looking at the objects' centre from a random distance, elevation and azimuth on
+/// the robot's side of the table (true and calibrated poses equal: training data is exact).
+fn random_camera(placed: &[(&ObjectRecord, Pose)], rng: &mut ChaCha8Rng) -> CameraRig {
+    let n = placed.len().max(1) as f64;
+    let centre = placed
+        .iter()
+        .map(|(_, p)| p.translation.vector)
+        .sum::<Vector3>()
+        / n;
+    let target = Vector3::new(
+        centre.x + rng.random_range(-0.05..0.05),
+        centre.y + rng.random_range(-0.05..0.05),
+        TABLE.top_z + 0.05,
+    );
+    let d = rng.random_range(CAMERA_DISTANCE.0..CAMERA_DISTANCE.1);
+    let el = rng.random_range(CAMERA_ELEVATION.0..CAMERA_ELEVATION.1);
+    let az = rng.random_range(-CAMERA_AZIMUTH..CAMERA_AZIMUTH);
+    let eye = target + Vector3::new(-el.cos() * az.cos(), -el.cos() * az.sin(), el.sin()) * d;
+    let pose = CameraPose::looking_at(Point3::from(eye), Point3::from(target));
+    CameraRig {
+        intrinsics: Intrinsics::D415_640X480,
+        actual: pose,
+        calibrated: pose,
+    }
+}
+
+/// Whether a mug's handle shows: enough of its masked depth points lie beyond the body, on the
+/// handle's side, in the canonical frame.
+pub fn handle_shows(
+    k: &Intrinsics,
+    depth_m: &[f32],
+    mask: &[bool],
+    camera: &CameraPose,
+    pose: &Pose,
+    record: &ObjectRecord,
+) -> bool {
+    let axis_offset = -(record.size[0] - record.size[2]) / 2.0;
+    let beyond = axis_offset + record.size[2] / 2.0 + 0.004;
+    let points = backproject(k, depth_m, crate::geometry::PixelRect::full(k), |i| mask[i]);
+    let on_handle = points
+        .iter()
+        .filter(|p| pose.inverse_transform_point(&camera.to_world(p)).x > beyond)
+        .count();
+    on_handle >= HANDLE_MIN_POINTS
+}
+
+/// Points beyond the body that make a handle count as visible.
+pub const HANDLE_MIN_POINTS: usize = 15;
+
+/// Reads an image's meta.json.
+pub fn read_meta(dir: &Path, index: usize) -> Result<ImageMeta, DatasetError> {
+    let path = image_dir(dir, index).join("meta.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| DatasetError::File {
+        path: path.clone(),
+        why: e.to_string(),
+    })?;
+    serde_json::from_str(&text).map_err(|e| DatasetError::File {
+        path,
+        why: e.to_string(),
+    })
+}
+
+/// One rendered image read back: its meta, the sensor depth in metres and the instance image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadedImage {
+    /// meta.json.
+    pub meta: ImageMeta,
+    /// Depth, metres (0 = no return).
+    pub depth_m: Vec<f32>,
+    /// Instance index per pixel (0 = none).
+    pub instances: Vec<u16>,
+}
+
+/// Reads image `index` of the dataset in `dir`.
+pub fn load_image(dir: &Path, index: usize) -> Result<LoadedImage, DatasetError> {
+    let meta = read_meta(dir, index)?;
+    let folder = image_dir(dir, index);
+    let read = |name: &str| {
+        let path = folder.join(name);
+        crate::imaging::read_gray16_png(&path)
+            .map(|(_, _, v)| v)
+            .map_err(|e| DatasetError::File {
+                path,
+                why: e.to_string(),
+            })
+    };
+    let depth_m = read("depth.png")?
+        .into_iter()
+        .map(|mm| (mm as f64 * meta.depth_scale) as f32)
+        .collect();
+    let instances = read("instances.png")?;
+    Ok(LoadedImage {
+        meta,
+        depth_m,
+        instances,
+    })
+}
+
+/// How many consecutive images `dir` holds (000000, 000001, …).
+pub fn image_count(dir: &Path) -> usize {
+    (0..)
+        .take_while(|&i| image_dir(dir, i).join("meta.json").exists())
+        .count()
+}

@@ -1,0 +1,121 @@
+//! NOCS-style evaluation of the learned stage 2 on rendered images of unseen (benchmark)
+//! instances: crops from the ground-truth masks or boxes, with or without segmentation.
+
+use super::pose_net::LearnedPose;
+use crate::dataset::crops::{CropKind, cut};
+use crate::dataset::render::{DatasetError, image_count, load_image};
+use crate::geometry::{PixelRect, Pose, PoseRecord};
+use crate::metrics::pose::{Box3, PoseScore, PoseSummary, score, summarise};
+use crate::objects::{Category, Symmetry};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Instances less visible than this are not evaluated (as in training).
+pub const MIN_VISIBLE: f64 = 0.25;
+
+/// One evaluated instance (a line of `--dump`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct InstanceResult {
+    /// Image index.
+    pub image: usize,
+    /// Library id.
+    pub object: String,
+    /// Category.
+    pub category: Category,
+    /// Whether the mug's handle shows (it decides the mug's symmetry).
+    pub handle_visible: bool,
+    /// True pose, camera frame.
+    pub truth_pose: PoseRecord,
+    /// True size.
+    pub truth_size: [f64; 3],
+    /// Estimated pose, camera frame.
+    pub estimate_pose: PoseRecord,
+    /// Estimated size.
+    pub estimate_size: [f64; 3],
+    /// The scores.
+    pub score: PoseScore,
+}
+
+/// Summaries keyed `all`, `bottle`, `bowl`, `can`, `mug`.
+pub type Report = BTreeMap<String, PoseSummary>;
+
+/// Evaluates `pose` over the first `images` images (all when `None`) of `dir`.
+pub fn evaluate(
+    pose: &mut LearnedPose,
+    dir: &Path,
+    images: Option<usize>,
+) -> Result<(Report, Vec<InstanceResult>), DatasetError> {
+    let n = images.unwrap_or(usize::MAX).min(image_count(dir));
+    let mut results = Vec::new();
+    for index in 0..n {
+        let image = load_image(dir, index)?;
+        let k = image.meta.intrinsics;
+        for inst in &image.meta.instances {
+            let Some(b) = inst.bbox else { continue };
+            if inst.visible_fraction < MIN_VISIBLE {
+                continue;
+            }
+            let mask: Vec<bool> = image.instances.iter().map(|&v| v == inst.index).collect();
+            let rect = PixelRect {
+                x0: b[0],
+                y0: b[1],
+                x1: b[2],
+                y1: b[3],
+            };
+            let crop = match pose.crop {
+                CropKind::Mask => cut(&k, &image.depth_m, rect, Some(&mask), None),
+                CropKind::Bbox => cut(&k, &image.depth_m, rect, None, None),
+            };
+            let Ok((est_pose, est_size)) = pose.estimate_in_camera(&crop.points, inst.category)
+            else {
+                continue;
+            };
+            let truth = Pose::from(&inst.pose_in_camera);
+            let symmetric = inst.category.symmetry() == Symmetry::AboutY
+                || (inst.category == Category::Mug && !inst.handle_visible);
+            let s = score(
+                &Box3 {
+                    pose: est_pose,
+                    size: est_size,
+                },
+                &Box3 {
+                    pose: truth,
+                    size: inst.size,
+                },
+                symmetric,
+            );
+            results.push(InstanceResult {
+                image: index,
+                object: inst.object.clone(),
+                category: inst.category,
+                handle_visible: inst.handle_visible,
+                truth_pose: inst.pose_in_camera,
+                truth_size: inst.size,
+                estimate_pose: PoseRecord::from(&est_pose),
+                estimate_size: est_size,
+                score: s,
+            });
+        }
+    }
+    Ok((report(&results), results))
+}
+
+/// The per-category and overall summaries of `results`.
+pub fn report(results: &[InstanceResult]) -> Report {
+    let mut out = Report::new();
+    out.insert(
+        "all".into(),
+        summarise(&results.iter().map(|r| r.score).collect::<Vec<_>>()),
+    );
+    for c in Category::ALL {
+        let scores: Vec<PoseScore> = results
+            .iter()
+            .filter(|r| r.category == c)
+            .map(|r| r.score)
+            .collect();
+        if !scores.is_empty() {
+            out.insert(c.name().into(), summarise(&scores));
+        }
+    }
+    out
+}

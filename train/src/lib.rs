@@ -1,0 +1,355 @@
+//! Training langgrasp's stage-2 networks: samples cut from `langgrasp dataset` images as the
+//! paper makes them, training in burn (flex backend with autodiff), export to ONNX with
+//! burn-onnx, and a parity check of the exported file through ort.
+
+pub mod nets;
+
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::tensor::activation::relu;
+use burn::tensor::{Device, Tensor, TensorData};
+use langgrasp::dataset::crops::{
+    NOISE_SIGMA_M, POSE_POINTS, SEG_POINTS, add_noise, centroid, cut, dilated, expanded_box,
+    normalise, pose_target, sample_indices,
+};
+use langgrasp::dataset::render::{ImageMeta, load_image};
+use langgrasp::geometry::{PixelRect, Point3, Pose};
+use langgrasp::objects::Category;
+use langgrasp::perception::pose_net::{CATEGORY_CODES, POSE_OUTPUTS, category_code};
+use nets::{PoseNet, Segmenter};
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::Path;
+
+/// Instances less visible than this are not cut into samples.
+pub const MIN_VISIBLE: f64 = 0.25;
+
+/// One segmentation sample: normalised points, category code, labels (1 = object).
+#[derive(Clone, Debug)]
+pub struct SegSample {
+    /// `SEG_POINTS` × 3.
+    pub points: Vec<f32>,
+    /// One-hot category.
+    pub category: [f32; CATEGORY_CODES],
+    /// `SEG_POINTS` labels.
+    pub labels: Vec<f32>,
+}
+
+/// One pose sample: the object's normalised points, category, target and per-output weight
+/// (the x axis counts only where the object is not symmetric about y).
+#[derive(Clone, Debug)]
+pub struct PoseSample {
+    /// `POSE_POINTS` × 3.
+    pub points: Vec<f32>,
+    /// One-hot category.
+    pub category: [f32; CATEGORY_CODES],
+    /// Regression target.
+    pub target: [f32; POSE_OUTPUTS],
+    /// Loss weight per output.
+    pub weight: [f32; POSE_OUTPUTS],
+}
+
+/// Samples of `images` images of the dataset in `dir`: per visible instance a box crop (the
+/// box grown 0–30% and shifted up to 5%) and a mask crop (dilated 2–10 px) for the segmenter,
+/// and the mask crop's object points for the estimator (with up to 15% of the background points
+/// kept and up to 10% of the object points dropped, as a segmenter errs); all with σ = 1 mm
+/// noise.
+pub fn samples(
+    dir: &Path,
+    images: usize,
+    seed: u64,
+) -> anyhow::Result<(Vec<SegSample>, Vec<PoseSample>)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut seg = Vec::new();
+    let mut pose = Vec::new();
+    for index in 0..images {
+        let image = load_image(dir, index)?;
+        let k = image.meta.intrinsics;
+        for inst in &image.meta.instances {
+            let Some(b) = inst.bbox else { continue };
+            if inst.visible_fraction < MIN_VISIBLE {
+                continue;
+            }
+            let truth: Vec<bool> = image.instances.iter().map(|&v| v == inst.index).collect();
+            let bbox = PixelRect {
+                x0: b[0],
+                y0: b[1],
+                x1: b[2],
+                y1: b[3],
+            };
+            let code = category_code(inst.category);
+            let rect = expanded_box(bbox, 1.3, 0.05, &mut rng);
+            let mut crop = cut(&k, &image.depth_m, rect, None, Some(&truth));
+            add_noise(&mut crop, NOISE_SIGMA_M, &mut rng);
+            if let Some(s) = seg_sample(&crop.points, &crop.labels, code, &mut rng) {
+                seg.push(s);
+            }
+            let r = rng.random_range(2..=10);
+            let grown = dilated(&truth, &k, r);
+            let rect = PixelRect {
+                x0: bbox.x0.saturating_sub(r),
+                y0: bbox.y0.saturating_sub(r),
+                x1: bbox.x1 + r,
+                y1: bbox.y1 + r,
+            };
+            let mut crop = cut(&k, &image.depth_m, rect, Some(&grown), Some(&truth));
+            add_noise(&mut crop, NOISE_SIGMA_M, &mut rng);
+            if let Some(s) = seg_sample(&crop.points, &crop.labels, code, &mut rng) {
+                seg.push(s);
+            }
+            let object: Vec<Point3> = crop
+                .points
+                .iter()
+                .zip(&crop.labels)
+                .filter(|(_, l)| **l)
+                .map(|(p, _)| *p)
+                .collect();
+            if object.len() >= 16 {
+                let pose_in_camera = Pose::from(&inst.pose_in_camera);
+                pose.push(pose_sample(
+                    &object,
+                    inst.category,
+                    inst.handle_visible,
+                    &pose_in_camera,
+                    &inst.size,
+                    &mut rng,
+                ));
+            }
+        }
+    }
+    Ok((seg, pose))
+}
+
+fn seg_sample(
+    points: &[Point3],
+    labels: &[bool],
+    code: [f32; 4],
+    rng: &mut ChaCha8Rng,
+) -> Option<SegSample> {
+    if points.len() < 16 {
+        return None;
+    }
+    let idx = sample_indices(points.len(), SEG_POINTS, rng);
+    let chosen: Vec<Point3> = idx.iter().map(|&i| points[i]).collect();
+    let centre = centroid(&chosen);
+    Some(SegSample {
+        points: normalise(&chosen, &centre),
+        category: code,
+        labels: idx
+            .iter()
+            .map(|&i| f32::from(u8::from(labels[i])))
+            .collect(),
+    })
+}
+
+fn pose_sample(
+    object: &[Point3],
+    category: Category,
+    handle_visible: bool,
+    pose: &Pose,
+    size: &[f64; 3],
+    rng: &mut ChaCha8Rng,
+) -> PoseSample {
+    let idx = sample_indices(object.len(), POSE_POINTS, rng);
+    let chosen: Vec<Point3> = idx.iter().map(|&i| object[i]).collect();
+    let centre = centroid(&chosen);
+    let mut weight = [1.0; POSE_OUTPUTS];
+    let asymmetric = category == Category::Mug && handle_visible;
+    if !asymmetric {
+        weight[3..6].fill(0.0);
+    }
+    PoseSample {
+        points: normalise(&chosen, &centre),
+        category: category_code(category),
+        target: pose_target(pose, size, &centre),
+        weight,
+    }
+}
+
+/// A batch as tensors: points [B, N, 3] and category [B, 1, 4].
+fn inputs(
+    points: Vec<f32>,
+    categories: Vec<f32>,
+    b: usize,
+    n: usize,
+    device: &Device,
+) -> (Tensor<3>, Tensor<3>) {
+    (
+        Tensor::from_data(TensorData::new(points, [b, n, 3]), device),
+        Tensor::from_data(TensorData::new(categories, [b, 1, CATEGORY_CODES]), device),
+    )
+}
+
+/// Binary cross-entropy of logits against 0/1 targets, mean over elements.
+fn bce_with_logits(x: Tensor<3>, y: Tensor<3>) -> Tensor<1> {
+    let softplus = (x.clone().abs().neg().exp() + 1.0).log();
+    (relu(x.clone()) - x * y + softplus).mean()
+}
+
+/// How training goes.
+#[derive(Clone, Copy, Debug)]
+pub struct TrainConfig {
+    /// Passes over the samples.
+    pub epochs: usize,
+    /// Samples per step.
+    pub batch: usize,
+    /// Adam learning rate.
+    pub learning_rate: f64,
+    /// Shuffling seed.
+    pub seed: u64,
+}
+
+/// Cosine decay of the learning rate over the epochs, to a tenth at the end.
+pub fn lr_scale(epoch: usize, epochs: usize) -> f64 {
+    let t = epoch as f64 / epochs.max(1) as f64;
+    0.1 + 0.9 * 0.5 * (1.0 + (std::f64::consts::PI * t).cos())
+}
+
+/// Trains the segmenter; returns it (off the autodiff device) and the mean loss per epoch.
+pub fn train_segmenter(
+    samples: &[SegSample],
+    config: TrainConfig,
+    mut progress: impl FnMut(usize, f64),
+) -> (Segmenter, Vec<f64>) {
+    let device = Device::default().autodiff();
+    let mut model = Segmenter::new(&device);
+    let mut optim = AdamConfig::new().init();
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    let mut order: Vec<usize> = (0..samples.len()).collect();
+    let mut losses = Vec::new();
+    for epoch in 0..config.epochs {
+        order.shuffle(&mut rng);
+        let mut total = 0.0;
+        let mut steps = 0;
+        for chunk in order.chunks(config.batch) {
+            let b = chunk.len();
+            let points = chunk
+                .iter()
+                .flat_map(|&i| samples[i].points.iter().copied())
+                .collect();
+            let cats = chunk.iter().flat_map(|&i| samples[i].category).collect();
+            let labels: Vec<f32> = chunk
+                .iter()
+                .flat_map(|&i| samples[i].labels.iter().copied())
+                .collect();
+            let (p, c) = inputs(points, cats, b, SEG_POINTS, &device);
+            let y = Tensor::<3>::from_data(TensorData::new(labels, [b, SEG_POINTS, 1]), &device);
+            let loss = bce_with_logits(model.forward(p, c), y);
+            total += loss
+                .clone()
+                .into_data()
+                .try_to_vec::<f32>()
+                .expect("f32 loss")[0] as f64;
+            steps += 1;
+            let grads = GradientsParams::from_grads(loss.backward(), &model);
+            model = optim.step(
+                config.learning_rate * lr_scale(epoch, config.epochs),
+                model,
+                grads,
+            );
+        }
+        let mean = total / steps.max(1) as f64;
+        losses.push(mean);
+        progress(epoch, mean);
+    }
+    (model.valid(), losses)
+}
+
+/// Trains the estimator; returns it and the mean loss per epoch.
+pub fn train_pose(
+    samples: &[PoseSample],
+    config: TrainConfig,
+    mut progress: impl FnMut(usize, f64),
+) -> (PoseNet, Vec<f64>) {
+    let device = Device::default().autodiff();
+    let mut model = PoseNet::new(&device);
+    let mut optim = AdamConfig::new().init();
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    let mut order: Vec<usize> = (0..samples.len()).collect();
+    let mut losses = Vec::new();
+    for epoch in 0..config.epochs {
+        order.shuffle(&mut rng);
+        let mut total = 0.0;
+        let mut steps = 0;
+        for chunk in order.chunks(config.batch) {
+            let b = chunk.len();
+            let points = chunk
+                .iter()
+                .flat_map(|&i| samples[i].points.iter().copied())
+                .collect();
+            let cats = chunk.iter().flat_map(|&i| samples[i].category).collect();
+            let target: Vec<f32> = chunk.iter().flat_map(|&i| samples[i].target).collect();
+            let weight: Vec<f32> = chunk.iter().flat_map(|&i| samples[i].weight).collect();
+            let (p, c) = inputs(points, cats, b, POSE_POINTS, &device);
+            let t = Tensor::<3>::from_data(TensorData::new(target, [b, 1, POSE_OUTPUTS]), &device);
+            let w = Tensor::<3>::from_data(TensorData::new(weight, [b, 1, POSE_OUTPUTS]), &device);
+            let loss = ((model.forward(p, c) - t).abs() * w).sum() / b as f64;
+            total += loss
+                .clone()
+                .into_data()
+                .try_to_vec::<f32>()
+                .expect("f32 loss")[0] as f64;
+            steps += 1;
+            let grads = GradientsParams::from_grads(loss.backward(), &model);
+            model = optim.step(
+                config.learning_rate * lr_scale(epoch, config.epochs),
+                model,
+                grads,
+            );
+        }
+        let mean = total / steps.max(1) as f64;
+        losses.push(mean);
+        progress(epoch, mean);
+    }
+    (model.valid(), losses)
+}
+
+/// Exports a point network (points [1, N, 3], category [1, 1, 4]) to `path`.
+pub fn export<M: Module>(
+    model: &M,
+    points: usize,
+    forward: impl FnOnce(&M, (Tensor<3>, Tensor<3>)) -> Tensor<3>,
+    path: &Path,
+) -> anyhow::Result<()> {
+    let device = Device::default();
+    let sample = (
+        Tensor::<3>::zeros([1, points, 3], &device),
+        Tensor::<3>::zeros([1, 1, CATEGORY_CODES], &device),
+    );
+    let onnx = burn_onnx::export::OnnxExporter::new()
+        .export(model, sample, forward)
+        .map_err(|e| anyhow::anyhow!("exporting {}: {e}", path.display()))?;
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent)?;
+    }
+    onnx.save(path)
+        .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
+    Ok(())
+}
+
+/// Runs a burn network on one normalised input (for parity checks against ort).
+pub fn run_burn(
+    forward: impl Fn(Tensor<3>, Tensor<3>) -> Tensor<3>,
+    points: &[f32],
+    n: usize,
+    category: Category,
+) -> Vec<f32> {
+    let device = Device::default();
+    let (p, c) = inputs(
+        points.to_vec(),
+        category_code(category).to_vec(),
+        1,
+        n,
+        &device,
+    );
+    forward(p, c)
+        .into_data()
+        .try_to_vec::<f32>()
+        .expect("f32 output")
+}
+
+/// The meta of image `index` (re-exported for the binary).
+pub fn meta(dir: &Path, index: usize) -> anyhow::Result<ImageMeta> {
+    Ok(langgrasp::dataset::render::read_meta(dir, index)?)
+}

@@ -1,0 +1,121 @@
+//! A tiny training run lowers the loss, and the exported ONNX computes what burn computes
+//! (through ort) to 1e-4. Run with `cargo test --release -p langgrasp-train` (burn takes about
+//! twelve minutes to compile on two cores, so CI's `make test` leaves these out; `make train`
+//! runs the same parity check on every export).
+
+use langgrasp::dataset::crops::{POSE_POINTS, SEG_POINTS};
+use langgrasp::objects::Category;
+use langgrasp::perception::pose_net::{PointNetwork, category_code};
+use langgrasp_train::{
+    PoseSample, SegSample, TrainConfig, export, run_burn, train_pose, train_segmenter,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Points in a cube; the object is everything above a tilted plane.
+fn synthetic_seg(n: usize, seed: u64) -> Vec<SegSample> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            let mut points = Vec::new();
+            let mut labels = Vec::new();
+            for _ in 0..SEG_POINTS {
+                let p: [f32; 3] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+                labels.push(f32::from(u8::from(p[2] > 0.3 * p[0])));
+                points.extend(p);
+            }
+            SegSample {
+                points,
+                category: category_code(Category::Bowl),
+                labels,
+            }
+        })
+        .collect()
+}
+
+/// Points of a shifted cloud; the target is its shift.
+fn synthetic_pose(n: usize, seed: u64) -> Vec<PoseSample> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            let shift: [f32; 3] = std::array::from_fn(|_| rng.random_range(-0.5..0.5));
+            let points = (0..POSE_POINTS)
+                .flat_map(|_| {
+                    std::array::from_fn::<f32, 3, _>(|i| rng.random_range(-0.5..0.5) + shift[i])
+                })
+                .collect();
+            let mut target = [0.0; 12];
+            target[6..9].copy_from_slice(&shift);
+            PoseSample {
+                points,
+                category: category_code(Category::Mug),
+                target,
+                weight: [1.0; 12],
+            }
+        })
+        .collect()
+}
+
+const TINY: TrainConfig = TrainConfig {
+    epochs: 4,
+    batch: 16,
+    learning_rate: 3e-3,
+    seed: 3,
+};
+
+#[test]
+fn a_tiny_segmenter_run_lowers_the_loss_and_exports_faithfully() {
+    let samples = synthetic_seg(64, 1);
+    let (model, losses) = train_segmenter(&samples, TINY, |_, _| {});
+    assert!(
+        losses.last().unwrap() < &(losses[0] * 0.9),
+        "losses {losses:?}"
+    );
+    let path = std::env::temp_dir().join(format!("langgrasp-seg-{}.onnx", std::process::id()));
+    export(&model, SEG_POINTS, |m, (p, c)| m.forward(p, c), &path).unwrap();
+    let ours = run_burn(
+        |p, c| model.forward(p, c),
+        &samples[0].points,
+        SEG_POINTS,
+        Category::Bowl,
+    );
+    let theirs = PointNetwork::load(&path, SEG_POINTS)
+        .unwrap()
+        .run(&samples[0].points, Category::Bowl)
+        .unwrap();
+    assert_eq!(ours.len(), theirs.len());
+    let gap = ours
+        .iter()
+        .zip(&theirs)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(gap <= 1e-4, "ONNX differs from burn by {gap}");
+}
+
+#[test]
+fn a_tiny_estimator_run_lowers_the_loss_and_exports_faithfully() {
+    let samples = synthetic_pose(64, 2);
+    let (model, losses) = train_pose(&samples, TINY, |_, _| {});
+    assert!(
+        losses.last().unwrap() < &(losses[0] * 0.9),
+        "losses {losses:?}"
+    );
+    let path = std::env::temp_dir().join(format!("langgrasp-pose-{}.onnx", std::process::id()));
+    export(&model, POSE_POINTS, |m, (p, c)| m.forward(p, c), &path).unwrap();
+    let ours = run_burn(
+        |p, c| model.forward(p, c),
+        &samples[0].points,
+        POSE_POINTS,
+        Category::Mug,
+    );
+    let theirs = PointNetwork::load(&path, POSE_POINTS)
+        .unwrap()
+        .run(&samples[0].points, Category::Mug)
+        .unwrap();
+    let gap = ours
+        .iter()
+        .zip(&theirs)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(gap <= 1e-4, "ONNX differs from burn by {gap}");
+}

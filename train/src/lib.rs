@@ -206,36 +206,26 @@ pub fn lr_scale(epoch: usize, epochs: usize) -> f64 {
     0.1 + 0.9 * 0.5 * (1.0 + (std::f64::consts::PI * t).cos())
 }
 
-/// Trains the segmenter; returns it (off the autodiff device) and the mean loss per epoch.
-pub fn train_segmenter(
-    samples: &[SegSample],
+/// The training loop both networks share: shuffled batches, Adam with the cosine-decayed rate,
+/// the mean loss per epoch; `batch_loss` computes a batch's loss from its sample indices.
+fn fit<M: Module>(
+    mut model: M,
+    samples: usize,
     config: TrainConfig,
+    device: &Device,
     mut progress: impl FnMut(usize, f64),
-) -> (Segmenter, Vec<f64>) {
-    let device = Device::default().autodiff();
-    let mut model = Segmenter::new(&device);
+    batch_loss: impl Fn(&M, &[usize], &Device) -> Tensor<1>,
+) -> (M, Vec<f64>) {
     let mut optim = AdamConfig::new().init();
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-    let mut order: Vec<usize> = (0..samples.len()).collect();
+    let mut order: Vec<usize> = (0..samples).collect();
     let mut losses = Vec::new();
     for epoch in 0..config.epochs {
         order.shuffle(&mut rng);
         let mut total = 0.0;
         let mut steps = 0;
         for chunk in order.chunks(config.batch) {
-            let b = chunk.len();
-            let points = chunk
-                .iter()
-                .flat_map(|&i| samples[i].points.iter().copied())
-                .collect();
-            let cats = chunk.iter().flat_map(|&i| samples[i].category).collect();
-            let labels: Vec<f32> = chunk
-                .iter()
-                .flat_map(|&i| samples[i].labels.iter().copied())
-                .collect();
-            let (p, c) = inputs(points, cats, b, SEG_POINTS, &device);
-            let y = Tensor::<3>::from_data(TensorData::new(labels, [b, SEG_POINTS, 1]), &device);
-            let loss = bce_with_logits(model.forward(p, c), y);
+            let loss = batch_loss(&model, chunk, device);
             total += loss
                 .clone()
                 .into_data()
@@ -256,23 +246,51 @@ pub fn train_segmenter(
     (model.valid(), losses)
 }
 
+/// Trains the segmenter; returns it (off the autodiff device) and the mean loss per epoch.
+pub fn train_segmenter(
+    samples: &[SegSample],
+    config: TrainConfig,
+    progress: impl FnMut(usize, f64),
+) -> (Segmenter, Vec<f64>) {
+    let device = Device::default().autodiff();
+    fit(
+        Segmenter::new(&device),
+        samples.len(),
+        config,
+        &device,
+        progress,
+        |model, chunk, device| {
+            let b = chunk.len();
+            let points = chunk
+                .iter()
+                .flat_map(|&i| samples[i].points.iter().copied())
+                .collect();
+            let cats = chunk.iter().flat_map(|&i| samples[i].category).collect();
+            let labels: Vec<f32> = chunk
+                .iter()
+                .flat_map(|&i| samples[i].labels.iter().copied())
+                .collect();
+            let (p, c) = inputs(points, cats, b, SEG_POINTS, device);
+            let y = Tensor::<3>::from_data(TensorData::new(labels, [b, SEG_POINTS, 1]), device);
+            bce_with_logits(model.forward(p, c), y)
+        },
+    )
+}
+
 /// Trains the estimator; returns it and the mean loss per epoch.
 pub fn train_pose(
     samples: &[PoseSample],
     config: TrainConfig,
-    mut progress: impl FnMut(usize, f64),
+    progress: impl FnMut(usize, f64),
 ) -> (PoseNet, Vec<f64>) {
     let device = Device::default().autodiff();
-    let mut model = PoseNet::new(&device);
-    let mut optim = AdamConfig::new().init();
-    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-    let mut order: Vec<usize> = (0..samples.len()).collect();
-    let mut losses = Vec::new();
-    for epoch in 0..config.epochs {
-        order.shuffle(&mut rng);
-        let mut total = 0.0;
-        let mut steps = 0;
-        for chunk in order.chunks(config.batch) {
+    fit(
+        PoseNet::new(&device),
+        samples.len(),
+        config,
+        &device,
+        progress,
+        |model, chunk, device| {
             let b = chunk.len();
             let points = chunk
                 .iter()
@@ -281,28 +299,12 @@ pub fn train_pose(
             let cats = chunk.iter().flat_map(|&i| samples[i].category).collect();
             let target: Vec<f32> = chunk.iter().flat_map(|&i| samples[i].target).collect();
             let weight: Vec<f32> = chunk.iter().flat_map(|&i| samples[i].weight).collect();
-            let (p, c) = inputs(points, cats, b, POSE_POINTS, &device);
-            let t = Tensor::<3>::from_data(TensorData::new(target, [b, 1, POSE_OUTPUTS]), &device);
-            let w = Tensor::<3>::from_data(TensorData::new(weight, [b, 1, POSE_OUTPUTS]), &device);
-            let loss = ((model.forward(p, c) - t).abs() * w).sum() / b as f64;
-            total += loss
-                .clone()
-                .into_data()
-                .try_to_vec::<f32>()
-                .expect("f32 loss")[0] as f64;
-            steps += 1;
-            let grads = GradientsParams::from_grads(loss.backward(), &model);
-            model = optim.step(
-                config.learning_rate * lr_scale(epoch, config.epochs),
-                model,
-                grads,
-            );
-        }
-        let mean = total / steps.max(1) as f64;
-        losses.push(mean);
-        progress(epoch, mean);
-    }
-    (model.valid(), losses)
+            let (p, c) = inputs(points, cats, b, POSE_POINTS, device);
+            let t = Tensor::<3>::from_data(TensorData::new(target, [b, 1, POSE_OUTPUTS]), device);
+            let w = Tensor::<3>::from_data(TensorData::new(weight, [b, 1, POSE_OUTPUTS]), device);
+            ((model.forward(p, c) - t).abs() * w).sum() / b as f64
+        },
+    )
 }
 
 /// Exports a point network (points [1, N, 3], category [1, 1, 4]) to `path`.

@@ -5,7 +5,7 @@ OUT ?= results/render
 
 .PHONY: deps build bench test lint fmt clippy profile clean-deps train
 
-TRAIN_IMAGES ?= 400
+TRAIN_IMAGES ?= 800
 EVAL_IMAGES ?= 60
 
 # Fetch MuJoCo, ONNX Runtime and the language model (pinned, checksummed) into .deps/.

@@ -94,7 +94,7 @@ struct DatasetArgs {
     /// Number of images.
     #[arg(long)]
     images: usize,
-    /// Output folder (one numbered folder per image).
+    /// Output folder (one numbered folder per image; images already complete there are kept).
     #[arg(long)]
     out: PathBuf,
     /// Master seed.
@@ -643,7 +643,7 @@ fn bench(args: BenchArgs) -> Result<()> {
 }
 
 fn dataset(args: DatasetArgs) -> Result<()> {
-    use langgrasp::dataset::render::render_image;
+    use langgrasp::dataset::render::{already_rendered, render_image};
     use rayon::prelude::*;
     let split = match args.split {
         SplitArg::Train => Split::Train,
@@ -658,9 +658,12 @@ fn dataset(args: DatasetArgs) -> Result<()> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .build()?;
-    let bar = indicatif::ProgressBar::new(args.images as u64);
+    let todo: Vec<usize> = (0..args.images)
+        .filter(|&i| !already_rendered(&args.out, split, args.seed, i))
+        .collect();
+    let bar = indicatif::ProgressBar::new(todo.len() as u64);
     pool.install(|| {
-        (0..args.images).into_par_iter().try_for_each(|i| {
+        todo.par_iter().try_for_each(|&i| {
             render_image(&library, &args.objects, split, args.seed, i, &args.out)?;
             bar.inc(1);
             Ok::<(), anyhow::Error>(())
@@ -668,10 +671,11 @@ fn dataset(args: DatasetArgs) -> Result<()> {
     })?;
     bar.finish_and_clear();
     println!(
-        "wrote {} {} images to {}",
-        args.images,
+        "wrote {} {} images to {} ({} were already there)",
+        todo.len(),
         split.name(),
-        args.out.display()
+        args.out.display(),
+        args.images - todo.len()
     );
     Ok(())
 }

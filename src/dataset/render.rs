@@ -115,6 +115,14 @@ pub fn image_dir(dir: &Path, index: usize) -> PathBuf {
     dir.join(format!("{index:06}"))
 }
 
+/// Whether image `index` of this dataset is already complete in `dir` (its meta.json, written
+/// last, records the same version, split and seed), so that a killed or grown run can go on.
+pub fn already_rendered(dir: &Path, split: Split, seed: u64, index: usize) -> bool {
+    read_meta(dir, index).is_ok_and(|m| {
+        m.version == DATASET_VERSION && m.split == split && m.seed == image_seed(seed, split, index)
+    })
+}
+
 /// Renders image `index` into `dir`.
 pub fn render_image(
     library: &Library,

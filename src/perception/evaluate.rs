@@ -2,16 +2,13 @@
 //! instances: crops from the ground-truth masks or boxes, with or without segmentation.
 
 use super::pose_net::LearnedPose;
-use crate::dataset::crops::{CropKind, cut};
+use crate::dataset::crops::{CropKind, MIN_CROP_VISIBLE, cut};
 use crate::dataset::render::{DatasetError, image_count, load_image};
 use crate::geometry::{PixelRect, Pose, PoseRecord};
 use crate::metrics::pose::{Box3, PoseScore, PoseSummary, score, summarise};
 use crate::objects::{Category, Symmetry};
 use std::collections::BTreeMap;
 use std::path::Path;
-
-/// Instances less visible than this are not evaluated (as in training).
-pub const MIN_VISIBLE: f64 = 0.25;
 
 /// One evaluated instance (a line of `--dump`).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -52,7 +49,7 @@ pub fn evaluate(
         let k = image.meta.intrinsics;
         for inst in &image.meta.instances {
             let Some(b) = inst.bbox else { continue };
-            if inst.visible_fraction < MIN_VISIBLE {
+            if inst.visible_fraction < MIN_CROP_VISIBLE {
                 continue;
             }
             let mask: Vec<bool> = image.instances.iter().map(|&v| v == inst.index).collect();

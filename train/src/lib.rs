@@ -9,8 +9,8 @@ use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor, TensorData};
 use langgrasp::dataset::crops::{
-    NOISE_SIGMA_M, POSE_POINTS, SEG_POINTS, add_noise, centroid, cut, dilated, expanded_box,
-    normalise, pose_target, sample_indices,
+    MIN_CROP_VISIBLE, NOISE_SIGMA_M, POSE_POINTS, SEG_POINTS, add_noise, centroid, cut, dilated,
+    expanded_box, normalise, pose_target, sample_indices,
 };
 use langgrasp::dataset::render::{ImageMeta, load_image};
 use langgrasp::geometry::{PixelRect, Point3, Pose};
@@ -21,9 +21,6 @@ use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
-
-/// Instances less visible than this are not cut into samples.
-pub const MIN_VISIBLE: f64 = 0.25;
 
 /// One segmentation sample: normalised points, category code, labels (1 = object).
 #[derive(Clone, Debug)]
@@ -51,10 +48,9 @@ pub struct PoseSample {
 }
 
 /// Samples of `images` images of the dataset in `dir`: per visible instance a box crop (the
-/// box grown 0–30% and shifted up to 5%) and a mask crop (dilated 2–10 px) for the segmenter,
-/// and the mask crop's object points for the estimator (with up to 15% of the background points
-/// kept and up to 10% of the object points dropped, as a segmenter errs); all with σ = 1 mm
-/// noise.
+/// box grown 0–30% and shifted up to 5%) and a mask crop (dilated 0–10 px) for the segmenter,
+/// and the mask crop's object points for the estimator (up to 10% of them dropped, as a
+/// segmenter misses some); all with σ = 1 mm noise.
 pub fn samples(
     dir: &Path,
     images: usize,
@@ -68,7 +64,7 @@ pub fn samples(
         let k = image.meta.intrinsics;
         for inst in &image.meta.instances {
             let Some(b) = inst.bbox else { continue };
-            if inst.visible_fraction < MIN_VISIBLE {
+            if inst.visible_fraction < MIN_CROP_VISIBLE {
                 continue;
             }
             let truth: Vec<bool> = image.instances.iter().map(|&v| v == inst.index).collect();
@@ -79,13 +75,15 @@ pub fn samples(
                 y1: b[3],
             };
             let code = category_code(inst.category);
+            let pose_in_camera = Pose::from(&inst.pose_in_camera);
             let rect = expanded_box(bbox, 1.3, 0.05, &mut rng);
             let mut crop = cut(&k, &image.depth_m, rect, None, Some(&truth));
             add_noise(&mut crop, NOISE_SIGMA_M, &mut rng);
             if let Some(s) = seg_sample(&crop.points, &crop.labels, code, &mut rng) {
                 seg.push(s);
             }
-            let r = rng.random_range(2..=10);
+            // Radius 0 is the exact mask, as a mask crop gives at inference.
+            let r = rng.random_range(0..=10);
             let grown = dilated(&truth, &k, r);
             let rect = PixelRect {
                 x0: bbox.x0.saturating_sub(r),
@@ -98,15 +96,8 @@ pub fn samples(
             if let Some(s) = seg_sample(&crop.points, &crop.labels, code, &mut rng) {
                 seg.push(s);
             }
-            let object: Vec<Point3> = crop
-                .points
-                .iter()
-                .zip(&crop.labels)
-                .filter(|(_, l)| **l)
-                .map(|(p, _)| *p)
-                .collect();
+            let object = with_some_dropped(&crop.points, &crop.labels, &mut rng);
             if object.len() >= 16 {
-                let pose_in_camera = Pose::from(&inst.pose_in_camera);
                 pose.push(pose_sample(
                     &object,
                     inst.category,
@@ -119,6 +110,18 @@ pub fn samples(
         }
     }
     Ok((seg, pose))
+}
+
+/// A crop's object points with up to 10% of them dropped, as a segmenter misses some.
+fn with_some_dropped(points: &[Point3], labels: &[bool], rng: &mut ChaCha8Rng) -> Vec<Point3> {
+    let drop = rng.random_range(0.0..0.10);
+    points
+        .iter()
+        .zip(labels)
+        .filter(|(_, l)| **l)
+        .filter(|_| rng.random::<f64>() >= drop)
+        .map(|(p, _)| *p)
+        .collect()
 }
 
 fn seg_sample(

@@ -29,7 +29,7 @@ struct Args {
     #[arg(long, default_value_t = 12)]
     seg_epochs: usize,
     /// Estimator epochs.
-    #[arg(long, default_value_t = 40)]
+    #[arg(long, default_value_t = 60)]
     pose_epochs: usize,
     /// Samples per step.
     #[arg(long, default_value_t = 32)]

@@ -1,0 +1,96 @@
+//! `langgrasp dataset`: the images of each split hold only that split's instances, meta.json
+//! agrees with the images, the same seed renders the same bytes, and a rerun keeps what is done.
+
+use langgrasp::dataset::render::{already_rendered, image_dir, load_image, render_image};
+use langgrasp::geometry::Pose;
+use langgrasp::objects::{Library, Split};
+use std::path::{Path, PathBuf};
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("langgrasp-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn bytes(dir: &Path, index: usize, file: &str) -> Vec<u8> {
+    std::fs::read(image_dir(dir, index).join(file)).unwrap()
+}
+
+#[test]
+fn images_hold_their_split_and_meta_matches_the_pixels() {
+    let lib_dir = Library::default_dir();
+    let library = Library::load(&lib_dir).unwrap();
+    let dir = temp_dir("dataset-split");
+    for split in [Split::Train, Split::Benchmark] {
+        let out = dir.join(format!("{split:?}"));
+        render_image(&library, &lib_dir, split, 3, 0, &out).unwrap();
+        let image = load_image(&out, 0).unwrap();
+        let k = image.meta.intrinsics;
+        assert_eq!(image.meta.split, split);
+        assert!((3..=6).contains(&image.meta.instances.len()));
+        for inst in &image.meta.instances {
+            let record = library.get(&inst.object, &lib_dir).unwrap();
+            assert_eq!(record.split, split, "{} in a {split:?} image", inst.object);
+            assert_eq!(record.category, inst.category);
+            let pixels = image.instances.iter().filter(|&&v| v == inst.index).count();
+            assert_eq!(pixels > 0, inst.bbox.is_some(), "{}", inst.object);
+            if let Some([x0, y0, x1, y1]) = inst.bbox {
+                assert!(x0 < x1 && x1 <= k.width && y0 < y1 && y1 <= k.height);
+            }
+            assert!((0.0..=1.0).contains(&inst.visible_fraction));
+            // The object stands in front of the camera.
+            let pose = Pose::from(&inst.pose_in_camera);
+            assert!(pose.translation.z > 0.2, "{}", inst.object);
+        }
+        // Depth comes back in metres at the sensor's millimetre step, with gaps where it
+        // misses (edges, glass).
+        let returns = image.depth_m.iter().filter(|&&z| z > 0.0).count();
+        assert!(returns > image.depth_m.len() / 2);
+        assert!(
+            image
+                .depth_m
+                .iter()
+                .all(|&z| z == 0.0 || (0.1..10.0).contains(&z))
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_same_seed_renders_the_same_bytes_and_reruns_keep_done_images() {
+    let lib_dir = Library::default_dir();
+    let library = Library::load(&lib_dir).unwrap();
+    let (a, b) = (temp_dir("dataset-a"), temp_dir("dataset-b"));
+    render_image(&library, &lib_dir, Split::Train, 5, 1, &a).unwrap();
+    render_image(&library, &lib_dir, Split::Train, 5, 1, &b).unwrap();
+    for file in ["rgb.png", "depth.png", "instances.png", "meta.json"] {
+        assert!(bytes(&a, 1, file) == bytes(&b, 1, file), "{file} differs");
+    }
+    assert!(already_rendered(&a, Split::Train, 5, 1));
+    assert!(!already_rendered(&a, Split::Train, 6, 1), "another seed");
+    assert!(
+        !already_rendered(&a, Split::Benchmark, 5, 1),
+        "another split"
+    );
+    assert!(!already_rendered(&a, Split::Train, 5, 0), "not rendered");
+    // The command renders image 0 only; image 1 is kept as it is.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_langgrasp"))
+        .args([
+            "dataset", "--split", "train", "--images", "2", "--seed", "5",
+        ])
+        .arg("--out")
+        .arg(&a)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("wrote 1 train images"), "{stdout}");
+    assert!(stdout.contains("(1 were already there)"), "{stdout}");
+    assert!(already_rendered(&a, Split::Train, 5, 0));
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}

@@ -682,23 +682,23 @@ fn dataset(args: DatasetArgs) -> Result<()> {
 
 fn eval_pose(args: EvalPoseArgs) -> Result<()> {
     use langgrasp::dataset::crops::CropKind;
-    use langgrasp::perception::evaluate::evaluate;
+    use langgrasp::perception::evaluate::{Evaluation, evaluate};
     use langgrasp::perception::pose_net::LearnedPose;
     let mut chosen = None;
     println!(
-        "| crop | segmentation | IoU25 | IoU50 | IoU75 | 5°2cm | 5°5cm | 10°2cm | 10°5cm | instances |"
+        "| crop | segmentation | IoU25 | IoU50 | IoU75 | 5°2cm | 5°5cm | 10°2cm | 10°5cm | instances | no estimate |"
     );
-    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for (crop, crop_arg) in [
         (CropKind::Bbox, CropArg::Bbox),
         (CropKind::Mask, CropArg::Mask),
     ] {
         for (segment, seg_arg) in [(false, OnOff::Off), (true, OnOff::On)] {
             let mut pose = LearnedPose::load(&args.models, crop, segment)?;
-            let (report, results) = evaluate(&mut pose, &args.data, args.images)?;
-            let a = &report["all"];
+            let evaluation = evaluate(&mut pose, &args.data, args.images)?;
+            let a = &evaluation.report["all"];
             println!(
-                "| {crop_arg:?} | {seg_arg:?} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} |",
+                "| {crop_arg:?} | {seg_arg:?} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} | {} |",
                 a.iou25,
                 a.iou50,
                 a.iou75,
@@ -706,14 +706,25 @@ fn eval_pose(args: EvalPoseArgs) -> Result<()> {
                 a.deg5_cm5,
                 a.deg10_cm2,
                 a.deg10_cm5,
-                a.count
+                a.count,
+                a.missed
             );
             if crop_arg == args.crop && seg_arg == args.seg {
-                chosen = Some((report, results));
+                chosen = Some(evaluation);
             }
         }
     }
-    let (report, results) = chosen.expect("every combination ran");
+    let Evaluation {
+        report,
+        results,
+        inference_s,
+    } = chosen.expect("every combination ran");
+    let ms: Vec<f64> = inference_s.iter().map(|s| s * 1e3).collect();
+    let t = langgrasp::timing::Spread::of(&ms);
+    eprintln!(
+        "inference ({:?} crop, segmentation {:?}, one thread): mean {:.2} ms, p90 {:.2} ms, max {:.2} ms per object",
+        args.crop, args.seg, t.mean, t.p90, t.max
+    );
     let json = serde_json::to_string_pretty(&report)? + "\n";
     match &args.out {
         Some(path) => langgrasp::files::write_atomically(path, json.as_bytes())

@@ -21,3 +21,4 @@ pub mod perception;
 pub mod robot;
 pub mod scene;
 pub mod sim;
+pub mod timing;

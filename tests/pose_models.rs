@@ -20,7 +20,8 @@ fn committed_models_score_on_a_fixed_benchmark_set() {
         render_image(&library, &lib_dir, Split::Benchmark, SEED, i, &dir).unwrap();
     }
     let mut pose = LearnedPose::load(&default_models_dir(), CropKind::Mask, true).unwrap();
-    let (report, results) = evaluate(&mut pose, &dir, None).unwrap();
+    let evaluation = evaluate(&mut pose, &dir, None).unwrap();
+    let (report, results) = (&evaluation.report, &evaluation.results);
     let all = &report["all"];
     eprintln!("fixed-set scores: {all:?}");
     assert!(results.len() >= 20, "only {} instances", results.len());

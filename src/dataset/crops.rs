@@ -129,19 +129,10 @@ pub fn sample_indices(n: usize, count: usize, rng: &mut ChaCha8Rng) -> Vec<usize
 
 /// Evenly spread indices (deterministic, for inference).
 pub fn spread_indices(n: usize, count: usize) -> Vec<usize> {
-    shifted_spread_indices(n, count, 0, 1)
-}
-
-/// Evenly spread indices, the `phase`-th of `phases` interleaved draws: together the draws use
-/// `phases` times as many distinct points as one (deterministic, for inference).
-pub fn shifted_spread_indices(n: usize, count: usize, phase: usize, phases: usize) -> Vec<usize> {
     if n == 0 {
         return Vec::new();
     }
-    let slots = count * phases;
-    (0..count)
-        .map(|i| (i * phases + phase) * n / slots % n)
-        .collect()
+    (0..count).map(|i| i * n / count % n).collect()
 }
 
 /// The centroid of points.
@@ -190,25 +181,6 @@ pub fn pose_target(pose: &Pose, size: &[f64; 3], centre: &Point3) -> [f32; 12] {
         s[1] as f32,
         s[2] as f32,
     ]
-}
-
-/// One output that stands for several estimator runs on draws of the same object, each run's
-/// output with the centre its points were taken about: axes, size and absolute translation
-/// averaged, given about the first run's centre.
-pub fn averaged_output(runs: &[(Vec<f32>, Point3)]) -> Option<(Vec<f32>, Point3)> {
-    let (_, centre) = runs.first()?;
-    let n = runs.len() as f32;
-    let mut mean = vec![0.0f32; runs[0].0.len()];
-    for (out, c) in runs {
-        for (i, (m, v)) in mean.iter_mut().zip(out).enumerate() {
-            let shift = match i {
-                6..=8 => ((c[i - 6] - centre[i - 6]) * POINT_SCALE as f64) as f32,
-                _ => 0.0,
-            };
-            *m += (v + shift) / n;
-        }
-    }
-    Some((mean, *centre))
 }
 
 /// The pose and size an estimator output means (the inverse of [`pose_target`]): rotation by
@@ -265,35 +237,6 @@ mod tests {
         let (back, s) = pose_from_output(&pose_target(&pose, &size, &centre), &centre);
         assert!((back.translation.vector - pose.translation.vector).norm() < 1e-6);
         assert!(back.rotation.angle_to(&pose.rotation) < 1e-6);
-        assert!((s[1] - 0.2).abs() < 1e-6);
-    }
-
-    #[test]
-    fn shifted_draws_interleave_without_repeats() {
-        let mut all: Vec<usize> = (0..4)
-            .flat_map(|phase| shifted_spread_indices(1000, 10, phase, 4))
-            .collect();
-        all.sort_unstable();
-        all.dedup();
-        assert_eq!(all.len(), 40);
-        assert_eq!(
-            shifted_spread_indices(1000, 10, 0, 1),
-            spread_indices(1000, 10)
-        );
-    }
-
-    #[test]
-    fn averaging_runs_about_different_centres_keeps_the_translation() {
-        let pose = Pose::translation(0.1, 0.0, 0.8);
-        let size = [0.08, 0.2, 0.08];
-        let runs: Vec<(Vec<f32>, Point3)> =
-            [Point3::new(0.09, 0.0, 0.8), Point3::new(0.12, 0.01, 0.79)]
-                .into_iter()
-                .map(|c| (pose_target(&pose, &size, &c).to_vec(), c))
-                .collect();
-        let (mean, centre) = averaged_output(&runs).unwrap();
-        let (back, s) = pose_from_output(&mean, &centre);
-        assert!((back.translation.vector - pose.translation.vector).norm() < 1e-6);
         assert!((s[1] - 0.2).abs() < 1e-6);
     }
 

@@ -113,6 +113,8 @@ pub fn score(estimate: &Box3, truth: &Box3, symmetric: bool) -> PoseScore {
 pub struct PoseSummary {
     /// Instances scored.
     pub count: usize,
+    /// Of them, those without an estimate (each a miss in every column, left out of the means).
+    pub missed: usize,
     /// IoU ≥ 0.25, %.
     pub iou25: f64,
     /// IoU ≥ 0.5, %.
@@ -133,19 +135,28 @@ pub struct PoseSummary {
     pub mean_translation_cm: f64,
 }
 
-/// The summary of `scores`.
-pub fn summarise(scores: &[PoseScore]) -> PoseSummary {
+/// The summary of `scores`, `None` standing for an instance the method gave no estimate for.
+pub fn summarise(scores: &[Option<PoseScore>]) -> PoseSummary {
     let n = scores.len();
     if n == 0 {
         return PoseSummary::default();
     }
+    let estimated: Vec<&PoseScore> = scores.iter().flatten().collect();
     let pct = |f: &dyn Fn(&PoseScore) -> bool| {
-        100.0 * scores.iter().filter(|s| f(s)).count() as f64 / n as f64
+        100.0 * estimated.iter().filter(|s| f(s)).count() as f64 / n as f64
+    };
+    let mean = |f: &dyn Fn(&PoseScore) -> f64| {
+        if estimated.is_empty() {
+            f64::NAN
+        } else {
+            estimated.iter().map(|s| f(s)).sum::<f64>() / estimated.len() as f64
+        }
     };
     let within =
         |deg: f64, cm: f64| move |s: &PoseScore| s.rotation_deg <= deg && s.translation_cm <= cm;
     PoseSummary {
         count: n,
+        missed: n - estimated.len(),
         iou25: pct(&|s| s.iou >= IOU_THRESHOLDS[0]),
         iou50: pct(&|s| s.iou >= IOU_THRESHOLDS[1]),
         iou75: pct(&|s| s.iou >= IOU_THRESHOLDS[2]),
@@ -153,8 +164,8 @@ pub fn summarise(scores: &[PoseScore]) -> PoseSummary {
         deg5_cm5: pct(&within(5.0, 5.0)),
         deg10_cm2: pct(&within(10.0, 2.0)),
         deg10_cm5: pct(&within(10.0, 5.0)),
-        mean_rotation_deg: scores.iter().map(|s| s.rotation_deg).sum::<f64>() / n as f64,
-        mean_translation_cm: scores.iter().map(|s| s.translation_cm).sum::<f64>() / n as f64,
+        mean_rotation_deg: mean(&|s| s.rotation_deg),
+        mean_translation_cm: mean(&|s| s.translation_cm),
     }
 }
 
@@ -209,5 +220,19 @@ mod tests {
         assert!(sym.rotation_deg < 1e-4 && sym.iou > 0.99, "{sym:?}");
         let mug = score(&est, &truth, false);
         assert!((mug.rotation_deg - 0.7f64.to_degrees()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn an_instance_without_an_estimate_is_a_miss_but_not_in_the_means() {
+        let hit = PoseScore {
+            iou: 0.9,
+            rotation_deg: 1.0,
+            translation_cm: 0.5,
+        };
+        let s = summarise(&[Some(hit), None]);
+        assert_eq!((s.count, s.missed), (2, 1));
+        assert_eq!(s.iou75, 50.0);
+        assert_eq!(s.deg5_cm2, 50.0);
+        assert_eq!(s.mean_rotation_deg, 1.0);
     }
 }

@@ -25,25 +25,41 @@ pub struct InstanceResult {
     pub truth_pose: PoseRecord,
     /// True size.
     pub truth_size: [f64; 3],
-    /// Estimated pose, camera frame.
-    pub estimate_pose: PoseRecord,
-    /// Estimated size.
-    pub estimate_size: [f64; 3],
-    /// The scores.
-    pub score: PoseScore,
+    /// Estimated pose, camera frame (null when the method gave none).
+    pub estimate_pose: Option<PoseRecord>,
+    /// Estimated size (null when the method gave none).
+    pub estimate_size: Option<[f64; 3]>,
+    /// The scores (null when the method gave no estimate: a miss).
+    pub score: Option<PoseScore>,
+    /// Why there is no estimate.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub missed_why: Option<String>,
 }
 
 /// Summaries keyed `all`, `bottle`, `bowl`, `can`, `mug`.
 pub type Report = BTreeMap<String, PoseSummary>;
+
+/// What an evaluation gives.
+#[derive(Clone, Debug)]
+pub struct Evaluation {
+    /// The summaries.
+    pub report: Report,
+    /// One line per instance.
+    pub results: Vec<InstanceResult>,
+    /// Wall time of each instance's inference (segmenter + estimator, from the crop's points),
+    /// seconds; kept out of `results` so that those stay the same from run to run.
+    pub inference_s: Vec<f64>,
+}
 
 /// Evaluates `pose` over the first `images` images (all when `None`) of `dir`.
 pub fn evaluate(
     pose: &mut LearnedPose,
     dir: &Path,
     images: Option<usize>,
-) -> Result<(Report, Vec<InstanceResult>), DatasetError> {
+) -> Result<Evaluation, DatasetError> {
     let n = images.unwrap_or(usize::MAX).min(image_count(dir));
     let mut results = Vec::new();
+    let mut inference_s = Vec::new();
     for index in 0..n {
         let image = load_image(dir, index)?;
         let k = image.meta.intrinsics;
@@ -63,24 +79,24 @@ pub fn evaluate(
                 CropKind::Mask => cut(&k, &image.depth_m, rect, Some(&mask), None),
                 CropKind::Bbox => cut(&k, &image.depth_m, rect, None, None),
             };
-            let Ok((est_pose, est_size)) = pose.estimate_in_camera(&crop.points, inst.category)
-            else {
-                continue;
+            let started = std::time::Instant::now();
+            let estimate = pose.estimate_in_camera(&crop.points, inst.category);
+            inference_s.push(started.elapsed().as_secs_f64());
+            let truth = Box3 {
+                pose: Pose::from(&inst.pose_in_camera),
+                size: inst.size,
             };
-            let truth = Pose::from(&inst.pose_in_camera);
             let symmetric = inst.category.symmetry() == Symmetry::AboutY
                 || (inst.category == Category::Mug && !inst.handle_visible);
-            let s = score(
-                &Box3 {
-                    pose: est_pose,
-                    size: est_size,
-                },
-                &Box3 {
-                    pose: truth,
-                    size: inst.size,
-                },
-                symmetric,
-            );
+            let (estimate_pose, estimate_size, score, missed_why) = match estimate {
+                Ok((pose, size)) => (
+                    Some(PoseRecord::from(&pose)),
+                    Some(size),
+                    Some(score(&Box3 { pose, size }, &truth, symmetric)),
+                    None,
+                ),
+                Err(e) => (None, None, None, Some(e.to_string())),
+            };
             results.push(InstanceResult {
                 image: index,
                 object: inst.object.clone(),
@@ -88,13 +104,18 @@ pub fn evaluate(
                 handle_visible: inst.handle_visible,
                 truth_pose: inst.pose_in_camera,
                 truth_size: inst.size,
-                estimate_pose: PoseRecord::from(&est_pose),
-                estimate_size: est_size,
-                score: s,
+                estimate_pose,
+                estimate_size,
+                score,
+                missed_why,
             });
         }
     }
-    Ok((report(&results), results))
+    Ok(Evaluation {
+        report: report(&results),
+        results,
+        inference_s,
+    })
 }
 
 /// The per-category and overall summaries of `results`.
@@ -105,7 +126,7 @@ pub fn report(results: &[InstanceResult]) -> Report {
         summarise(&results.iter().map(|r| r.score).collect::<Vec<_>>()),
     );
     for c in Category::ALL {
-        let scores: Vec<PoseScore> = results
+        let scores: Vec<Option<PoseScore>> = results
             .iter()
             .filter(|r| r.category == c)
             .map(|r| r.score)

@@ -5,8 +5,7 @@
 
 use super::stages::{Estimate, Grounding, Observation, PoseEstimator, StageError};
 use crate::dataset::crops::{
-    CropKind, POSE_POINTS, SEG_POINTS, averaged_output, centroid, cut, normalise, pose_from_output,
-    shifted_spread_indices,
+    CropKind, POSE_POINTS, SEG_POINTS, centroid, cut, normalise, pose_from_output, spread_indices,
 };
 use crate::geometry::{Point3, Pose};
 use crate::native;
@@ -25,10 +24,6 @@ pub const SEGMENTER_FILE: &str = "segmenter.onnx";
 pub const ESTIMATOR_FILE: &str = "pose.onnx";
 /// Fewer object points than this after segmentation: keep the whole crop instead.
 pub const MIN_OBJECT_POINTS: usize = 16;
-/// Interleaved draws of a crop's points each network runs on (the segmenter's kept points are
-/// pooled, the estimator's outputs averaged), so that up to this many times the networks' point
-/// counts are used rather than one in several.
-pub const DRAWS: usize = 4;
 
 /// The one-hot code of a category, in [`Category::ALL`] order.
 pub fn category_code(c: Category) -> [f32; CATEGORY_CODES] {
@@ -160,50 +155,41 @@ impl LearnedPose {
         } else {
             points.to_vec()
         };
-        let mut runs = Vec::with_capacity(DRAWS);
-        for draw in 0..DRAWS {
-            let chosen: Vec<Point3> =
-                shifted_spread_indices(object.len(), POSE_POINTS, draw, DRAWS)
-                    .into_iter()
-                    .map(|i| object[i])
-                    .collect();
-            let centre = centroid(&chosen);
-            let out = self.estimator.run(&normalise(&chosen, &centre), category)?;
-            runs.push((out, centre));
-        }
-        let (out, centre) = averaged_output(&runs).expect("at least one draw");
+        let chosen: Vec<Point3> = spread_indices(object.len(), POSE_POINTS)
+            .into_iter()
+            .map(|i| object[i])
+            .collect();
+        let centre = centroid(&chosen);
+        let out = self.estimator.run(&normalise(&chosen, &centre), category)?;
         Ok(pose_from_output(&out, &centre))
     }
 }
 
 impl LearnedPose {
-    /// The crop's points the segmenter labels object, over all draws (every point if it keeps
-    /// too few).
+    /// The crop's points the segmenter labels object, of an even draw of `SEG_POINTS` (all the
+    /// drawn points if it keeps too few).
     fn object_points(
         &mut self,
         points: &[Point3],
         category: Category,
     ) -> Result<Vec<Point3>, StageError> {
-        let mut kept = Vec::new();
-        for draw in 0..DRAWS {
-            let idx = shifted_spread_indices(points.len(), SEG_POINTS, draw, DRAWS);
-            let sampled: Vec<Point3> = idx.iter().map(|&i| points[i]).collect();
-            let logits = self
-                .segmenter
-                .run(&normalise(&sampled, &centroid(&sampled)), category)?;
-            kept.extend(
-                idx.iter()
-                    .zip(&logits)
-                    .filter(|(_, l)| **l > 0.0)
-                    .map(|(i, _)| *i),
-            );
-        }
-        kept.sort_unstable();
-        kept.dedup();
+        let sampled: Vec<Point3> = spread_indices(points.len(), SEG_POINTS)
+            .into_iter()
+            .map(|i| points[i])
+            .collect();
+        let logits = self
+            .segmenter
+            .run(&normalise(&sampled, &centroid(&sampled)), category)?;
+        let kept: Vec<Point3> = sampled
+            .iter()
+            .zip(&logits)
+            .filter(|(_, l)| **l > 0.0)
+            .map(|(p, _)| *p)
+            .collect();
         Ok(if kept.len() >= MIN_OBJECT_POINTS {
-            kept.into_iter().map(|i| points[i]).collect()
+            kept
         } else {
-            points.to_vec()
+            sampled
         })
     }
 }

@@ -268,13 +268,12 @@ pub fn benchmark(poses_per_arm: usize, seed: u64) -> IkBenchmark {
             solved += usize::from(result.is_ok());
         }
     }
-    times.sort_by(f64::total_cmp);
-    let at = |f: f64| times[((times.len() - 1) as f64 * f).round() as usize];
+    let spread = crate::timing::Spread::of(&times);
     IkBenchmark {
         poses_per_arm,
         solved,
-        median_us: at(0.5),
-        p90_us: at(0.9),
-        max_us: at(1.0),
+        median_us: spread.median,
+        p90_us: spread.p90,
+        max_us: spread.max,
     }
 }

@@ -25,10 +25,29 @@ fn committed_models_score_on_a_fixed_benchmark_set() {
     let all = &report["all"];
     eprintln!("fixed-set scores: {all:?}");
     assert!(results.len() >= 20, "only {} instances", results.len());
-    // Floors: the targets less 5 points (IoU50 90, IoU75 70, 5°2cm 50), and for 10°2cm,
-    // whose target (75) the committed models miss, the score measured on this set (69.4) less 5.
+    assert_eq!(all.missed, 0, "instances without an estimate");
+    // Floors: the targets less 5 points (IoU50 90, IoU75 70, 5°2cm 50, 10°2cm 75). The
+    // committed models score 94.4, 83.3, 80.6 and 86.1 on this set.
     assert!(all.iou50 >= 85.0, "{all:?}");
     assert!(all.iou75 >= 65.0, "{all:?}");
     assert!(all.deg5_cm2 >= 45.0, "{all:?}");
-    assert!(all.deg10_cm2 >= 64.0, "{all:?}");
+    assert!(all.deg10_cm2 >= 70.0, "{all:?}");
+    // The paper's finding, with the same 5-point slack: segmentation lifts a box crop's 5°2cm by
+    // at least 20 points, and box + segmentation comes within 10 points of mask + segmentation.
+    let box_score = |segment| {
+        let mut pose = LearnedPose::load(&default_models_dir(), CropKind::Bbox, segment).unwrap();
+        evaluate(&mut pose, &dir, None).unwrap().report["all"].clone()
+    };
+    let (bare, segmented) = (box_score(false), box_score(true));
+    eprintln!("box crop: without segmentation {bare:?}, with {segmented:?}");
+    assert!(segmented.deg5_cm2 - bare.deg5_cm2 >= 15.0);
+    for (b, m) in [
+        (segmented.iou50, all.iou50),
+        (segmented.iou75, all.iou75),
+        (segmented.deg5_cm2, all.deg5_cm2),
+        (segmented.deg10_cm2, all.deg10_cm2),
+    ] {
+        assert!(m - b <= 15.0, "box {segmented:?} against mask {all:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -3,7 +3,7 @@
 
 use langgrasp::dataset::render::{already_rendered, image_dir, load_image, render_image};
 use langgrasp::geometry::Pose;
-use langgrasp::objects::{Library, Split};
+use langgrasp::objects::{DEFAULT_SEED, Library, Split, generate_library, write_library};
 use std::path::{Path, PathBuf};
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -12,14 +12,22 @@ fn temp_dir(name: &str) -> PathBuf {
     dir
 }
 
+/// A library like the committed one but with two training instances per category, written to
+/// a temporary folder: the training split's meshes are not committed (`objects generate` makes
+/// them), and a clean clone must pass.
+fn small_library(name: &str) -> (PathBuf, Library) {
+    let dir = temp_dir(name);
+    let library = write_library(&dir, DEFAULT_SEED, &generate_library(DEFAULT_SEED, 2)).unwrap();
+    (dir, library)
+}
+
 fn bytes(dir: &Path, index: usize, file: &str) -> Vec<u8> {
     std::fs::read(image_dir(dir, index).join(file)).unwrap()
 }
 
 #[test]
 fn images_hold_their_split_and_meta_matches_the_pixels() {
-    let lib_dir = Library::default_dir();
-    let library = Library::load(&lib_dir).unwrap();
+    let (lib_dir, library) = small_library("dataset-lib-split");
     let dir = temp_dir("dataset-split");
     for split in [Split::Train, Split::Benchmark] {
         let out = dir.join(format!("{split:?}"));
@@ -52,14 +60,20 @@ fn images_hold_their_split_and_meta_matches_the_pixels() {
                 .iter()
                 .all(|&z| z == 0.0 || (0.1..10.0).contains(&z))
         );
+        assert!(
+            image
+                .depth_m
+                .iter()
+                .all(|&z| (z as f64 * 1e3 - (z as f64 * 1e3).round()).abs() < 1e-3)
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&lib_dir);
 }
 
 #[test]
 fn the_same_seed_renders_the_same_bytes_and_reruns_keep_done_images() {
-    let lib_dir = Library::default_dir();
-    let library = Library::load(&lib_dir).unwrap();
+    let (lib_dir, library) = small_library("dataset-lib-rerun");
     let (a, b) = (temp_dir("dataset-a"), temp_dir("dataset-b"));
     render_image(&library, &lib_dir, Split::Train, 5, 1, &a).unwrap();
     render_image(&library, &lib_dir, Split::Train, 5, 1, &b).unwrap();
@@ -80,6 +94,8 @@ fn the_same_seed_renders_the_same_bytes_and_reruns_keep_done_images() {
         ])
         .arg("--out")
         .arg(&a)
+        .arg("--objects")
+        .arg(&lib_dir)
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -93,4 +109,5 @@ fn the_same_seed_renders_the_same_bytes_and_reruns_keep_done_images() {
     assert!(already_rendered(&a, Split::Train, 5, 0));
     let _ = std::fs::remove_dir_all(&a);
     let _ = std::fs::remove_dir_all(&b);
+    let _ = std::fs::remove_dir_all(&lib_dir);
 }

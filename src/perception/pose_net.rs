@@ -163,9 +163,7 @@ impl LearnedPose {
         let out = self.estimator.run(&normalise(&chosen, &centre), category)?;
         Ok(pose_from_output(&out, &centre))
     }
-}
 
-impl LearnedPose {
     /// The crop's points the segmenter labels object, of an even draw of `SEG_POINTS` (all the
     /// drawn points if it keeps too few).
     fn object_points(

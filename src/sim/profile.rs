@@ -64,22 +64,19 @@ pub fn profile_rendering(
         shadows: quality.shadows,
         samples: quality.samples,
         frames,
-        rgbd_ms: median_ms(&mut color.iter().map(PassTimings::total).collect::<Vec<_>>()),
-        instances_ms: median_ms(&mut ids.iter().map(PassTimings::total).collect::<Vec<_>>()),
+        rgbd_ms: median_ms(color.iter().map(PassTimings::total)),
+        instances_ms: median_ms(ids.iter().map(PassTimings::total)),
         rgbd_split_ms: split_ms(&color),
         instances_split_ms: split_ms(&ids),
     })
 }
 
 fn split_ms(passes: &[PassTimings]) -> [f64; 3] {
-    let part =
-        |f: fn(&PassTimings) -> Duration| median_ms(&mut passes.iter().map(f).collect::<Vec<_>>());
+    let part = |f: fn(&PassTimings) -> Duration| median_ms(passes.iter().map(f));
     [part(|p| p.raster), part(|p| p.readback), part(|p| p.decode)]
 }
 
-fn median_ms(times: &mut [Duration]) -> f64 {
-    times.sort();
-    times
-        .get(times.len() / 2)
-        .map_or(f64::NAN, |d| d.as_secs_f64() * 1e3)
+fn median_ms(times: impl Iterator<Item = Duration>) -> f64 {
+    let ms: Vec<f64> = times.map(|d| d.as_secs_f64() * 1e3).collect();
+    crate::timing::Spread::of(&ms).median
 }

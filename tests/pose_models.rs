@@ -27,7 +27,7 @@ fn committed_models_score_on_a_fixed_benchmark_set() {
     assert!(results.len() >= 20, "only {} instances", results.len());
     assert_eq!(all.missed, 0, "instances without an estimate");
     // Floors: the targets less 5 points (IoU50 90, IoU75 70, 5°2cm 50, 10°2cm 75). The
-    // committed models score 94.4, 83.3, 80.6 and 86.1 on this set.
+    // committed models score 94.4, 86.1, 83.3 and 88.9 on this set.
     assert!(all.iou50 >= 85.0, "{all:?}");
     assert!(all.iou75 >= 65.0, "{all:?}");
     assert!(all.deg5_cm2 >= 45.0, "{all:?}");

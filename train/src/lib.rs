@@ -249,13 +249,21 @@ fn fit<M: Module>(
     (model.valid(), losses)
 }
 
+/// The autodiff CPU device with burn's random source seeded, so that the initial weights, and
+/// with them a whole training run, repeat bit for bit.
+fn seeded_device(seed: u64) -> Device {
+    let device = Device::default().autodiff();
+    device.seed(seed);
+    device
+}
+
 /// Trains the segmenter; returns it (off the autodiff device) and the mean loss per epoch.
 pub fn train_segmenter(
     samples: &[SegSample],
     config: TrainConfig,
     progress: impl FnMut(usize, f64),
 ) -> (Segmenter, Vec<f64>) {
-    let device = Device::default().autodiff();
+    let device = seeded_device(config.seed);
     fit(
         Segmenter::new(&device),
         samples.len(),
@@ -286,7 +294,7 @@ pub fn train_pose(
     config: TrainConfig,
     progress: impl FnMut(usize, f64),
 ) -> (PoseNet, Vec<f64>) {
-    let device = Device::default().autodiff();
+    let device = seeded_device(config.seed);
     fit(
         PoseNet::new(&device),
         samples.len(),

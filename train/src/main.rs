@@ -37,7 +37,7 @@ struct Args {
     /// Adam learning rate.
     #[arg(long, default_value_t = 1e-3)]
     learning_rate: f64,
-    /// Seed of the crops and the shuffling.
+    /// Seed of the crops, the initial weights and the shuffling (a run repeats bit for bit).
     #[arg(long, default_value_t = 7)]
     seed: u64,
 }

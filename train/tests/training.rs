@@ -56,6 +56,10 @@ fn synthetic_pose(n: usize, seed: u64) -> Vec<PoseSample> {
         .collect()
 }
 
+/// burn's CPU random source is global: tests that train take turns, so that each run's
+/// initial weights come from its own seed.
+static TRAINING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 const TINY: TrainConfig = TrainConfig {
     epochs: 4,
     batch: 16,
@@ -66,7 +70,10 @@ const TINY: TrainConfig = TrainConfig {
 #[test]
 fn a_tiny_segmenter_run_lowers_the_loss_and_exports_faithfully() {
     let samples = synthetic_seg(64, 1);
-    let (model, losses) = train_segmenter(&samples, TINY, |_, _| {});
+    let (model, losses) = {
+        let _turn = TRAINING.lock().unwrap();
+        train_segmenter(&samples, TINY, |_, _| {})
+    };
     assert!(
         losses.last().unwrap() < &(losses[0] * 0.9),
         "losses {losses:?}"
@@ -95,7 +102,10 @@ fn a_tiny_segmenter_run_lowers_the_loss_and_exports_faithfully() {
 #[test]
 fn a_tiny_estimator_run_lowers_the_loss_and_exports_faithfully() {
     let samples = synthetic_pose(64, 2);
-    let (model, losses) = train_pose(&samples, TINY, |_, _| {});
+    let (model, losses) = {
+        let _turn = TRAINING.lock().unwrap();
+        train_pose(&samples, TINY, |_, _| {})
+    };
     assert!(
         losses.last().unwrap() < &(losses[0] * 0.9),
         "losses {losses:?}"
@@ -118,4 +128,24 @@ fn a_tiny_estimator_run_lowers_the_loss_and_exports_faithfully() {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0f32, f32::max);
     assert!(gap <= 1e-4, "ONNX differs from burn by {gap}");
+}
+
+#[test]
+fn the_same_seed_trains_the_same_network_bit_for_bit() {
+    let samples = synthetic_pose(32, 4);
+    let run = |seed| {
+        let _turn = TRAINING.lock().unwrap();
+        let config = TrainConfig { seed, ..TINY };
+        let (model, losses) = train_pose(&samples, config, |_, _| {});
+        let out = run_burn(
+            |p, c| model.forward(p, c),
+            &samples[0].points,
+            POSE_POINTS,
+            Category::Mug,
+        );
+        (losses, out)
+    };
+    let (a, b, other) = (run(11), run(11), run(12));
+    assert_eq!(a, b);
+    assert_ne!(a.0, other.0, "another seed trains another network");
 }

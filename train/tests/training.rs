@@ -1,5 +1,5 @@
-//! A tiny training run lowers the loss, and the exported ONNX computes what burn computes
-//! (through ort) to 1e-4. Run with `cargo test --release -p langgrasp-train` (burn takes about
+//! A tiny training run lowers the loss, the exported ONNX computes what burn computes (through
+//! ort) to 1e-4, and the same seed trains the same network bit for bit. Run with `cargo test --release -p langgrasp-train` (burn takes about
 //! twelve minutes to compile on two cores, so CI's `make test` leaves these out; `make train`
 //! runs the same parity check on every export).
 

@@ -4,13 +4,16 @@
 //! `instances.png` (16-bit: 0 background, k for the k-th instance of meta.json) and
 //! `meta.json`.
 
-use crate::geometry::{CameraPose, Intrinsics, Point3, Pose, PoseRecord, Vector3, backproject};
+use crate::dataset::crops::MIN_CROP_VISIBLE;
+use crate::geometry::{
+    CameraPose, Intrinsics, PixelRect, Point3, Pose, PoseRecord, Vector3, backproject,
+};
 use crate::imaging::{depth_to_millimetres, write_gray16_png, write_rgb_png};
 use crate::objects::{Category, Library, ObjectRecord, Split, upright_pose};
 use crate::perception::stages::mask_box;
 use crate::scene::file::footprint_radius;
 use crate::scene::generate::{random_appearance, visible_fractions};
-use crate::scene::world::assemble;
+use crate::scene::world::{assemble, numbered};
 use crate::sim::{CameraRig, DepthSensor, RenderQuality, Renderer, TABLE, transparent_geoms};
 use rand::seq::IndexedRandom;
 use rand::{Rng, SeedableRng};
@@ -137,11 +140,7 @@ pub fn render_image(
     let mut rng = ChaCha8Rng::seed_from_u64(image_seed);
     let records = draw(library, split, &mut rng)?;
     let placed = place(&records, &mut rng);
-    let objects: Vec<(String, &ObjectRecord, Pose)> = placed
-        .iter()
-        .enumerate()
-        .map(|(i, (r, p))| (format!("o{}", i + 1), *r, *p))
-        .collect();
+    let objects = numbered(&placed);
     let camera = random_camera(&placed, &mut rng);
     let appearance = random_appearance(&mut rng);
     let mut sw = assemble(
@@ -351,6 +350,21 @@ pub struct LoadedImage {
     pub depth_m: Vec<f32>,
     /// Instance index per pixel (0 = none).
     pub instances: Vec<u16>,
+}
+
+impl LoadedImage {
+    /// The instances crops are cut from (in view and at least [`MIN_CROP_VISIBLE`] visible),
+    /// each with its mask and 2D box.
+    pub fn croppable(&self) -> impl Iterator<Item = (&InstanceMeta, Vec<bool>, PixelRect)> + '_ {
+        self.meta.instances.iter().filter_map(|inst| {
+            let [x0, y0, x1, y1] = inst.bbox?;
+            if inst.visible_fraction < MIN_CROP_VISIBLE {
+                return None;
+            }
+            let mask = self.instances.iter().map(|&v| v == inst.index).collect();
+            Some((inst, mask, PixelRect { x0, y0, x1, y1 }))
+        })
+    }
 }
 
 /// Reads image `index` of the dataset in `dir`.

@@ -2,9 +2,9 @@
 //! instances: crops from the ground-truth masks or boxes, with or without segmentation.
 
 use super::pose_net::LearnedPose;
-use crate::dataset::crops::{CropKind, MIN_CROP_VISIBLE, cut};
+use crate::dataset::crops::{CropKind, cut};
 use crate::dataset::render::{DatasetError, image_count, load_image};
-use crate::geometry::{PixelRect, Pose, PoseRecord};
+use crate::geometry::{Pose, PoseRecord};
 use crate::metrics::pose::{Box3, PoseScore, PoseSummary, score, summarise};
 use crate::objects::{Category, Symmetry};
 use std::collections::BTreeMap;
@@ -63,18 +63,7 @@ pub fn evaluate(
     for index in 0..n {
         let image = load_image(dir, index)?;
         let k = image.meta.intrinsics;
-        for inst in &image.meta.instances {
-            let Some(b) = inst.bbox else { continue };
-            if inst.visible_fraction < MIN_CROP_VISIBLE {
-                continue;
-            }
-            let mask: Vec<bool> = image.instances.iter().map(|&v| v == inst.index).collect();
-            let rect = PixelRect {
-                x0: b[0],
-                y0: b[1],
-                x1: b[2],
-                y1: b[3],
-            };
+        for (inst, mask, rect) in image.croppable() {
             let crop = match pose.crop {
                 CropKind::Mask => cut(&k, &image.depth_m, rect, Some(&mask), None),
                 CropKind::Bbox => cut(&k, &image.depth_m, rect, None, None),

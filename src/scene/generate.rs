@@ -97,11 +97,7 @@ pub fn generate_scene(
             why = "no placement keeps the objects apart and within reach".into();
             continue;
         };
-        let objects: Vec<(String, &ObjectRecord, Pose)> = placed
-            .iter()
-            .enumerate()
-            .map(|(i, (r, p))| (format!("o{}", i + 1), *r, *p))
-            .collect();
+        let objects = super::world::numbered(&placed);
         let mut sw = assemble(
             lib_dir,
             &objects,

@@ -61,6 +61,15 @@ pub fn scene_camera(camera: &SceneCamera) -> CameraRig {
     }
 }
 
+/// Placed objects with the body names scenes and datasets give them: `o1`, `o2`, … in order.
+pub fn numbered<'a>(placed: &[(&'a ObjectRecord, Pose)]) -> Vec<(String, &'a ObjectRecord, Pose)> {
+    placed
+        .iter()
+        .enumerate()
+        .map(|(i, (r, p))| (format!("o{}", i + 1), *r, *p))
+        .collect()
+}
+
 /// Builds the world of `objects` (scene id, record, pose) with `camera` and `appearance`,
 /// Baxter at home.
 pub fn assemble(

@@ -9,13 +9,13 @@ use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor, TensorData};
 use langgrasp::dataset::crops::{
-    MIN_CROP_VISIBLE, NOISE_SIGMA_M, POSE_POINTS, SEG_POINTS, add_noise, centroid, cut, dilated,
-    expanded_box, normalise, pose_target, sample_indices,
+    NOISE_SIGMA_M, POSE_POINTS, SEG_POINTS, add_noise, centroid, cut, dilated, expanded_box,
+    normalise, pose_target, sample_indices,
 };
 use langgrasp::dataset::render::{ImageMeta, load_image};
 use langgrasp::geometry::{PixelRect, Point3, Pose};
 use langgrasp::objects::Category;
-use langgrasp::perception::pose_net::{CATEGORY_CODES, POSE_OUTPUTS, category_code};
+use langgrasp::perception::pose_net::{CATEGORY_CODES, POSE_OUTPUTS, PointNetwork, category_code};
 use nets::{PoseNet, Segmenter};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -62,18 +62,7 @@ pub fn samples(
     for index in 0..images {
         let image = load_image(dir, index)?;
         let k = image.meta.intrinsics;
-        for inst in &image.meta.instances {
-            let Some(b) = inst.bbox else { continue };
-            if inst.visible_fraction < MIN_CROP_VISIBLE {
-                continue;
-            }
-            let truth: Vec<bool> = image.instances.iter().map(|&v| v == inst.index).collect();
-            let bbox = PixelRect {
-                x0: b[0],
-                y0: b[1],
-                x1: b[2],
-                y1: b[3],
-            };
+        for (inst, truth, bbox) in image.croppable() {
             let code = category_code(inst.category);
             let pose_in_camera = Pose::from(&inst.pose_in_camera);
             let rect = expanded_box(bbox, 1.3, 0.05, &mut rng);
@@ -168,6 +157,45 @@ fn pose_sample(
         target: pose_target(pose, size, &centre),
         weight,
     }
+}
+
+/// What both kinds of sample carry: normalised points and the category code.
+trait PointSample {
+    fn points(&self) -> &[f32];
+    fn category(&self) -> [f32; CATEGORY_CODES];
+}
+
+impl PointSample for SegSample {
+    fn points(&self) -> &[f32] {
+        &self.points
+    }
+    fn category(&self) -> [f32; CATEGORY_CODES] {
+        self.category
+    }
+}
+
+impl PointSample for PoseSample {
+    fn points(&self) -> &[f32] {
+        &self.points
+    }
+    fn category(&self) -> [f32; CATEGORY_CODES] {
+        self.category
+    }
+}
+
+/// The samples `chunk` of `samples` (of `n` points each) as input tensors.
+fn batch_inputs<S: PointSample>(
+    samples: &[S],
+    chunk: &[usize],
+    n: usize,
+    device: &Device,
+) -> (Tensor<3>, Tensor<3>) {
+    let points = chunk
+        .iter()
+        .flat_map(|&i| samples[i].points().iter().copied())
+        .collect();
+    let cats = chunk.iter().flat_map(|&i| samples[i].category()).collect();
+    inputs(points, cats, chunk.len(), n, device)
 }
 
 /// A batch as tensors: points [B, N, 3] and category [B, 1, 4].
@@ -272,16 +300,11 @@ pub fn train_segmenter(
         progress,
         |model, chunk, device| {
             let b = chunk.len();
-            let points = chunk
-                .iter()
-                .flat_map(|&i| samples[i].points.iter().copied())
-                .collect();
-            let cats = chunk.iter().flat_map(|&i| samples[i].category).collect();
             let labels: Vec<f32> = chunk
                 .iter()
                 .flat_map(|&i| samples[i].labels.iter().copied())
                 .collect();
-            let (p, c) = inputs(points, cats, b, SEG_POINTS, device);
+            let (p, c) = batch_inputs(samples, chunk, SEG_POINTS, device);
             let y = Tensor::<3>::from_data(TensorData::new(labels, [b, SEG_POINTS, 1]), device);
             bce_with_logits(model.forward(p, c), y)
         },
@@ -303,14 +326,9 @@ pub fn train_pose(
         progress,
         |model, chunk, device| {
             let b = chunk.len();
-            let points = chunk
-                .iter()
-                .flat_map(|&i| samples[i].points.iter().copied())
-                .collect();
-            let cats = chunk.iter().flat_map(|&i| samples[i].category).collect();
             let target: Vec<f32> = chunk.iter().flat_map(|&i| samples[i].target).collect();
             let weight: Vec<f32> = chunk.iter().flat_map(|&i| samples[i].weight).collect();
-            let (p, c) = inputs(points, cats, b, POSE_POINTS, device);
+            let (p, c) = batch_inputs(samples, chunk, POSE_POINTS, device);
             let t = Tensor::<3>::from_data(TensorData::new(target, [b, 1, POSE_OUTPUTS]), device);
             let w = Tensor::<3>::from_data(TensorData::new(weight, [b, 1, POSE_OUTPUTS]), device);
             ((model.forward(p, c) - t).abs() * w).sum() / b as f64
@@ -360,6 +378,34 @@ pub fn run_burn(
         .into_data()
         .try_to_vec::<f32>()
         .expect("f32 output")
+}
+
+/// The largest difference between burn's output (`forward`) and the exported network's at
+/// `path` (through ort, as langgrasp runs it) on one input; an error if their sizes differ.
+pub fn ort_gap(
+    path: &Path,
+    n: usize,
+    points: &[f32],
+    category: Category,
+    forward: impl Fn(Tensor<3>, Tensor<3>) -> Tensor<3>,
+) -> anyhow::Result<f32> {
+    let ours = run_burn(forward, points, n, category);
+    let theirs = PointNetwork::load(path, n)
+        .and_then(|mut net| net.run(points, category))
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    if ours.len() != theirs.len() {
+        anyhow::bail!(
+            "{} gives {} outputs, burn {}",
+            path.display(),
+            theirs.len(),
+            ours.len()
+        );
+    }
+    Ok(ours
+        .iter()
+        .zip(&theirs)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f32::max))
 }
 
 /// The meta of image `index` (re-exported for the binary).

@@ -7,8 +7,8 @@ use clap::Parser;
 use langgrasp::dataset::crops::{POSE_POINTS, SEG_POINTS};
 use langgrasp::dataset::render::image_count;
 use langgrasp::objects::Category;
-use langgrasp::perception::pose_net::{ESTIMATOR_FILE, PointNetwork, SEGMENTER_FILE};
-use langgrasp_train::{TrainConfig, export, run_burn, samples, train_pose, train_segmenter};
+use langgrasp::perception::pose_net::{ESTIMATOR_FILE, SEGMENTER_FILE};
+use langgrasp_train::{TrainConfig, export, ort_gap, samples, train_pose, train_segmenter};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -127,30 +127,16 @@ fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// The largest difference between burn's and ort's output on one input.
+/// The largest difference between burn's and ort's output on one input; an error above 1e-4.
 fn parity(
     path: &std::path::Path,
     n: usize,
     points: &[f32],
     forward: impl Fn(burn::tensor::Tensor<3>, burn::tensor::Tensor<3>) -> burn::tensor::Tensor<3>,
 ) -> Result<f64> {
-    let ours = run_burn(forward, points, n, Category::Mug);
-    let mut net = PointNetwork::load(path, n).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let theirs = net
-        .run(points, Category::Mug)
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    let gap = ours
-        .iter()
-        .zip(&theirs)
-        .map(|(a, b)| (a - b).abs() as f64)
-        .fold(0.0, f64::max);
-    if ours.len() != theirs.len() || gap > 1e-4 {
-        anyhow::bail!(
-            "{} differs from burn by {gap} ({} vs {} outputs)",
-            path.display(),
-            ours.len(),
-            theirs.len()
-        );
+    let gap = ort_gap(path, n, points, Category::Mug, forward)? as f64;
+    if gap > 1e-4 {
+        anyhow::bail!("{} differs from burn by {gap}", path.display());
     }
     Ok(gap)
 }

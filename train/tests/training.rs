@@ -1,13 +1,14 @@
 //! A tiny training run lowers the loss, the exported ONNX computes what burn computes (through
-//! ort) to 1e-4, and the same seed trains the same network bit for bit. Run with `cargo test --release -p langgrasp-train` (burn takes about
-//! twelve minutes to compile on two cores, so CI's `make test` leaves these out; `make train`
-//! runs the same parity check on every export).
+//! ort) to 1e-4, and the same seed trains the same network bit for bit. Run with
+//! `cargo test --release -p langgrasp-train` (burn takes about twelve minutes to compile on two
+//! cores, so CI's `make test` leaves these out; `make train` runs the same parity check on every
+//! export).
 
 use langgrasp::dataset::crops::{POSE_POINTS, SEG_POINTS};
 use langgrasp::objects::Category;
-use langgrasp::perception::pose_net::{PointNetwork, category_code};
+use langgrasp::perception::pose_net::category_code;
 use langgrasp_train::{
-    PoseSample, SegSample, TrainConfig, export, run_burn, train_pose, train_segmenter,
+    PoseSample, SegSample, TrainConfig, export, ort_gap, run_burn, train_pose, train_segmenter,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -80,22 +81,14 @@ fn a_tiny_segmenter_run_lowers_the_loss_and_exports_faithfully() {
     );
     let path = std::env::temp_dir().join(format!("langgrasp-seg-{}.onnx", std::process::id()));
     export(&model, SEG_POINTS, |m, (p, c)| m.forward(p, c), &path).unwrap();
-    let ours = run_burn(
-        |p, c| model.forward(p, c),
-        &samples[0].points,
+    let gap = ort_gap(
+        &path,
         SEG_POINTS,
+        &samples[0].points,
         Category::Bowl,
-    );
-    let theirs = PointNetwork::load(&path, SEG_POINTS)
-        .unwrap()
-        .run(&samples[0].points, Category::Bowl)
-        .unwrap();
-    assert_eq!(ours.len(), theirs.len());
-    let gap = ours
-        .iter()
-        .zip(&theirs)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0f32, f32::max);
+        |p, c| model.forward(p, c),
+    )
+    .unwrap();
     assert!(gap <= 1e-4, "ONNX differs from burn by {gap}");
 }
 
@@ -112,21 +105,14 @@ fn a_tiny_estimator_run_lowers_the_loss_and_exports_faithfully() {
     );
     let path = std::env::temp_dir().join(format!("langgrasp-pose-{}.onnx", std::process::id()));
     export(&model, POSE_POINTS, |m, (p, c)| m.forward(p, c), &path).unwrap();
-    let ours = run_burn(
-        |p, c| model.forward(p, c),
-        &samples[0].points,
+    let gap = ort_gap(
+        &path,
         POSE_POINTS,
+        &samples[0].points,
         Category::Mug,
-    );
-    let theirs = PointNetwork::load(&path, POSE_POINTS)
-        .unwrap()
-        .run(&samples[0].points, Category::Mug)
-        .unwrap();
-    let gap = ours
-        .iter()
-        .zip(&theirs)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0f32, f32::max);
+        |p, c| model.forward(p, c),
+    )
+    .unwrap();
     assert!(gap <= 1e-4, "ONNX differs from burn by {gap}");
 }
 

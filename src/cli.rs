@@ -9,7 +9,7 @@ use langgrasp::perception::language::{TextEncoder, cosine};
 use langgrasp::robot::reach::ReachMap;
 use langgrasp::robot::{ARM_DOF, Arm, ArmChain, ArmFrame, ArmJoints, DampedLeastSquares, IkSolver};
 use langgrasp::scene;
-use langgrasp::sim::{self, DepthSensor, RenderQuality, Renderer};
+use langgrasp::sim::{self, DepthSensor, RenderQuality};
 use std::path::PathBuf;
 
 /// Benchmark language-guided, category-level 6-DoF grasping with a simulated Baxter.
@@ -56,15 +56,28 @@ struct BenchArgs {
     /// Object library folder.
     #[arg(long, default_value = "objects")]
     objects: PathBuf,
-    /// Learned models folder.
+    /// Learned models folder (segmenter.onnx, pose.onnx; their contracts are in
+    /// models/README.md and are checked before the first episode).
     #[arg(long, default_value = "models")]
     models: PathBuf,
-    /// Methods to run (repeat the option; default: all). `oracle`: ground-truth grounding and
-    /// pose into the 6-DoF planner; `ingress-oracle`: ground-truth 2D box into the INGRESS-style
-    /// top-down planner; `oracle-grounding`: ground-truth mask into the learned segmenter and
-    /// estimator, then the 6-DoF planner.
+    /// Named methods to run (repeat the option; default: all named methods unless --compose is
+    /// given). `oracle`: ground-truth grounding and pose into the 6-DoF planner;
+    /// `ingress-oracle`: ground-truth 2D box into the INGRESS-style top-down planner;
+    /// `oracle-grounding`: ground-truth mask into the learned segmenter and estimator, then the
+    /// 6-DoF planner.
     #[arg(long = "method")]
     methods: Vec<String>,
+    /// Also run a composition of stages of your own (repeat for several, each with a --name):
+    /// comma-separated key=value among grounding=oracle, crop=mask|bbox, seg=on|off,
+    /// pose=none|oracle|learned, planner=six-dof|ingress, and segmenter=FILE / estimator=FILE
+    /// for your own ONNX networks. Keys left out take defaults (crop=mask, pose=learned, seg=on
+    /// with a learned pose, planner=six-dof with a pose stage). Example:
+    /// --compose grounding=oracle,crop=bbox,seg=off,pose=learned,planner=six-dof --name box-noseg
+    #[arg(long = "compose")]
+    compositions: Vec<String>,
+    /// The name of each --compose, in order (used in tables and file names).
+    #[arg(long = "name")]
+    names: Vec<String>,
     /// Output folder (default: results/<UTC timestamp>).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -354,15 +367,9 @@ fn render(args: RenderArgs) -> Result<()> {
         shadows: args.shadows,
         samples: args.samples,
     };
-    let mut world = sim::props::default_world(quality)?;
-    let mut renderer = Renderer::new(&world)?;
-    let frame = renderer.render(&mut world)?;
-    let depth = if args.no_noise {
-        frame.depth_m.clone()
-    } else {
-        DepthSensor::d415(args.seed).measure(&frame, &sim::transparent_geoms(world.model()))
-    };
-    let files = sim::write_capture(&args.out, &frame, &depth)
+    let mut world = scene::default_world(quality)?;
+    let observed = sim::Camera::new(&world, DepthSensor::d415(args.seed))?.observe(&mut world)?;
+    let files = sim::write_capture(&args.out, &observed, args.no_noise)
         .with_context(|| format!("writing the capture to {}", args.out.display()))?;
     for path in [&files.rgb, &files.depth, &files.instances, &files.camera] {
         println!("wrote {}", path.display());
@@ -372,7 +379,8 @@ fn render(args: RenderArgs) -> Result<()> {
 
 fn profile() -> Result<()> {
     let steps = 5000;
-    let physics = sim::physics_steps_per_second(steps)?;
+    let physics =
+        sim::physics_steps_per_second(&mut scene::default_world(RenderQuality::default())?, steps)?;
     let mut renders = Vec::new();
     for quality in [
         RenderQuality {
@@ -392,7 +400,10 @@ fn profile() -> Result<()> {
             "profiling shadows={} samples={}",
             quality.shadows, quality.samples
         );
-        renders.push(sim::profile_rendering(quality, 30)?);
+        renders.push(sim::profile_rendering(
+            &mut scene::default_world(quality)?,
+            30,
+        )?);
     }
     let report = serde_json::json!({
         "physics_steps_per_second": physics,
@@ -536,40 +547,10 @@ fn robot_reach(args: ReachArgs) -> Result<()> {
 
 fn generate_scenes(args: ScenesGenerateArgs) -> Result<()> {
     let library = objects::Library::load(&args.objects)?;
-    let jobs: Vec<(PathBuf, u64)> = if args.count.is_none() && args.seed.is_none() {
-        let files = scene::scene_files(&args.out)?;
-        if files.is_empty() {
-            anyhow::bail!(
-                "{} has no scene_*.json to regenerate: give --count and --seed",
-                args.out.display()
-            );
-        }
-        files
-            .into_iter()
-            .map(|f| {
-                let scene = scene::SceneFile::load(&f, &library)?;
-                Ok((f, scene.seed))
-            })
-            .collect::<Result<_>>()?
-    } else {
-        let master = args.seed.unwrap_or(scene::generate::DEFAULT_SEED);
-        let count = args.count.unwrap_or(scene::generate::DEFAULT_COUNT);
-        (1..=count)
-            .map(|k| {
-                (
-                    args.out.join(scene::scene_file_name(k)),
-                    scene::scene_seed(master, k),
-                )
-            })
-            .collect()
-    };
+    let jobs = scene::generate::planned_scenes(&args.out, args.count, args.seed, &library)?;
     let bar = indicatif::ProgressBar::new(jobs.len() as u64).with_message("generating scenes");
     for (path, seed) in &jobs {
-        let scene = scene::generate_scene(*seed, &library, &args.objects)?;
-        let mut text = serde_json::to_string_pretty(&scene)?;
-        text.push('\n');
-        langgrasp::files::write_atomically(path, text.as_bytes())
-            .with_context(|| format!("writing {}", path.display()))?;
+        scene::generate::write_scene(path, *seed, &library, &args.objects)?;
         bar.inc(1);
     }
     bar.finish_and_clear();
@@ -587,16 +568,34 @@ fn show_scene(args: ScenesShowArgs) -> Result<()> {
     Ok(())
 }
 
-fn bench(args: BenchArgs) -> Result<()> {
-    use langgrasp::bench;
-    let methods = if args.methods.is_empty() {
-        bench::METHODS.to_vec()
+/// The methods a bench command line asks for: its --method names, then its --compose
+/// compositions under their --name.
+fn bench_methods(args: &BenchArgs) -> Result<Vec<langgrasp::method::Method>> {
+    use langgrasp::method;
+    if args.names.len() != args.compositions.len() {
+        anyhow::bail!(
+            "{} --compose but {} --name: give each composition one --name",
+            args.compositions.len(),
+            args.names.len()
+        );
+    }
+    let mut methods = if args.methods.is_empty() && args.compositions.is_empty() {
+        method::named_methods()
     } else {
         args.methods
             .iter()
-            .map(|m| bench::method(m).map_err(|e| anyhow::anyhow!("--method: {e}")))
+            .map(|m| method::method(m).map_err(|e| anyhow::anyhow!("--method: {e}")))
             .collect::<Result<Vec<_>>>()?
     };
+    for (spec, name) in args.compositions.iter().zip(&args.names) {
+        methods.push(method::composed_method(name, spec).map_err(anyhow::Error::msg)?);
+    }
+    Ok(methods)
+}
+
+fn bench(args: BenchArgs) -> Result<()> {
+    use langgrasp::bench;
+    let methods = bench_methods(&args)?;
     let jobs = args.jobs.unwrap_or_else(|| {
         std::thread::available_parallelism()
             .map(|n| n.get())
@@ -629,10 +628,7 @@ fn bench(args: BenchArgs) -> Result<()> {
     );
     let result = bench::run_bench(&options, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    print!(
-        "{}",
-        std::fs::read_to_string(options.out.join("summary.csv"))?
-    );
+    print!("{}", bench::report::summary_csv(&result.episodes));
     println!(
         "{} episodes in {:.1} s; wrote {}",
         result.episodes.len(),
@@ -681,58 +677,44 @@ fn dataset(args: DatasetArgs) -> Result<()> {
 }
 
 fn eval_pose(args: EvalPoseArgs) -> Result<()> {
-    use langgrasp::dataset::crops::CropKind;
-    use langgrasp::perception::evaluate::{Evaluation, evaluate};
-    use langgrasp::perception::pose_net::LearnedPose;
-    let mut chosen = None;
-    println!(
-        "| crop | segmentation | IoU25 | IoU50 | IoU75 | 5°2cm | 5°5cm | 10°2cm | 10°5cm | instances | no estimate |"
-    );
-    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for (crop, crop_arg) in [
-        (CropKind::Bbox, CropArg::Bbox),
-        (CropKind::Mask, CropArg::Mask),
-    ] {
-        for (segment, seg_arg) in [(false, OnOff::Off), (true, OnOff::On)] {
-            let mut pose = LearnedPose::load(&args.models, crop, segment)?;
-            let evaluation = evaluate(&mut pose, &args.data, args.images)?;
-            let a = &evaluation.report["all"];
-            println!(
-                "| {crop_arg:?} | {seg_arg:?} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} | {} |",
-                a.iou25,
-                a.iou50,
-                a.iou75,
-                a.deg5_cm2,
-                a.deg5_cm5,
-                a.deg10_cm2,
-                a.deg10_cm5,
-                a.count,
-                a.missed
-            );
-            if crop_arg == args.crop && seg_arg == args.seg {
-                chosen = Some(evaluation);
-            }
-        }
-    }
-    let Evaluation {
-        report,
-        results,
-        inference_s,
-    } = chosen.expect("every combination ran");
-    let ms: Vec<f64> = inference_s.iter().map(|s| s * 1e3).collect();
+    use langgrasp::dataset::evaluate::{ablation, ablation_table};
+    use langgrasp::perception::crops::CropKind;
+    use langgrasp::perception::pose_net::PoseModelFiles;
+    let rows = ablation(
+        &PoseModelFiles::in_dir(&args.models),
+        &args.data,
+        args.images,
+    )?;
+    print!("{}", ablation_table(&rows));
+    let crop = match args.crop {
+        CropArg::Mask => CropKind::Mask,
+        CropArg::Bbox => CropKind::Bbox,
+    };
+    let segment = args.seg == OnOff::On;
+    let chosen = rows
+        .into_iter()
+        .find(|r| r.crop == crop && r.segment == segment)
+        .expect("the ablation has every crop × segmentation");
+    let evaluation = chosen.evaluation;
+    let ms: Vec<f64> = evaluation.inference_s.iter().map(|s| s * 1e3).collect();
     let t = langgrasp::timing::Spread::of(&ms);
     eprintln!(
-        "inference ({:?} crop, segmentation {:?}, one thread): mean {:.2} ms, p90 {:.2} ms, max {:.2} ms per object",
-        args.crop, args.seg, t.mean, t.p90, t.max
+        "inference ({} crop, segmentation {:?}, one thread): mean {:.2} ms, p90 {:.2} ms, max {:.2} ms per object",
+        crop.name(),
+        args.seg,
+        t.mean,
+        t.p90,
+        t.max
     );
-    let json = serde_json::to_string_pretty(&report)? + "\n";
+    let json = serde_json::to_string_pretty(&evaluation.report)? + "\n";
     match &args.out {
         Some(path) => langgrasp::files::write_atomically(path, json.as_bytes())
             .with_context(|| format!("writing {}", path.display()))?,
         None => print!("{json}"),
     }
     if let Some(path) = &args.dump {
-        let lines: String = results
+        let lines: String = evaluation
+            .results
             .iter()
             .map(|r| serde_json::to_string(r).map(|l| l + "\n"))
             .collect::<Result<_, _>>()?;

@@ -14,6 +14,7 @@ pub mod files;
 pub mod geometry;
 pub mod grasp;
 pub mod imaging;
+pub mod method;
 pub mod metrics;
 pub mod native;
 pub mod objects;

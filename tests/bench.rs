@@ -1,7 +1,7 @@
 //! The benchmark run: the same episodes whatever the number of jobs, the tables written whole,
 //! and the oracle grasping what it is asked for.
 
-use langgrasp::bench::{BenchOptions, METHODS, run_bench};
+use langgrasp::bench::{BenchOptions, run_bench};
 use langgrasp::objects::Library;
 use std::path::{Path, PathBuf};
 
@@ -19,7 +19,7 @@ fn options(scenes: &Path, out: &str, jobs: usize) -> BenchOptions {
         scenes_dir: scenes.to_path_buf(),
         objects_dir: Library::default_dir(),
         models_dir: langgrasp::perception::pose_net::default_models_dir(),
-        methods: METHODS.to_vec(),
+        methods: langgrasp::method::named_methods(),
         out: std::env::temp_dir().join(format!("langgrasp-bench-{}-{out}", std::process::id())),
         jobs,
         images: false,

@@ -1,18 +1,17 @@
 //! Grasping in MuJoCo: for a known pose of a known object of each category, the 6-DoF planner's
 //! first choice (its best-ranked feasible candidate) lifts it and the judge calls it a success.
 
+use langgrasp::geometry::PixelRect;
 use langgrasp::grasp::six_dof::candidates;
 use langgrasp::grasp::{GraspPlanner, PlanInput, SixDofPlanner, execute};
 use langgrasp::objects::{Library, ObjectRecord, upright_pose};
-use langgrasp::perception::stages::{Estimate, Grounding, Observation, mask_box};
+use langgrasp::perception::stages::{Estimate, Grounding, Observation};
 use langgrasp::scene::world::assemble;
-use langgrasp::sim::{
-    Appearance, CameraRig, DepthSensor, RenderQuality, Renderer, TABLE, transparent_geoms,
-};
+use langgrasp::sim::{Appearance, Camera, CameraRig, DepthSensor, RenderQuality, TABLE};
 
 /// Places library object `id` alone on the table at (x, y, yaw), plans with the true pose and
 /// runs the plan; returns the feature grasped.
-fn lift_alone(id: &str, x: f64, y: f64, yaw: f64) -> String {
+fn lift_alone(id: &str, x: f64, y: f64, yaw: f64) -> &'static str {
     let dir = Library::default_dir();
     let library = Library::load(&dir).unwrap();
     let record: &ObjectRecord = library.get(id, &dir).unwrap();
@@ -27,20 +26,20 @@ fn lift_alone(id: &str, x: f64, y: f64, yaw: f64) -> String {
     )
     .unwrap();
     sw.world.step(250).unwrap();
-    let mut renderer = Renderer::new(&sw.world).unwrap();
-    let frame = renderer.render(&mut sw.world).unwrap();
-    let depth = DepthSensor::d415(1).measure(&frame, &transparent_geoms(sw.world.model()));
+    let observed = Camera::new(&sw.world, DepthSensor::d415(1))
+        .unwrap()
+        .observe(&mut sw.world)
+        .unwrap();
     let body = sw.bodies[0].1;
-    let mask: Vec<bool> = frame.instance.iter().map(|&b| b as usize == body).collect();
-    let obs = Observation {
-        rgb: &frame.rgb,
-        depth_m: &depth,
-        intrinsics: frame.intrinsics,
-        camera: frame.camera,
-        instruction: "",
-    };
+    let mask: Vec<bool> = observed
+        .truth
+        .instance
+        .iter()
+        .map(|&b| b as usize == body)
+        .collect();
+    let obs = Observation::new(&observed.percept, "");
     let grounding = Grounding {
-        bbox: mask_box(&mask, &frame.intrinsics).unwrap(),
+        bbox: PixelRect::of_mask(&mask, &obs.intrinsics).unwrap(),
         mask: Some(mask),
         category: record.category,
         score: 1.0,
@@ -62,7 +61,7 @@ fn lift_alone(id: &str, x: f64, y: f64, yaw: f64) -> String {
     );
     let run = execute(&mut sw, 0, &plan);
     assert_eq!(run.failure, None, "{id}: {:?} {}", run.failure, run.detail);
-    plan.feature
+    plan.feature.name()
 }
 
 #[test]

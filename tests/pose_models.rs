@@ -1,11 +1,15 @@
 //! The committed stage-2 models (models/*.onnx) load through ort and score on a small fixed set
 //! of rendered benchmark images, so that a broken model cannot land.
 
-use langgrasp::dataset::crops::CropKind;
+use langgrasp::dataset::evaluate::evaluate;
 use langgrasp::dataset::render::render_image;
 use langgrasp::objects::{Library, Split};
-use langgrasp::perception::evaluate::evaluate;
-use langgrasp::perception::pose_net::{LearnedPose, default_models_dir};
+use langgrasp::perception::crops::CropKind;
+use langgrasp::perception::pose_net::{LearnedPose, PoseModelFiles, default_models_dir};
+
+fn committed() -> PoseModelFiles {
+    PoseModelFiles::in_dir(&default_models_dir())
+}
 
 /// Images in the fixed set, and its seed.
 const IMAGES: usize = 8;
@@ -19,7 +23,7 @@ fn committed_models_score_on_a_fixed_benchmark_set() {
     for i in 0..IMAGES {
         render_image(&library, &lib_dir, Split::Benchmark, SEED, i, &dir).unwrap();
     }
-    let mut pose = LearnedPose::load(&default_models_dir(), CropKind::Mask, true).unwrap();
+    let mut pose = LearnedPose::load(&committed(), CropKind::Mask, true).unwrap();
     let evaluation = evaluate(&mut pose, &dir, None).unwrap();
     let (report, results) = (&evaluation.report, &evaluation.results);
     let all = &report["all"];
@@ -35,7 +39,7 @@ fn committed_models_score_on_a_fixed_benchmark_set() {
     // The paper's finding, with the same 5-point slack: segmentation lifts a box crop's 5°2cm by
     // at least 20 points, and box + segmentation comes within 10 points of mask + segmentation.
     let box_score = |segment| {
-        let mut pose = LearnedPose::load(&default_models_dir(), CropKind::Bbox, segment).unwrap();
+        let mut pose = LearnedPose::load(&committed(), CropKind::Bbox, segment).unwrap();
         evaluate(&mut pose, &dir, None).unwrap().report["all"].clone()
     };
     let (bare, segmented) = (box_score(false), box_score(true));

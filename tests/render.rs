@@ -2,8 +2,9 @@
 //! scene's geometry.
 
 use langgrasp::geometry::{CameraPose, Point3, Vector3};
+use langgrasp::scene::default_world;
 use langgrasp::sim::mjcf::Element;
-use langgrasp::sim::props::{DEFAULT_PROPS, default_world};
+use langgrasp::sim::props::DEFAULT_PROPS;
 use langgrasp::sim::{
     CameraRig, DepthSensor, Frame, RenderQuality, Renderer, TABLE, World, WorldBuilder,
     axial_sigma, transparent_geoms,

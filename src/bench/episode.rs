@@ -1,99 +1,89 @@
-//! One episode: a scene's start state × one instruction × one method, from the observation
-//! through the method's stages to the judged lift, with what it measured.
+//! One episode: a scene's start state × one instruction × one method, in a straight line —
+//! observe → the method's stages → execute → judge → measure → record.
 
-use super::method::{GroundingStage, Method, PlannerStage, PoseStage};
-use crate::dataset::crops::CropKind;
 use crate::geometry::{Pose, Vector3};
-use crate::grasp::{
-    Execution, Failure, GraspPlanner, IngressPlanner, PlanError, PlanInput, SixDofPlanner, execute,
-};
+use crate::grasp::{Execution, Failure, Feature, GraspPlan, execute};
+use crate::method::{StageOutputs, Stages};
 use crate::metrics;
-use crate::objects::ObjectRecord;
-use crate::perception::pose_net::LearnedPose;
-use crate::perception::stages::{
-    Estimate, Grounder, Grounding, Observation, OracleGrounder, OraclePose, PoseEstimator,
-    TargetTruth, box_centre_point,
-};
-use crate::scene::{Instruction, SceneFile, SceneWorld};
-use crate::sim::{Frame, Snapshot};
-use std::collections::HashMap;
+use crate::objects::Category;
+use crate::perception::stages::{Observation, TargetTruth, Truth, box_centre_point};
+use crate::robot::Arm;
+use crate::scene::{Instruction, InstructionType, SceneFile, SceneWorld};
+use crate::sim::{Observed, Snapshot};
 use std::time::Instant;
 
-/// A scene ready for episodes: its world at the start state, the camera's frame of it, and the
-/// sensor's depth.
-pub struct SceneContext<'a> {
+/// A scene ready for episodes: its world at the start state and the one look the camera took
+/// of it (one episode's changing state lives in the world, reset before each).
+pub struct SceneRun<'a> {
     /// The file stem, e.g. `scene_01`.
     pub name: String,
     /// The scene.
     pub scene: &'a SceneFile,
-    /// Library records of its objects, in scene order.
-    pub records: Vec<&'a ObjectRecord>,
-    /// The world.
-    pub world: SceneWorld,
+    /// The truth of each object at the start state, in scene order.
+    pub truths: Vec<TargetTruth>,
+    /// The scene's world.
+    pub scene_world: SceneWorld,
     /// The state every episode starts from.
     pub start: Snapshot,
-    /// The rendered frame of the start state.
-    pub frame: Frame,
-    /// The sensor model's depth of that frame.
-    pub depth: Vec<f32>,
-    /// Time the frame took to render, milliseconds.
+    /// The camera's look at the start state: what the robot perceives and what only the
+    /// simulator knows.
+    pub observed: Observed,
+    /// Per object, whether its view shows a mug handle (decides the pose metric's symmetry).
+    pub handle_visible: Vec<bool>,
+    /// Time the look took (render + sensor model), milliseconds.
     pub render_ms: f64,
-    /// Executions already simulated, by target and plan: the simulation is deterministic from
-    /// the start state, so the same plan on the same target always ends the same way, and
-    /// instructions that lead to the same plan share one run.
-    pub executions: HashMap<String, Execution>,
-    /// The learned pose stage, loaded on first use.
-    pub learned: Option<LearnedPose>,
-    /// Where the learned models are.
-    pub models_dir: std::path::PathBuf,
+    /// Executions already simulated: the simulation is deterministic from the start state, so
+    /// the same plan on the same target always ends the same way, and instructions that lead
+    /// to the same plan share one run.
+    pub executions: Vec<(usize, GraspPlan, Execution)>,
 }
 
 /// What one episode measured (a row of episodes.csv).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct EpisodeRecord {
     /// Scene name.
     pub scene: String,
     /// Instruction id.
     pub instruction: String,
     /// Description type a–e.
-    pub kind: String,
+    pub kind: InstructionType,
     /// Instruction text.
     pub text: String,
     /// Target object id.
     pub target: String,
     /// Target category.
-    pub category: String,
+    pub category: Category,
     /// Method name.
     pub method: String,
-    /// The object the grounding chose (`none` if it chose nothing).
-    pub chosen: String,
+    /// The object the grounding chose, if any.
+    pub chosen: Option<String>,
     /// Counts toward L_Auc.
     pub localized: bool,
     /// Counts toward G_Suc.
     pub grasped: bool,
-    /// Why it failed (empty on success).
-    pub failure: String,
+    /// Why it failed (`None` on success).
+    pub failure: Option<Failure>,
     /// More on the failure.
     pub detail: String,
-    /// The arm used (`none` without a plan).
-    pub arm: String,
-    /// The grasped feature.
-    pub feature: String,
+    /// The arm of the plan, if one was made.
+    pub arm: Option<Arm>,
+    /// The grasped feature, if a plan was made.
+    pub feature: Option<Feature>,
     /// Estimated vs true centre, cm (methods with a 3D estimate).
     pub position_error_cm: Option<f64>,
-    /// Estimated vs true rotation, degrees (symmetry-aware).
+    /// Estimated vs true rotation, degrees (under the target's symmetry in this view).
     pub rotation_error_deg: Option<f64>,
     /// Perception and planning time, ms.
     pub plan_ms: f64,
     /// Physics time, ms (0 when an identical plan's run was replayed).
     pub physics_ms: f64,
-    /// The scene frame's render time, ms (one frame serves every episode of a scene).
+    /// The scene's look's time, ms (one look serves every episode of a scene).
     pub render_ms: f64,
     /// Simulated seconds.
     pub simulated_s: f64,
 }
 
-/// The outcome of an episode, with what an image of it needs.
+/// The outcome of an episode, with what a picture of it needs.
 pub struct EpisodeOutcome {
     /// The measurements.
     pub record: EpisodeRecord,
@@ -103,232 +93,159 @@ pub struct EpisodeOutcome {
     pub top_of_lift: Option<Snapshot>,
 }
 
-/// Runs one episode from the scene's start state.
+impl SceneRun<'_> {
+    /// Runs `plan` on object `target` from the start state, or replays an identical plan's run.
+    fn execute(&mut self, target: usize, plan: &GraspPlan) -> (Execution, bool) {
+        if let Some((_, _, done)) = self
+            .executions
+            .iter()
+            .find(|(t, p, _)| *t == target && p == plan)
+        {
+            return (done.clone(), true);
+        }
+        self.scene_world.world.restore(&self.start);
+        let run = execute(&mut self.scene_world, target, plan);
+        self.executions.push((target, plan.clone(), run.clone()));
+        (run, false)
+    }
+}
+
+/// Runs one episode of `instruction` with the built `stages` of method `method`.
 pub fn run_episode(
-    ctx: &mut SceneContext,
+    scene: &mut SceneRun,
+    stages: &mut Stages,
+    method: &str,
     instruction: &Instruction,
-    method: Method,
 ) -> EpisodeOutcome {
-    ctx.world.world.restore(&ctx.start);
-    let target = ctx
+    let target = scene
         .scene
         .objects
         .iter()
         .position(|o| o.id == instruction.target)
         .expect("validated scenes have their targets");
-    let record = ctx.records[target];
-    let truth = TargetTruth {
-        body: ctx.world.bodies[target].1,
-        category: record.category,
-        pose: ctx.world.object_pose(target),
-        size: record.size,
-    };
-    let obs = Observation {
-        rgb: &ctx.frame.rgb,
-        depth_m: &ctx.depth,
-        intrinsics: ctx.frame.intrinsics,
-        camera: ctx.frame.camera,
-        instruction: &instruction.text,
-    };
-    let mut row = EpisodeRecord {
-        scene: ctx.name.clone(),
-        instruction: instruction.id.clone(),
-        kind: instruction.kind.letter().into(),
-        text: instruction.text.clone(),
-        target: instruction.target.clone(),
-        category: record.category.name().into(),
-        method: method.name.into(),
-        chosen: "none".into(),
-        localized: false,
-        grasped: false,
-        failure: String::new(),
-        detail: String::new(),
-        arm: "none".into(),
-        feature: String::new(),
-        position_error_cm: None,
-        rotation_error_deg: None,
-        plan_ms: 0.0,
-        physics_ms: 0.0,
-        render_ms: ctx.render_ms,
-        simulated_s: 0.0,
-    };
+    let target_truth = scene.truths[target].clone();
     let started = Instant::now();
-    let grounding = match ground(method, &truth, &ctx.frame, &obs) {
-        Ok(g) => g,
-        Err(why) => return fail(row, Failure::NoOutput, why, started),
+    let outputs = {
+        let truth = Truth {
+            target: &target_truth,
+            instance: &scene.observed.truth.instance,
+            camera_actual: scene.observed.truth.camera_actual,
+        };
+        stages.run(
+            &Observation::new(&scene.observed.percept, &instruction.text),
+            &truth,
+        )
     };
-    let chosen = chosen_object(ctx, &grounding);
-    row.chosen = chosen
-        .map(|i| ctx.scene.objects[i].id.clone())
-        .unwrap_or_else(|| "none".into());
-    let target_mask: Vec<bool> = ctx
-        .frame
+    let plan_ms = started.elapsed().as_secs_f64() * 1e3;
+    let execution = match &outputs.plan {
+        Ok(plan) => Some(scene.execute(target, plan)),
+        Err(_) => None,
+    };
+    let record = measure(
+        scene,
+        instruction,
+        method,
+        target,
+        &target_truth,
+        &outputs,
+        execution.as_ref(),
+        plan_ms,
+    );
+    EpisodeOutcome {
+        record,
+        grasp: outputs.plan.as_ref().ok().map(|p| p.grasp),
+        top_of_lift: execution.and_then(|(run, _)| run.top_of_lift),
+    }
+}
+
+/// Every metric of the episode, in one place after the stages (DESIGN.md's definitions).
+#[allow(clippy::too_many_arguments)]
+fn measure(
+    scene: &SceneRun,
+    instruction: &Instruction,
+    method: &str,
+    target: usize,
+    truth: &TargetTruth,
+    outputs: &StageOutputs,
+    execution: Option<&(Execution, bool)>,
+    plan_ms: f64,
+) -> EpisodeRecord {
+    let grounding = outputs.grounding.as_ref();
+    let chosen = grounding.and_then(|g| chosen_object(scene, g));
+    let target_mask: Vec<bool> = scene
+        .observed
+        .truth
         .instance
         .iter()
         .map(|&b| b as usize == truth.body)
         .collect();
     let hit = grounding
-        .mask
-        .as_ref()
+        .and_then(|g| g.mask.as_ref())
         .is_some_and(|m| metrics::mask_iou(m, &target_mask) >= metrics::GROUNDING_IOU);
-    let estimate = match estimate(
-        method,
-        &truth,
-        ctx.frame.camera_actual,
-        (&mut ctx.learned, &ctx.models_dir),
-        &obs,
-        &grounding,
-    ) {
-        Ok(e) => e,
-        Err(why) => return fail(row, Failure::NoOutput, why, started),
+    let obs = Observation::new(&scene.observed.percept, &instruction.text);
+    let point: Option<Vector3> = if outputs.three_d {
+        outputs.estimate.as_ref().map(|e| e.centre())
+    } else {
+        grounding.and_then(|g| box_centre_point(&obs, &g.bbox))
     };
-    let point: Option<Vector3> = match &estimate {
-        Some(e) => Some(e.centre()),
-        None => box_centre_point(&obs, &grounding.bbox),
+    // A stage that gave nothing localizes nothing, whatever its grounding.
+    let stopped = matches!(&outputs.plan, Err(f) if f.failure == Failure::NoOutput);
+    let localized = !stopped && metrics::localized(hit, point.as_ref(), &truth.pose, &truth.size);
+    let symmetry = metrics::symmetry_of(truth.category, scene.handle_visible[target]);
+    let (failure, detail) = match (&outputs.plan, execution) {
+        (Err(f), _) => (Some(f.failure), f.detail.clone()),
+        (Ok(_), Some((run, _))) => match run.failure {
+            None => (None, String::new()),
+            Some(_) if chosen != Some(target) => (Some(Failure::WrongObject), run.detail.clone()),
+            Some(f) => (Some(f), run.detail.clone()),
+        },
+        (Ok(_), None) => unreachable!("a plan is always executed"),
     };
-    row.localized = metrics::localized(hit, point.as_ref(), &truth.pose, &truth.size);
-    if let Some(e) = &estimate {
-        row.position_error_cm = Some(metrics::translation_error_cm(&e.pose, &truth.pose));
-        row.rotation_error_deg = Some(metrics::rotation_error_deg(
-            truth.category.symmetry(),
-            &e.pose,
-            &truth.pose,
-        ));
-    }
-    let input = PlanInput {
-        observation: &obs,
-        grounding: &grounding,
-        estimate: estimate.as_ref(),
-    };
-    let planned = match method.planner {
-        PlannerStage::SixDof => SixDofPlanner::default().plan(&input),
-        PlannerStage::Ingress => IngressPlanner::default().plan(&input),
-    };
-    row.plan_ms = started.elapsed().as_secs_f64() * 1e3;
-    let plan = match planned {
-        Ok(p) => p,
-        Err(e) => {
-            let failure = plan_failure(&e);
-            return fail(row, failure, e.to_string(), started);
-        }
-    };
-    row.arm = plan.arm.name().into();
-    row.feature = plan.feature.clone();
-    let key = format!("{target} {plan:?}");
-    let run = match ctx.executions.get(&key) {
-        Some(done) => done.clone(),
-        None => {
-            let run = execute(&mut ctx.world, target, &plan);
-            row.physics_ms = run.physics.as_secs_f64() * 1e3;
-            ctx.executions.insert(key, run.clone());
-            run
-        }
-    };
-    row.simulated_s = run.simulated_s;
-    row.grasped = run.failure.is_none();
-    if let Some(f) = run.failure {
-        let f = if chosen != Some(target) {
-            Failure::WrongObject
-        } else {
-            f
-        };
-        row.failure = f.name().into();
-        row.detail = run.detail;
-    }
-    EpisodeOutcome {
-        record: row,
-        grasp: Some(plan.grasp),
-        top_of_lift: run.top_of_lift,
-    }
-}
-
-fn fail(
-    mut row: EpisodeRecord,
-    failure: Failure,
-    detail: String,
-    started: Instant,
-) -> EpisodeOutcome {
-    if row.plan_ms == 0.0 {
-        row.plan_ms = started.elapsed().as_secs_f64() * 1e3;
-    }
-    row.failure = failure.name().into();
-    row.detail = detail;
-    EpisodeOutcome {
-        record: row,
-        grasp: None,
-        top_of_lift: None,
-    }
-}
-
-fn plan_failure(e: &PlanError) -> Failure {
-    match e {
-        PlanError::MissingInput { .. } => Failure::NoOutput,
-        PlanError::NoFit(_) => Failure::Unreachable,
-        PlanError::NoCandidate { .. } if e.is_unreachable() => Failure::Unreachable,
-        PlanError::NoCandidate { .. } => Failure::CollisionOnApproach,
-    }
-}
-
-fn ground(
-    method: Method,
-    truth: &TargetTruth,
-    frame: &Frame,
-    obs: &Observation,
-) -> Result<Grounding, String> {
-    match method.grounding {
-        GroundingStage::Oracle => OracleGrounder::new(truth, &frame.instance)
-            .ground(obs)
-            .map_err(|e| e.to_string()),
-    }
-}
-
-/// Stage 2 of `method`; the learned stage is loaded from the models folder on first use.
-fn estimate(
-    method: Method,
-    truth: &TargetTruth,
-    camera_actual: crate::geometry::CameraPose,
-    (learned, models): (&mut Option<LearnedPose>, &std::path::Path),
-    obs: &Observation,
-    grounding: &Grounding,
-) -> Result<Option<Estimate>, String> {
-    match method.pose {
-        PoseStage::None => Ok(None),
-        PoseStage::LearnedMask => {
-            if learned.is_none() {
-                *learned = Some(
-                    LearnedPose::load(models, CropKind::Mask, true).map_err(|e| e.to_string())?,
-                );
-            }
-            let stage = learned.as_mut().expect("loaded above");
-            stage
-                .estimate(obs, grounding)
-                .map(Some)
-                .map_err(|e| e.to_string())
-        }
-        PoseStage::Oracle => OraclePose::new(truth, camera_actual)
-            .estimate(obs, grounding)
-            .map(Some)
-            .map_err(|e| e.to_string()),
+    let plan = outputs.plan.as_ref().ok();
+    EpisodeRecord {
+        scene: scene.name.clone(),
+        instruction: instruction.id.clone(),
+        kind: instruction.kind,
+        text: instruction.text.clone(),
+        target: instruction.target.clone(),
+        category: truth.category,
+        method: method.to_string(),
+        chosen: chosen.map(|i| scene.scene.objects[i].id.clone()),
+        localized,
+        grasped: execution.is_some_and(|(run, _)| run.failure.is_none()),
+        failure,
+        detail,
+        arm: plan.map(|p| p.arm),
+        feature: plan.map(|p| p.feature),
+        position_error_cm: outputs
+            .estimate
+            .as_ref()
+            .map(|e| metrics::translation_error_cm(&e.pose, &truth.pose)),
+        rotation_error_deg: outputs
+            .estimate
+            .as_ref()
+            .map(|e| metrics::rotation_error_deg(symmetry, &e.pose, &truth.pose)),
+        plan_ms,
+        physics_ms: match execution {
+            Some((run, false)) => run.physics.as_secs_f64() * 1e3,
+            _ => 0.0,
+        },
+        render_ms: scene.render_ms,
+        simulated_s: execution.map_or(0.0, |(run, _)| run.simulated_s),
     }
 }
 
 /// The scene object that most of the grounding's mask (or box) covers.
-fn chosen_object(ctx: &SceneContext, g: &Grounding) -> Option<usize> {
-    let w = ctx.frame.intrinsics.width as usize;
-    let mut counts = vec![0usize; ctx.world.bodies.len()];
-    for (i, &body) in ctx.frame.instance.iter().enumerate() {
-        let (u, v) = ((i % w) as u32, (i / w) as u32);
+fn chosen_object(scene: &SceneRun, g: &crate::perception::stages::Grounding) -> Option<usize> {
+    let w = scene.observed.percept.intrinsics.width as usize;
+    let bodies = &scene.scene_world.bodies;
+    let mut counts = vec![0usize; bodies.len()];
+    for (i, &body) in scene.observed.truth.instance.iter().enumerate() {
         let inside = match &g.mask {
             Some(m) => m[i],
-            None => u >= g.bbox.x0 && u < g.bbox.x1 && v >= g.bbox.y0 && v < g.bbox.y1,
+            None => g.bbox.contains((i % w) as u32, (i / w) as u32),
         };
-        if inside
-            && let Some(k) = ctx
-                .world
-                .bodies
-                .iter()
-                .position(|&(_, b)| b == body as usize)
-        {
+        if inside && let Some(k) = bodies.iter().position(|&(_, b)| b == body as usize) {
             counts[k] += 1;
         }
     }

@@ -1,11 +1,11 @@
 //! Per-episode pictures: the camera's image with the planned grasp drawn on it, beside the
 //! view at the top of the lift.
 
-use super::episode::{EpisodeOutcome, SceneContext};
+use super::episode::{EpisodeOutcome, SceneRun};
 use crate::geometry::{Pose, Vector3};
 use crate::imaging::{Canvas, ImageError, write_rgb_png};
 use crate::robot::grip::{approach_of, closing_of};
-use crate::sim::{RenderError, Renderer};
+use crate::sim::{Camera, RenderError};
 use std::path::Path;
 
 /// Why a picture could not be made.
@@ -23,27 +23,27 @@ const LABEL_H: u32 = 16;
 
 /// Writes the strip of one episode to `path`.
 pub fn episode_strip(
-    ctx: &mut SceneContext,
-    renderer: &mut Renderer,
+    scene: &mut SceneRun,
+    camera: &mut Camera,
     outcome: &EpisodeOutcome,
     path: &Path,
 ) -> Result<(), PictureError> {
-    let k = ctx.frame.intrinsics;
+    let k = scene.observed.percept.intrinsics;
     let mut canvas = Canvas::new(2 * k.width, k.height + LABEL_H, [250, 250, 250]);
-    canvas.blit(0, LABEL_H, k.width, k.height, &ctx.frame.rgb);
+    canvas.blit(0, LABEL_H, k.width, k.height, &scene.observed.percept.rgb);
     if let Some(grasp) = &outcome.grasp {
-        draw_grasp(&mut canvas, ctx, grasp);
+        draw_grasp(&mut canvas, scene, grasp);
     }
     if let Some(top) = &outcome.top_of_lift {
-        ctx.world.world.restore(top);
-        let (rgb, _) = renderer.render_rgbd(&mut ctx.world.world)?;
+        scene.scene_world.world.restore(top);
+        let rgb = camera.rgb(&mut scene.scene_world.world)?;
         canvas.blit(k.width, LABEL_H, k.width, k.height, &rgb);
     }
     let r = &outcome.record;
     let verdict = if r.grasped {
         "grasped".to_string()
     } else {
-        format!("failed: {}", r.failure)
+        format!("failed: {}", r.failure.map_or("", |f| f.name()))
     };
     let label = format!(
         "{} {} {}: {} -> {}",
@@ -55,9 +55,10 @@ pub fn episode_strip(
 }
 
 /// The grasp as the camera would see it: the approach line and the two finger positions.
-fn draw_grasp(canvas: &mut Canvas, ctx: &SceneContext, grasp: &Pose) {
-    let k = ctx.frame.intrinsics;
-    let camera = ctx.frame.camera_actual;
+fn draw_grasp(canvas: &mut Canvas, scene: &SceneRun, grasp: &Pose) {
+    let k = scene.observed.percept.intrinsics;
+    // The picture was rendered from the true pose, so the grasp is drawn through it.
+    let camera = scene.observed.truth.camera_actual;
     let project = |p: Vector3| {
         k.project(&camera.to_camera(&p.into()))
             .map(|(u, v)| (u, v + LABEL_H as f64))

@@ -1,17 +1,15 @@
-//! The benchmark: methods as compositions of stages, episodes run and judged, and the paper's
-//! tables written from them.
+//! The benchmark: episodes run and judged, and the paper's tables written from them. Methods
+//! and their built stages come from [`crate::method`]; nothing here knows one stage from
+//! another.
 //!
-//! - [`method`]: the named methods and their stages;
-//! - [`episode`]: one scene × instruction × method;
-//! - [`run`]: all of them, scenes in parallel, and the output files;
+//! - [`episode`]: one scene × instruction × method, in a straight line;
+//! - [`run`]: all of them, scenes in parallel over workers, and the output files;
 //! - [`report`]: episodes.csv, summary.csv and the Table IV layout;
 //! - [`images`]: a picture per episode.
 
 pub mod episode;
 pub mod images;
-pub mod method;
 pub mod report;
 pub mod run;
 
-pub use method::{METHODS, Method, method};
 pub use run::{BenchOptions, BenchResult, run_bench};

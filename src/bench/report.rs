@@ -3,10 +3,11 @@
 
 use super::episode::EpisodeRecord;
 use crate::metrics::rate_percent;
+use crate::objects::Category;
 use std::fmt::Write;
 
 /// Categories in table order (the scenes' three).
-pub const TABLE_CATEGORIES: [&str; 3] = ["bottle", "bowl", "mug"];
+pub const TABLE_CATEGORIES: [Category; 3] = [Category::Bottle, Category::Bowl, Category::Mug];
 
 /// Counts of one cell.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -73,18 +74,18 @@ pub fn episodes_csv(episodes: &[EpisodeRecord]) -> String {
         let fields = [
             e.scene.clone(),
             e.instruction.clone(),
-            e.kind.clone(),
+            e.kind.letter().to_string(),
             csv_field(&e.text),
             e.target.clone(),
-            e.category.clone(),
+            e.category.name().to_string(),
             e.method.clone(),
-            e.chosen.clone(),
+            e.chosen.clone().unwrap_or_else(|| NONE.into()),
             u8::from(e.localized).to_string(),
             u8::from(e.grasped).to_string(),
-            e.failure.clone(),
+            e.failure.map_or("", |f| f.name()).to_string(),
             csv_field(&e.detail),
-            e.arm.clone(),
-            e.feature.clone(),
+            e.arm.map_or(NONE, |a| a.name()).to_string(),
+            e.feature.map_or("", |f| f.name()).to_string(),
             optional(e.position_error_cm, 3),
             optional(e.rotation_error_deg, 3),
             format!("{:.3}", e.simulated_s),
@@ -127,18 +128,31 @@ fn scenes_of(episodes: &[EpisodeRecord]) -> Vec<String> {
     out
 }
 
+/// What episodes.csv writes for a missing chosen object or arm.
+const NONE: &str = "none";
+
+/// The table's categories, then `None` for all of them.
+fn categories_and_all() -> impl Iterator<Item = Option<Category>> {
+    TABLE_CATEGORIES.into_iter().map(Some).chain([None])
+}
+
+fn category_name(c: Option<Category>) -> &'static str {
+    c.map_or("all", Category::name)
+}
+
 /// summary.csv: `method,category,episodes,localized,grasped,l_auc,g_suc` for each category and
 /// `all`.
 pub fn summary_csv(episodes: &[EpisodeRecord]) -> String {
     let mut out = String::from("method,category,episodes,localized,grasped,l_auc,g_suc\n");
     for m in methods_of(episodes) {
-        for category in TABLE_CATEGORIES.iter().copied().chain(["all"]) {
+        for category in categories_and_all() {
             let t = Tally::of(episodes, |e| {
-                e.method == m && (category == "all" || e.category == category)
+                e.method == m && category.is_none_or(|c| e.category == c)
             });
             let _ = writeln!(
                 out,
-                "{m},{category},{},{},{},{},{}",
+                "{m},{},{},{},{},{},{}",
+                category_name(category),
                 t.episodes,
                 t.localized,
                 t.grasped,
@@ -156,15 +170,16 @@ pub fn table_csv(episodes: &[EpisodeRecord]) -> String {
     let scenes = scenes_of(episodes);
     for m in methods_of(episodes) {
         for scene in scenes.iter().map(String::as_str).chain(["all"]) {
-            for category in TABLE_CATEGORIES.iter().copied().chain(["all"]) {
+            for category in categories_and_all() {
                 let t = Tally::of(episodes, |e| {
                     e.method == m
                         && (scene == "all" || e.scene == scene)
-                        && (category == "all" || e.category == category)
+                        && category.is_none_or(|c| e.category == c)
                 });
                 let _ = writeln!(
                     out,
-                    "{m},{scene},{category},{},{},{},{},{}",
+                    "{m},{scene},{},{},{},{},{},{}",
+                    category_name(category),
                     t.episodes,
                     t.localized,
                     t.grasped,
@@ -217,22 +232,22 @@ pub fn table_md(episodes: &[EpisodeRecord]) -> String {
 mod tests {
     use super::*;
 
-    fn record(scene: &str, category: &str, localized: bool, grasped: bool) -> EpisodeRecord {
+    fn record(scene: &str, category: Category, localized: bool, grasped: bool) -> EpisodeRecord {
         EpisodeRecord {
             scene: scene.into(),
             instruction: "i01".into(),
-            kind: "a".into(),
+            kind: crate::scene::InstructionType::A,
             text: "Grasp the mug, please".into(),
             target: "o1".into(),
-            category: category.into(),
+            category,
             method: "oracle".into(),
-            chosen: "o1".into(),
+            chosen: Some("o1".into()),
             localized,
             grasped,
-            failure: String::new(),
+            failure: None,
             detail: String::new(),
-            arm: "left".into(),
-            feature: "rim".into(),
+            arm: Some(crate::robot::Arm::Left),
+            feature: Some(crate::grasp::Feature::Rim),
             position_error_cm: None,
             rotation_error_deg: None,
             plan_ms: 1.0,
@@ -245,9 +260,9 @@ mod tests {
     #[test]
     fn summary_counts_per_category_and_overall() {
         let e = vec![
-            record("scene_01", "mug", true, true),
-            record("scene_01", "mug", true, false),
-            record("scene_02", "bowl", false, false),
+            record("scene_01", Category::Mug, true, true),
+            record("scene_01", Category::Mug, true, false),
+            record("scene_02", Category::Bowl, false, false),
         ];
         let s = summary_csv(&e);
         assert!(s.contains("oracle,mug,2,2,1,100.00,50.00\n"), "{s}");
@@ -258,7 +273,7 @@ mod tests {
 
     #[test]
     fn text_with_commas_is_quoted() {
-        let csv = episodes_csv(&[record("scene_01", "mug", true, true)]);
+        let csv = episodes_csv(&[record("scene_01", Category::Mug, true, true)]);
         assert!(csv.contains(",\"Grasp the mug, please\","), "{csv}");
     }
 }

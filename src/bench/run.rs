@@ -1,16 +1,22 @@
-//! `langgrasp bench`: every scene × instruction × method, scenes in parallel, results identical
-//! whatever the number of jobs, tables written whole at the end.
+//! `langgrasp bench`: every scene × instruction × method, scenes in parallel over workers that
+//! each build every method's stages once, results identical whatever the number of jobs,
+//! tables written whole at the end. Everything that can be wrong with the configuration fails
+//! before the first episode.
 
-use super::episode::{EpisodeOutcome, EpisodeRecord, SceneContext, run_episode};
+use super::episode::{EpisodeOutcome, EpisodeRecord, SceneRun, run_episode};
 use super::images::episode_strip;
-use super::method::Method;
 use super::report;
 use crate::files::write_atomically;
+use crate::method::{Method, Stages};
+use crate::metrics::handle_visible;
 use crate::objects::Library;
+use crate::perception::onnx::ModelError;
+use crate::perception::stages::TargetTruth;
 use crate::scene::{SceneError, SceneFile, scene_files, scene_world};
-use crate::sim::{DepthSensor, RenderQuality, Renderer, transparent_geoms};
-use rayon::prelude::*;
+use crate::sim::{Camera, DepthSensor, RenderQuality};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Physics time given to a loaded scene before its frame is taken, seconds (contacts form
@@ -50,6 +56,23 @@ pub enum BenchError {
     /// No scenes.
     #[error("{0} has no scene_*.json files: run `langgrasp scenes generate` or pass --scenes")]
     NoScenes(PathBuf),
+    /// No methods.
+    #[error("no methods to run: give --method or --compose")]
+    NoMethods,
+    /// Two methods share a name.
+    #[error("method `{0}` is given twice")]
+    RepeatedMethod(String),
+    /// A method's stage could not be built (a model missing, unreadable or of the wrong shape).
+    #[error("method `{method}`: {source}")]
+    Stage {
+        /// The method.
+        method: String,
+        /// What failed.
+        source: ModelError,
+    },
+    /// The output path is a file.
+    #[error("--out {0} is a file, not a folder: give a folder (it is created if missing)")]
+    OutIsFile(PathBuf),
     /// A scene could not be simulated or rendered.
     #[error("{scene}: {why}")]
     SceneRun {
@@ -66,9 +89,9 @@ pub enum BenchError {
         /// OS error.
         source: std::io::Error,
     },
-    /// The thread pool could not start.
-    #[error("cannot start {0} worker threads")]
-    Threads(usize),
+    /// A worker thread died.
+    #[error("a benchmark worker stopped unexpectedly: {0}")]
+    Worker(String),
 }
 
 /// A finished run.
@@ -109,6 +132,41 @@ pub fn episode_count(scenes: &[(String, SceneFile)], methods: &[Method]) -> usiz
         * methods.len()
 }
 
+/// Checks everything a run needs before its first episode: the output folder, the methods,
+/// and every stage of every method built (models loaded and checked); gives one set of built
+/// stages per worker.
+pub fn prepare_workers(
+    opts: &BenchOptions,
+    workers: usize,
+) -> Result<Vec<Vec<Stages>>, BenchError> {
+    if opts.out.exists() && !opts.out.is_dir() {
+        return Err(BenchError::OutIsFile(opts.out.clone()));
+    }
+    if opts.methods.is_empty() {
+        return Err(BenchError::NoMethods);
+    }
+    for (i, m) in opts.methods.iter().enumerate() {
+        if opts.methods[..i].iter().any(|o| o.name == m.name) {
+            return Err(BenchError::RepeatedMethod(m.name.clone()));
+        }
+    }
+    (0..workers.max(1))
+        .map(|_| {
+            opts.methods
+                .iter()
+                .map(|m| {
+                    Stages::build(&m.composition, &opts.models_dir).map_err(|source| {
+                        BenchError::Stage {
+                            method: m.name.clone(),
+                            source,
+                        }
+                    })
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// Runs the benchmark; `on_episode` is called after each episode (for a progress bar).
 pub fn run_bench(
     opts: &BenchOptions,
@@ -117,16 +175,8 @@ pub fn run_bench(
     let started = Instant::now();
     let library = Library::load(&opts.objects_dir)?;
     let scenes = load_scenes(&opts.scenes_dir, &library)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.jobs.max(1))
-        .build()
-        .map_err(|_| BenchError::Threads(opts.jobs))?;
-    let per_scene: Vec<Result<Vec<EpisodeRecord>, BenchError>> = pool.install(|| {
-        scenes
-            .par_iter()
-            .map(|(name, scene)| run_scene(opts, &library, name, scene, on_episode))
-            .collect()
-    });
+    let workers = prepare_workers(opts, opts.jobs.clamp(1, scenes.len()))?;
+    let per_scene = run_scenes(opts, &library, &scenes, workers, on_episode)?;
     let mut episodes = Vec::new();
     for r in per_scene {
         episodes.extend(r?);
@@ -140,53 +190,150 @@ pub fn run_bench(
     })
 }
 
+type SceneResult = Result<Vec<EpisodeRecord>, BenchError>;
+
+/// Each worker takes the next scene until none are left; results land by scene index, so they
+/// do not depend on the number of workers.
+fn run_scenes(
+    opts: &BenchOptions,
+    library: &Library,
+    scenes: &[(String, SceneFile)],
+    workers: Vec<Vec<Stages>>,
+    on_episode: &(dyn Fn() + Sync),
+) -> Result<Vec<SceneResult>, BenchError> {
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<SceneResult>>> =
+        Mutex::new((0..scenes.len()).map(|_| None).collect());
+    std::thread::scope(|s| {
+        let handles: Vec<_> = workers
+            .into_iter()
+            .map(|mut stages| {
+                let (next, results) = (&next, &results);
+                s.spawn(move || {
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        let Some((name, scene)) = scenes.get(i) else {
+                            break;
+                        };
+                        let r = run_scene(opts, library, name, scene, &mut stages, on_episode);
+                        results.lock().expect("no worker panics holding it")[i] = Some(r);
+                    }
+                })
+            })
+            .collect();
+        for h in handles {
+            h.join()
+                .map_err(|e| BenchError::Worker(panic_message(&e)))?;
+        }
+        Ok::<(), BenchError>(())
+    })?;
+    Ok(results
+        .into_inner()
+        .expect("workers have finished")
+        .into_iter()
+        .map(|r| r.expect("every scene ran"))
+        .collect())
+}
+
+fn panic_message(e: &Box<dyn std::any::Any + Send>) -> String {
+    e.downcast_ref::<String>()
+        .cloned()
+        .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_else(|| "panic".into())
+}
+
+/// A scene's world at its start state and the camera's look at it.
+fn prepare_scene<'a>(
+    library: &Library,
+    objects_dir: &Path,
+    name: &str,
+    scene: &'a SceneFile,
+) -> Result<(SceneRun<'a>, Camera), String> {
+    let mut scene_world = scene_world(scene, library, objects_dir, RenderQuality::default())
+        .map_err(|e| e.to_string())?;
+    scene_world
+        .world
+        .settle(START_SETTLE_S)
+        .map_err(|e| e.to_string())?;
+    let start = scene_world.world.snapshot();
+    let mut camera = Camera::new(&scene_world.world, DepthSensor::d415(scene.seed))
+        .map_err(|e| e.to_string())?;
+    let look_started = Instant::now();
+    let observed = camera
+        .observe(&mut scene_world.world)
+        .map_err(|e| e.to_string())?;
+    let render_ms = look_started.elapsed().as_secs_f64() * 1e3;
+    let records = scene.records(library);
+    let truths: Vec<TargetTruth> = records
+        .iter()
+        .enumerate()
+        .map(|(i, r)| TargetTruth {
+            body: scene_world.bodies[i].1,
+            category: r.category,
+            pose: scene_world.object_pose(i),
+            size: r.size,
+        })
+        .collect();
+    let handle_visible = records
+        .iter()
+        .zip(&truths)
+        .map(|(r, t)| {
+            let mask: Vec<bool> = observed
+                .truth
+                .instance
+                .iter()
+                .map(|&b| b as usize == t.body)
+                .collect();
+            handle_visible(
+                &observed.percept.intrinsics,
+                &observed.truth.depth_m,
+                &mask,
+                &observed.truth.camera_actual,
+                &t.pose,
+                r,
+            )
+        })
+        .collect();
+    Ok((
+        SceneRun {
+            name: name.to_string(),
+            scene,
+            truths,
+            scene_world,
+            start,
+            observed,
+            handle_visible,
+            render_ms,
+            executions: Vec::new(),
+        },
+        camera,
+    ))
+}
+
 fn run_scene(
     opts: &BenchOptions,
     library: &Library,
     name: &str,
     scene: &SceneFile,
+    stages: &mut [Stages],
     on_episode: &(dyn Fn() + Sync),
 ) -> Result<Vec<EpisodeRecord>, BenchError> {
     let fail = |why: String| BenchError::SceneRun {
         scene: name.to_string(),
         why,
     };
-    let mut sw = scene_world(scene, library, &opts.objects_dir, RenderQuality::default())
-        .map_err(|e| fail(e.to_string()))?;
-    sw.world
-        .step((START_SETTLE_S / crate::sim::TIMESTEP).round() as usize)
-        .map_err(|e| fail(e.to_string()))?;
-    let start = sw.world.snapshot();
-    let mut renderer = Renderer::new(&sw.world).map_err(|e| fail(e.to_string()))?;
-    let render_started = Instant::now();
-    let frame = renderer
-        .render(&mut sw.world)
-        .map_err(|e| fail(e.to_string()))?;
-    let render_ms = render_started.elapsed().as_secs_f64() * 1e3;
-    let depth = DepthSensor::d415(scene.seed).measure(&frame, &transparent_geoms(sw.world.model()));
-    let mut ctx = SceneContext {
-        name: name.to_string(),
-        scene,
-        records: scene.records(library),
-        world: sw,
-        start,
-        frame,
-        depth,
-        render_ms,
-        executions: Default::default(),
-        learned: None,
-        models_dir: opts.models_dir.clone(),
-    };
+    let (mut run, mut camera) =
+        prepare_scene(library, &opts.objects_dir, name, scene).map_err(fail)?;
     let mut records = Vec::new();
     for instruction in &scene.instructions {
-        for &method in &opts.methods {
-            let outcome: EpisodeOutcome = run_episode(&mut ctx, instruction, method);
+        for (method, stages) in opts.methods.iter().zip(stages.iter_mut()) {
+            let outcome: EpisodeOutcome = run_episode(&mut run, stages, &method.name, instruction);
             if opts.images {
                 let path = opts
                     .out
                     .join("images")
                     .join(format!("{name}_{}_{}.png", instruction.id, method.name));
-                episode_strip(&mut ctx, &mut renderer, &outcome, &path)
+                episode_strip(&mut run, &mut camera, &outcome, &path)
                     .map_err(|e| fail(e.to_string()))?;
             }
             records.push(outcome.record);
@@ -219,7 +366,7 @@ fn write_results(
         "command": opts.command,
         "langgrasp": env!("CARGO_PKG_VERSION"),
         "mujoco": "3.17.0",
-        "methods": opts.methods.iter().map(|m| m.name).collect::<Vec<_>>(),
+        "methods": opts.methods.iter().map(|m| serde_json::json!({"name": m.name, "composition": m.composition.to_string()})).collect::<Vec<_>>(),
         "scenes": scenes.iter().map(|(n, s)| serde_json::json!({"name": n, "seed": s.seed})).collect::<Vec<_>>(),
         "jobs": opts.jobs,
         "episodes": episodes.len(),

@@ -1,8 +1,11 @@
-//! Data for the learned stage 2: rendered tabletop images with per-instance ground truth, and
-//! the point crops the networks train and run on.
+//! Data for the learned stages: rendered tabletop images with per-instance ground truth, the
+//! training crops cut from them, and the evaluation of stage 2 on them. Builds on perception
+//! (its crops and networks); perception never imports this module.
 //!
 //! - [`render`]: `langgrasp dataset` images (rgb, depth, instances, meta.json);
-//! - [`crops`]: box and mask crops, noise, sampling, and the networks' point normalisation.
+//! - [`augment`]: the paper's training crops (expanded boxes, dilated masks, noise, labels);
+//! - [`evaluate`]: NOCS metrics of the learned stage 2 and the crop × segmentation ablation.
 
-pub mod crops;
+pub mod augment;
+pub mod evaluate;
 pub mod render;

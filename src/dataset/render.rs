@@ -4,17 +4,15 @@
 //! `instances.png` (16-bit: 0 background, k for the k-th instance of meta.json) and
 //! `meta.json`.
 
-use crate::dataset::crops::MIN_CROP_VISIBLE;
-use crate::geometry::{
-    CameraPose, Intrinsics, PixelRect, Point3, Pose, PoseRecord, Vector3, backproject,
-};
+use super::augment::MIN_CROP_VISIBLE;
+use crate::geometry::{CameraPose, Intrinsics, PixelRect, Point3, Pose, PoseRecord, Vector3};
 use crate::imaging::{depth_to_millimetres, write_gray16_png, write_rgb_png};
+use crate::metrics::handle_visible;
 use crate::objects::{Category, Library, ObjectRecord, Split, upright_pose};
-use crate::perception::stages::mask_box;
 use crate::scene::file::footprint_radius;
 use crate::scene::generate::{random_appearance, visible_fractions};
 use crate::scene::world::{assemble, numbered};
-use crate::sim::{CameraRig, DepthSensor, RenderQuality, Renderer, TABLE, transparent_geoms};
+use crate::sim::{Camera, CameraRig, DepthSensor, Observed, RenderQuality, TABLE};
 use rand::seq::IndexedRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -152,33 +150,30 @@ pub fn render_image(
     )
     .map_err(|e| fail(e.to_string()))?;
     let visible = visible_fractions(&mut sw).map_err(|e| fail(e.to_string()))?;
-    let mut renderer = Renderer::new(&sw.world).map_err(|e| fail(e.to_string()))?;
-    let frame = renderer
-        .render(&mut sw.world)
+    let Observed { percept, truth } = Camera::new(&sw.world, DepthSensor::d415(image_seed))
+        .and_then(|mut camera| camera.observe(&mut sw.world))
         .map_err(|e| fail(e.to_string()))?;
-    let depth = DepthSensor::d415(image_seed).measure(&frame, &transparent_geoms(sw.world.model()));
-    let k = frame.intrinsics;
-    let mut index_image = vec![0u16; frame.instance.len()];
+    let k = percept.intrinsics;
+    let mut index_image = vec![0u16; truth.instance.len()];
     let mut instances = Vec::new();
     for (i, (id, record, pose)) in objects.iter().enumerate() {
         let body = sw.body(id).expect("assembled bodies");
-        let mask: Vec<bool> = frame.instance.iter().map(|&b| b as usize == body).collect();
+        let mask: Vec<bool> = truth.instance.iter().map(|&b| b as usize == body).collect();
         for (slot, &m) in index_image.iter_mut().zip(&mask) {
             if m {
                 *slot = (i + 1) as u16;
             }
         }
-        let bbox = mask_box(&mask, &k).map(|b| [b.x0, b.y0, b.x1, b.y1]);
-        let in_camera = frame.camera_actual.world_from_camera.inverse() * pose;
-        let handle_visible = record.category == Category::Mug
-            && handle_shows(
-                &k,
-                &frame.depth_m,
-                &mask,
-                &frame.camera_actual,
-                pose,
-                record,
-            );
+        let bbox = PixelRect::of_mask(&mask, &k).map(|b| [b.x0, b.y0, b.x1, b.y1]);
+        let in_camera = truth.camera_actual.world_from_camera.inverse() * pose;
+        let handle_visible = handle_visible(
+            &k,
+            &truth.depth_m,
+            &mask,
+            &truth.camera_actual,
+            pose,
+            record,
+        );
         instances.push(InstanceMeta {
             index: (i + 1) as u16,
             object: record.id.clone(),
@@ -195,7 +190,7 @@ pub fn render_image(
         seed: image_seed,
         split,
         intrinsics: k,
-        camera: PoseRecord::from(&frame.camera_actual.world_from_camera),
+        camera: PoseRecord::from(&truth.camera_actual.world_from_camera),
         depth_scale: 0.001,
         instances,
     };
@@ -204,13 +199,13 @@ pub fn render_image(
         path: path.to_path_buf(),
         why,
     };
-    write_rgb_png(&folder.join("rgb.png"), k.width, k.height, &frame.rgb)
+    write_rgb_png(&folder.join("rgb.png"), k.width, k.height, &percept.rgb)
         .map_err(|e| file_error(&folder, e.to_string()))?;
     write_gray16_png(
         &folder.join("depth.png"),
         k.width,
         k.height,
-        &depth_to_millimetres(&depth),
+        &depth_to_millimetres(&percept.depth_m),
     )
     .map_err(|e| file_error(&folder, e.to_string()))?;
     write_gray16_png(
@@ -304,29 +299,6 @@ fn random_camera(placed: &[(&ObjectRecord, Pose)], rng: &mut ChaCha8Rng) -> Came
         calibrated: pose,
     }
 }
-
-/// Whether a mug's handle shows: enough of its masked depth points lie beyond the body, on the
-/// handle's side, in the canonical frame.
-pub fn handle_shows(
-    k: &Intrinsics,
-    depth_m: &[f32],
-    mask: &[bool],
-    camera: &CameraPose,
-    pose: &Pose,
-    record: &ObjectRecord,
-) -> bool {
-    let axis_offset = -(record.size[0] - record.size[2]) / 2.0;
-    let beyond = axis_offset + record.size[2] / 2.0 + 0.004;
-    let points = backproject(k, depth_m, crate::geometry::PixelRect::full(k), |i| mask[i]);
-    let on_handle = points
-        .iter()
-        .filter(|p| pose.inverse_transform_point(&camera.to_world(p)).x > beyond)
-        .count();
-    on_handle >= HANDLE_MIN_POINTS
-}
-
-/// Points beyond the body that make a handle count as visible.
-pub const HANDLE_MIN_POINTS: usize = 15;
 
 /// Reads an image's meta.json.
 pub fn read_meta(dir: &Path, index: usize) -> Result<ImageMeta, DatasetError> {

@@ -7,7 +7,7 @@ mod camera;
 mod points;
 
 pub use camera::{CameraPose, Intrinsics, mujoco_camera_to_opencv};
-pub use points::{PixelRect, backproject, backproject_pixel};
+pub use points::{PixelRect, backproject, backproject_indexed, backproject_pixel};
 
 /// A rigid transform (rotation + translation) in double precision.
 pub type Pose = nalgebra::Isometry3<f64>;
@@ -17,6 +17,13 @@ pub type Point3 = nalgebra::Point3<f64>;
 pub type Vector3 = nalgebra::Vector3<f64>;
 /// A 3×3 rotation matrix.
 pub type Matrix3 = nalgebra::Matrix3<f64>;
+
+/// Whether point `p` lies inside the box of extents `size` at `pose` (frame from the box's
+/// centred frame), grown by `margin` on every side.
+pub fn inside_box(pose: &Pose, size: &[f64; 3], p: &Vector3, margin: f64) -> bool {
+    let local = pose.inverse_transform_point(&(*p).into());
+    (0..3).all(|i| local[i].abs() <= size[i] / 2.0 + margin)
+}
 
 /// A pose as JSON files write it: position in metres and a unit quaternion (w, x, y, z).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -26,6 +26,30 @@ impl PixelRect {
         }
     }
 
+    /// The tight box of a row-major mask of an image of `k`'s size; `None` if it is empty.
+    pub fn of_mask(mask: &[bool], k: &Intrinsics) -> Option<PixelRect> {
+        let w = k.width as usize;
+        let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
+        for (i, _) in mask.iter().enumerate().filter(|(_, m)| **m) {
+            let (x, y) = (i % w, i / w);
+            x0 = x0.min(x);
+            y0 = y0.min(y);
+            x1 = x1.max(x + 1);
+            y1 = y1.max(y + 1);
+        }
+        (x0 != usize::MAX).then_some(PixelRect {
+            x0: x0 as u32,
+            y0: y0 as u32,
+            x1: x1 as u32,
+            y1: y1 as u32,
+        })
+    }
+
+    /// Whether pixel (u, v) lies inside.
+    pub fn contains(&self, u: u32, v: u32) -> bool {
+        u >= self.x0 && u < self.x1 && v >= self.y0 && v < self.y1
+    }
+
     /// This rectangle clipped to the image.
     pub fn clipped(&self, k: &Intrinsics) -> PixelRect {
         PixelRect {
@@ -53,6 +77,19 @@ pub fn backproject(
     rect: PixelRect,
     keep: impl Fn(usize) -> bool,
 ) -> Vec<Point3> {
+    backproject_indexed(k, depth_m, rect, keep)
+        .into_iter()
+        .map(|(_, p)| p)
+        .collect()
+}
+
+/// [`backproject`], each point with its row-major pixel index.
+pub fn backproject_indexed(
+    k: &Intrinsics,
+    depth_m: &[f32],
+    rect: PixelRect,
+    keep: impl Fn(usize) -> bool,
+) -> Vec<(usize, Point3)> {
     let rect = rect.clipped(k);
     let mut points = Vec::new();
     for v in rect.y0..rect.y1 {
@@ -61,7 +98,7 @@ pub fn backproject(
             if keep(index)
                 && let Some(p) = backproject_pixel(k, depth_m, u, v)
             {
-                points.push(p);
+                points.push((index, p));
             }
         }
     }

@@ -3,7 +3,7 @@
 //! target itself.
 
 use super::PRE_GRASP_M;
-use crate::geometry::{Pose, Vector3};
+use crate::geometry::{Pose, Vector3, backproject_pixel, inside_box};
 use crate::perception::stages::{Estimate, Observation};
 use crate::robot::description::Primitive;
 use crate::robot::grip::backed_off;
@@ -49,29 +49,20 @@ pub fn obstacle_cloud(obs: &Observation, target: Option<&Estimate>) -> Vec<Vecto
     let mut points = Vec::new();
     for v in (0..k.height).step_by(CLOUD_STRIDE as usize) {
         for u in (0..k.width).step_by(CLOUD_STRIDE as usize) {
-            let z = obs.depth_m[v as usize * k.width as usize + u as usize];
-            if !(z > 0.0 && z.is_finite()) {
+            let Some(p) = backproject_pixel(k, obs.depth_m, u, v) else {
                 continue;
-            }
-            let p = obs
-                .camera
-                .to_world(&k.unproject(u as f64, v as f64, z as f64))
-                .coords;
+            };
+            let p = obs.camera.to_world(&p).coords;
             if p.z < TABLE.top_z + TABLE_BAND_M {
                 continue;
             }
-            if target.is_some_and(|e| inside_box(e, &p, TARGET_MARGIN_M)) {
+            if target.is_some_and(|e| inside_box(&e.pose, &e.size, &p, TARGET_MARGIN_M)) {
                 continue;
             }
             points.push(p);
         }
     }
     points
-}
-
-fn inside_box(e: &Estimate, p: &Vector3, margin: f64) -> bool {
-    let local = e.pose.inverse_transform_point(&(*p).into());
-    (0..3).all(|i| local[i].abs() <= e.size[i] / 2.0 + margin)
 }
 
 /// Why an approach is not clear.

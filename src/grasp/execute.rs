@@ -116,7 +116,7 @@ fn run_phases(
     let heights = |w: &World, sw_bodies: &[(String, usize)]| -> Vec<f64> {
         sw_bodies
             .iter()
-            .map(|&(_, b)| w.data().xpos()[b][2])
+            .map(|&(_, b)| w.body_position(b).z)
             .collect()
     };
     let bodies = sw.bodies.clone();
@@ -151,13 +151,7 @@ fn robot_contact(
     target: usize,
     objects: &[(String, usize)],
 ) -> Option<String> {
-    let model = w.model();
-    let geom_body = model.geom_bodyid();
-    for c in w.data().contact() {
-        let (b1, b2) = (
-            geom_body[c.geom[0] as usize] as usize,
-            geom_body[c.geom[1] as usize] as usize,
-        );
+    for (b1, b2) in w.contact_bodies() {
         let other = match (baxter.owns_body(b1), baxter.owns_body(b2)) {
             (true, false) => b2,
             (false, true) => b1,

@@ -3,7 +3,7 @@
 //! metres. It uses only the box and the depth inside it.
 
 use super::six_dof::{Candidate, plan_motion};
-use super::{GraspPlan, GraspPlanner, PlanError, PlanInput};
+use super::{Feature, GraspPlan, GraspPlanner, PlanError, PlanInput};
 use crate::geometry::Vector3;
 use crate::perception::stages::box_centre_point;
 use crate::robot::grip::top_down;
@@ -51,7 +51,7 @@ impl GraspPlanner for IngressPlanner {
         let yaw = (-across.x).atan2(across.y);
         let z = (centre.z - BELOW_SURFACE_M).max(TABLE.top_z + MIN_HEIGHT_M);
         let candidate = Candidate {
-            feature: "centre",
+            feature: Feature::Centre,
             arm,
             grasp: top_down(Vector3::new(centre.x, centre.y, z), yaw),
             opening: opening_range(arm).max,

@@ -30,14 +30,43 @@ pub const LIFT_M: f64 = 0.15;
 /// The arm comes from home to this far above the pre-grasp, then descends straight to it.
 pub const ABOVE_M: f64 = 0.15;
 
+/// The part of an object a grasp holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Feature {
+    /// A bottle's or can's body, from the side.
+    Body,
+    /// A bottle's neck, from the side or from above.
+    Neck,
+    /// A bowl's or mug's rim, pinched from above.
+    Rim,
+    /// A mug's handle.
+    Handle,
+    /// Whatever is at a 2D box's centre (the INGRESS-style grasp).
+    Centre,
+}
+
+impl Feature {
+    /// The name used in tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Feature::Body => "body",
+            Feature::Neck => "neck",
+            Feature::Rim => "rim",
+            Feature::Handle => "handle",
+            Feature::Centre => "centre",
+        }
+    }
+}
+
 /// A grasp ready to execute: where the grip site goes, how it gets there, and how far the
 /// fingers open.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GraspPlan {
     /// The arm (and so the gripper).
     pub arm: Arm,
-    /// What is grasped: `body`, `neck`, `rim`, `handle`, `centre`.
-    pub feature: String,
+    /// What is grasped.
+    pub feature: Feature,
     /// Grip-site pose at the grasp.
     pub grasp: Pose,
     /// Joint angles at the pre-grasp.
@@ -106,7 +135,7 @@ pub struct PlanInput<'a> {
 }
 
 /// The grasp-planning stage.
-pub trait GraspPlanner {
+pub trait GraspPlanner: Send {
     /// A grasp for the grounded target.
     fn plan(&self, input: &PlanInput) -> Result<GraspPlan, PlanError>;
 }

@@ -4,7 +4,7 @@
 //! pre-grasp, the straight approach and the lift, and the approach is clear.
 
 use super::clearance::{Blocked, approach_clear, arm_path_clear, obstacle_cloud, sweep_clear};
-use super::{ABOVE_M, GraspPlan, GraspPlanner, LIFT_M, PRE_GRASP_M, PlanError, PlanInput};
+use super::{ABOVE_M, Feature, GraspPlan, GraspPlanner, LIFT_M, PRE_GRASP_M, PlanError, PlanInput};
 use crate::geometry::{Pose, Vector3};
 use crate::objects::Category;
 use crate::perception::stages::Estimate;
@@ -43,8 +43,8 @@ const REASONS_KEPT: usize = 4;
 /// One grasp to try.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Candidate {
-    /// Feature name.
-    pub feature: &'static str,
+    /// What it holds.
+    pub feature: Feature,
     /// Arm.
     pub arm: Arm,
     /// Grip-site pose.
@@ -81,10 +81,14 @@ impl GraspPlanner for SixDofPlanner {
         for c in &candidates {
             match self.check(c, &cloud) {
                 Ok(plan) => return Ok(plan),
-                Err((reason, reach)) => {
-                    unreachable &= reach;
+                Err(rejection) => {
+                    unreachable &= matches!(rejection, Rejection::Unreachable(_));
                     if reasons.len() < REASONS_KEPT {
-                        reasons.push(format!("{} ({:?} arm): {reason}", c.feature, c.arm));
+                        reasons.push(format!(
+                            "{} ({:?} arm): {rejection}",
+                            c.feature.name(),
+                            c.arm
+                        ));
                     }
                 }
             }
@@ -97,9 +101,30 @@ impl GraspPlanner for SixDofPlanner {
     }
 }
 
+/// Why a candidate was not taken.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+enum Rejection {
+    /// Something is in the way (table, depth points, the arm's path).
+    #[error("{0}")]
+    Blocked(String),
+    /// IK finds no motion.
+    #[error("{0}")]
+    Unreachable(#[from] MotionError),
+}
+
+/// Why the motion of a candidate cannot be solved: which leg, and IK's reason.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{leg}: {why}")]
+pub struct MotionError {
+    /// The pre-grasp, the point above it, the descent, the approach or the lift.
+    pub leg: &'static str,
+    /// What IK said.
+    pub why: String,
+}
+
 impl SixDofPlanner {
-    /// Makes the plan for candidate `c`, or says why not (and whether for reach).
-    fn check(&self, c: &Candidate, cloud: &[Vector3]) -> Result<GraspPlan, (String, bool)> {
+    /// Makes the plan for candidate `c`, or says why not.
+    fn check(&self, c: &Candidate, cloud: &[Vector3]) -> Result<GraspPlan, Rejection> {
         let pre = backed_off(&c.grasp, PRE_GRASP_M);
         approach_clear(&c.grasp, c.opening, cloud)
             .and_then(|()| sweep_clear(&raised(&pre), &pre, c.opening, cloud))
@@ -113,14 +138,14 @@ impl SixDofPlanner {
                         )
                     }
                 };
-                (why, false)
+                Rejection::Blocked(why)
             })?;
-        let plan = plan_motion(&self.solver, c).map_err(|why| (why, true))?;
+        let plan = plan_motion(&self.solver, c)?;
         let chain = ArmChain::baxter(c.arm);
         let motion: Vec<ArmJoints> = std::iter::once(home(c.arm))
             .chain(plan.descent.iter().copied())
             .collect();
-        arm_path_clear(&chain, &motion, cloud).map_err(|why| (why, false))?;
+        arm_path_clear(&chain, &motion, cloud).map_err(Rejection::Blocked)?;
         Ok(plan)
     }
 }
@@ -132,32 +157,39 @@ pub fn raised(pose: &Pose) -> Pose {
     p
 }
 
+fn leg<E: std::fmt::Display>(leg: &'static str) -> impl Fn(E) -> MotionError {
+    move |e| MotionError {
+        leg,
+        why: e.to_string(),
+    }
+}
+
 /// Solves the motion of a candidate: above and pre-grasp from home, the straight approach and
 /// the lift.
-pub fn plan_motion(solver: &dyn IkSolver, c: &Candidate) -> Result<GraspPlan, String> {
+pub fn plan_motion(solver: &dyn IkSolver, c: &Candidate) -> Result<GraspPlan, MotionError> {
     let chain = ArmChain::baxter(c.arm);
     let start = home(c.arm);
     let pre = backed_off(&c.grasp, PRE_GRASP_M);
     let above = raised(&pre);
     let q_pre = solver
         .solve(&chain, &pre, &start)
-        .map_err(|e| format!("pre-grasp: {e}"))?;
+        .map_err(leg("pre-grasp"))?;
     let q_above = solver
         .solve(&chain, &above, &q_pre)
-        .map_err(|e| format!("above the pre-grasp: {e}"))?;
+        .map_err(leg("above the pre-grasp"))?;
     let descent = solve_path(&chain, solver, &q_above, &straight_line(&above, &pre))
-        .map_err(|e| format!("descent: {e}"))?;
+        .map_err(leg("descent"))?;
     let q_pre = *descent.last().expect("paths have waypoints");
     let approach = solve_path(&chain, solver, &q_pre, &straight_line(&pre, &c.grasp))
-        .map_err(|e| format!("approach: {e}"))?;
+        .map_err(leg("approach"))?;
     let mut lifted = c.grasp;
     lifted.translation.vector.z += LIFT_M;
     let at_grasp = *approach.last().expect("paths have waypoints");
     let lift = solve_path(&chain, solver, &at_grasp, &straight_line(&c.grasp, &lifted))
-        .map_err(|e| format!("lift: {e}"))?;
+        .map_err(leg("lift"))?;
     Ok(GraspPlan {
         arm: c.arm,
-        feature: c.feature.to_string(),
+        feature: c.feature,
         grasp: c.grasp,
         pre_grasp: q_pre,
         descent,
@@ -205,11 +237,11 @@ fn bottle_candidates(e: &Estimate) -> Vec<Candidate> {
     let body = on_axis(e, BODY_HEIGHT_FRACTION * e.size[1]);
     let neck = on_axis(e, e.size[1] - NECK_BELOW_TOP_M);
     let sides = [
-        ("body", body, e.size[0]),
-        ("neck", neck, NECK_DIAMETER_PRIOR),
+        (Feature::Body, body, e.size[0]),
+        (Feature::Neck, neck, NECK_DIAMETER_PRIOR),
     ];
     for (feature, point, width) in sides {
-        if e.category == Category::Can && feature == "neck" {
+        if e.category == Category::Can && feature == Feature::Neck {
             continue;
         }
         for arm in arms_for(width) {
@@ -229,7 +261,7 @@ fn bottle_candidates(e: &Estimate) -> Vec<Candidate> {
         for arm in arms_for(NECK_DIAMETER_PRIOR) {
             for yaw in YAWS {
                 out.push(Candidate {
-                    feature: "neck",
+                    feature: Feature::Neck,
                     arm,
                     grasp: top_down(cap, yaw),
                     opening: opening_range(arm).max,
@@ -272,7 +304,7 @@ fn rim_candidates(
             for &tilt in tilts {
                 let approach = -Vector3::z() * tilt.cos() - radial * tilt.sin();
                 out.push(Candidate {
-                    feature: "rim",
+                    feature: Feature::Rim,
                     arm,
                     grasp: grip_pose(point, approach, radial),
                     opening: opening_range(arm).max,
@@ -300,7 +332,7 @@ fn mug_candidates(e: &Estimate) -> Vec<Candidate> {
     let across = e.pose.rotation * Vector3::z();
     for arm in arms_for(HANDLE_BAR_PRIOR) {
         out.push(Candidate {
-            feature: "handle",
+            feature: Feature::Handle,
             arm,
             grasp: grip_pose(bar, -Vector3::z(), across),
             opening: opening_range(arm).max,

@@ -1,10 +1,11 @@
 //! The harness's metric definitions (DESIGN.md), one place each: grounding hit, localization,
-//! pose errors with the symmetry rules, and the paper's rates L_Auc and G_Suc.
+//! the symmetry rule and pose errors under it, and the paper's rates L_Auc and G_Suc;
+//! [`pose`]: NOCS's 3D IoU and n° m cm fractions.
 
 pub mod pose;
 
-use crate::geometry::{Pose, Vector3};
-use crate::objects::Symmetry;
+use crate::geometry::{CameraPose, Intrinsics, PixelRect, Pose, Vector3, backproject, inside_box};
+use crate::objects::{Category, ObjectRecord, Symmetry};
 
 /// A grounding hits when its mask overlaps the target's visible mask by at least this IoU.
 pub const GROUNDING_IOU: f64 = 0.5;
@@ -23,12 +24,6 @@ pub fn mask_iou(a: &[bool], b: &[bool]) -> f64 {
     }
 }
 
-/// Whether world point `p` lies inside the box of `size` at `pose` (world from canonical).
-pub fn inside_box(pose: &Pose, size: &[f64; 3], p: &Vector3) -> bool {
-    let local = pose.inverse_transform_point(&(*p).into());
-    (0..3).all(|i| local[i].abs() <= size[i] / 2.0)
-}
-
 /// Localized (counts toward L_Auc): a grounding hit, and the method's 3D point for the target
 /// (its estimated box centre, or a 2D method's back-projected box centre) inside the target's
 /// true box.
@@ -38,7 +33,43 @@ pub fn localized(
     truth: &Pose,
     size: &[f64; 3],
 ) -> bool {
-    grounding_hit && point.is_some_and(|p| inside_box(truth, size, p))
+    grounding_hit && point.is_some_and(|p| inside_box(truth, size, p, 0.0))
+}
+
+/// The symmetry a pose metric applies to an instance (DESIGN.md): bottles, bowls and cans are
+/// symmetric about y; a mug only when its handle is not visible in the view.
+pub fn symmetry_of(category: Category, handle_visible: bool) -> Symmetry {
+    match category {
+        Category::Mug if !handle_visible => Symmetry::AboutY,
+        c => c.symmetry(),
+    }
+}
+
+/// Points beyond the mug's body that make its handle count as visible.
+pub const HANDLE_MIN_POINTS: usize = 15;
+
+/// Whether a mug's handle shows in a view: enough of its visible depth points (`mask` over the
+/// exact depth, seen from the true camera) lie beyond the body on the handle's side, in the
+/// mug's canonical frame at its true `pose`.
+pub fn handle_visible(
+    k: &Intrinsics,
+    depth_m: &[f32],
+    mask: &[bool],
+    camera: &CameraPose,
+    pose: &Pose,
+    record: &ObjectRecord,
+) -> bool {
+    if record.category != Category::Mug {
+        return false;
+    }
+    let axis_offset = -(record.size[0] - record.size[2]) / 2.0;
+    let beyond = axis_offset + record.size[2] / 2.0 + 0.004;
+    let points = backproject(k, depth_m, PixelRect::full(k), |i| mask[i]);
+    let on_handle = points
+        .iter()
+        .filter(|p| pose.inverse_transform_point(&camera.to_world(p)).x > beyond)
+        .count();
+    on_handle >= HANDLE_MIN_POINTS
 }
 
 /// Rotation error in degrees: for objects symmetric about their y axis, the angle between the

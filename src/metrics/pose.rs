@@ -1,12 +1,15 @@
 //! Category-level pose metrics as NOCS defines them: 3D box IoU (corners transformed, then the
 //! min and max taken per axis — the original code's axis slip fixed), symmetric classes best
-//! over rotations about y, and the n° m cm fractions.
+//! over the 20 rotations about y that NOCS's `compute_3d_iou_new` tries, and the n° m cm
+//! fractions.
 
 use crate::geometry::{Pose, Vector3};
+use crate::objects::Symmetry;
 use nalgebra::UnitQuaternion;
 
-/// Rotations about y tried for symmetric classes, per full turn.
-pub const SYMMETRY_STEPS: usize = 72;
+/// Rotations about y tried for symmetric classes, per full turn (NOCS's `compute_3d_iou_new`:
+/// 20, every 18°).
+pub const SYMMETRY_STEPS: usize = 20;
 
 /// The IoU thresholds reported (IoU25, IoU50, IoU75).
 pub const IOU_THRESHOLDS: [f64; 3] = [0.25, 0.5, 0.75];
@@ -63,10 +66,10 @@ pub fn aligned_iou(a: &Box3, b: &Box3) -> f64 {
     if union <= 0.0 { 0.0 } else { inter / union }
 }
 
-/// 3D IoU of an estimate against the truth; for symmetric classes the best over rotations of
-/// the estimate about its y axis.
-pub fn iou_3d(estimate: &Box3, truth: &Box3, symmetric: bool) -> f64 {
-    if !symmetric {
+/// 3D IoU of an estimate against the truth; for a shape symmetric about y the best over
+/// [`SYMMETRY_STEPS`] rotations of the estimate about its y axis.
+pub fn iou_3d(estimate: &Box3, truth: &Box3, symmetry: Symmetry) -> f64 {
+    if symmetry == Symmetry::None {
         return aligned_iou(estimate, truth);
     }
     (0..SYMMETRY_STEPS)
@@ -93,16 +96,10 @@ pub struct PoseScore {
     pub translation_cm: f64,
 }
 
-/// Scores an estimate: `symmetric` is the class's symmetry about y (a mug whose handle is
-/// hidden counts as symmetric).
-pub fn score(estimate: &Box3, truth: &Box3, symmetric: bool) -> PoseScore {
-    let symmetry = if symmetric {
-        crate::objects::Symmetry::AboutY
-    } else {
-        crate::objects::Symmetry::None
-    };
+/// Scores an estimate against the truth under `symmetry` (see [`super::symmetry_of`]).
+pub fn score(estimate: &Box3, truth: &Box3, symmetry: Symmetry) -> PoseScore {
     PoseScore {
-        iou: iou_3d(estimate, truth, symmetric),
+        iou: iou_3d(estimate, truth, symmetry),
         rotation_deg: super::rotation_error_deg(symmetry, &estimate.pose, &truth.pose),
         translation_cm: super::translation_error_cm(&estimate.pose, &truth.pose),
     }
@@ -215,11 +212,28 @@ mod tests {
         };
         let mut est = truth;
         est.pose.rotation = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 0.7);
-        let sym = score(&est, &truth, true);
-        // The symmetric IoU searches rotations about y in 5° steps.
-        assert!(sym.rotation_deg < 1e-4 && sym.iou > 0.99, "{sym:?}");
-        let mug = score(&est, &truth, false);
+        let sym = score(&est, &truth, Symmetry::AboutY);
+        assert!(sym.rotation_deg < 1e-4, "{sym:?}");
+        let mug = score(&est, &truth, Symmetry::None);
         assert!((mug.rotation_deg - 0.7f64.to_degrees()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn symmetric_iou_tries_nocs_twenty_turns_about_y() {
+        let truth = Box3 {
+            pose: Pose::identity(),
+            size: [0.1, 0.2, 0.1],
+        };
+        let turned_by = |deg: f64| {
+            let mut est = truth;
+            est.pose.rotation =
+                UnitQuaternion::from_axis_angle(&Vector3::y_axis(), deg.to_radians());
+            iou_3d(&est, &truth, Symmetry::AboutY)
+        };
+        // 36° is one of the 20 turns: exact. 45° is 9° from the nearest, as NOCS scores it.
+        assert!((turned_by(36.0) - 1.0).abs() < 1e-9);
+        let c = 9f64.to_radians().cos() + 9f64.to_radians().sin();
+        assert!((turned_by(45.0) - 1.0 / (c * c)).abs() < 1e-9);
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! The language encoder: WordPiece tokens (the `tokenizers` crate) → per-token 384-d features
 //! from all-MiniLM-L6-v2 (int8 ONNX, run through ort).
 
+use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session};
 use crate::native::{self, NativeError};
 use ort::session::Session;
 use ort::value::Tensor;
@@ -9,6 +10,25 @@ use tokenizers::Tokenizer;
 
 /// Width of MiniLM-L6's token features.
 pub const TOKEN_FEATURE_DIM: usize = 384;
+
+const TOKENS: TensorSpec = TensorSpec {
+    role: "token ids",
+    dtype: Dtype::I64,
+    shape: &[None, None],
+};
+
+/// MiniLM's ONNX contract: token ids, attention mask and token types ([batch, tokens], i64) →
+/// per-token features ([batch, tokens, 384]).
+pub const MINILM_CONTRACT: Contract = Contract {
+    network: "the language model (MiniLM ONNX)",
+    inputs: &[TOKENS, TOKENS, TOKENS],
+    outputs: &[TensorSpec {
+        role: "token features",
+        dtype: Dtype::F32,
+        shape: &[None, None, Some(TOKEN_FEATURE_DIM as i64)],
+    }],
+    fix: "run `make deps`",
+};
 
 /// Errors of the language encoder.
 #[derive(Debug, thiserror::Error)]
@@ -24,7 +44,10 @@ pub enum LanguageError {
         /// The parser's message.
         reason: String,
     },
-    /// The ONNX model would not load or run.
+    /// The ONNX model is missing, unreadable or of the wrong shape.
+    #[error(transparent)]
+    Load(#[from] ModelError),
+    /// The ONNX model would not run.
     #[error("language model {path}: {reason}")]
     Model {
         /// The model file.
@@ -86,7 +109,14 @@ impl TextEncoder {
 
     /// Loads a MiniLM-style ONNX model (inputs input_ids, attention_mask, token_type_ids).
     pub fn load(model: &Path, tokenizer: &Path) -> Result<TextEncoder, LanguageError> {
-        let model = native::require_file("the language model (MiniLM ONNX)", model.to_path_buf())?;
+        if !model.is_file() {
+            return Err(ModelError::Missing {
+                network: MINILM_CONTRACT.network,
+                path: model.to_path_buf(),
+                fix: MINILM_CONTRACT.fix,
+            }
+            .into());
+        }
         let tokenizer_path =
             native::require_file("the MiniLM tokenizer.json", tokenizer.to_path_buf())?;
         let mut tokenizer =
@@ -96,17 +126,8 @@ impl TextEncoder {
             })?;
         // The published tokenizer pads every sentence to 128 tokens; we run one sentence at a time.
         tokenizer.with_padding(None);
-        let environment = native::onnx_environment()?;
-        let model_err = |e: ort::Error| LanguageError::Model {
-            path: model.clone(),
-            reason: e.to_string(),
-        };
-        let session = Session::builder(environment)
-            .map_err(model_err)?
-            .with_intra_threads(1)
-            .map_err(|e| model_err(e.into()))?
-            .commit_from_file(&model)
-            .map_err(model_err)?;
+        let session = load_session(model, &MINILM_CONTRACT)?;
+        let model = model.to_path_buf();
         let input_names = session
             .inputs()
             .iter()

@@ -1,11 +1,18 @@
-//! Perception: what the robot makes of the camera image and the instruction.
+//! Perception: what the robot makes of the camera image and the instruction. Sees only the
+//! [`stages::Observation`]; ground truth reaches the oracle stages alone, as an explicit
+//! [`stages::Truth`] argument.
 //!
-//! - [`stages`]: the grounding and pose stage traits, their inputs and outputs, and the oracle
-//!   implementations;
+//! - [`stages`]: the stage traits, their inputs and outputs, and the slots a method fills;
+//! - [`oracle`]: the ground-truth stages;
+//! - [`crops`]: stage 2's crops, point draws, normalisation and output decoding;
+//! - [`pose_net`]: the learned stage 2 (point segmenter + pose/size estimator) through ort;
+//! - [`onnx`]: loading a network and checking it against its stage's contract;
 //! - [`language`]: the sentence encoder (tokenizers + MiniLM through ort).
 
-pub mod evaluate;
+pub mod crops;
 pub mod language;
+pub mod onnx;
+pub mod oracle;
 pub mod pose_net;
 pub mod stages;
 

@@ -3,12 +3,13 @@
 //! category-level pose and size with the estimator. Both networks are trained by `make train`
 //! (train/) and committed under models/.
 
-use super::stages::{Estimate, Grounding, Observation, PoseEstimator, StageError};
-use crate::dataset::crops::{
-    CropKind, POSE_POINTS, SEG_POINTS, centroid, cut, normalise, pose_from_output, spread_indices,
+use super::crops::{
+    CropKind, POSE_POINTS, SEG_POINTS, centroid, crop_points, normalise, pose_from_output,
+    spread_indices,
 };
+use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session};
+use super::stages::{Estimate, Grounding, Observation, PoseEstimator, StageError};
 use crate::geometry::{Point3, Pose};
-use crate::native;
 use crate::objects::Category;
 use ort::session::Session;
 use ort::value::Tensor;
@@ -41,7 +42,58 @@ pub fn default_models_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models")
 }
 
-/// An ONNX network with a fixed input layout: points [1, N, 3] and a category [1, 1, 4].
+/// How to get the committed networks back when they are missing or broken.
+const TRAIN_FIX: &str = "run `make train`, or pass --models DIR with segmenter.onnx and pose.onnx";
+
+/// The segmenter's ONNX contract: [`SEG_POINTS`] normalised points (camera axes, metres × 10,
+/// centred on their centroid) and the category code → one object logit per point.
+pub const SEGMENTER_CONTRACT: Contract = Contract {
+    network: "the point segmenter",
+    inputs: &[
+        TensorSpec {
+            role: "points",
+            dtype: Dtype::F32,
+            shape: &[Some(1), Some(SEG_POINTS as i64), Some(3)],
+        },
+        TensorSpec {
+            role: "category",
+            dtype: Dtype::F32,
+            shape: &[Some(1), Some(1), Some(CATEGORY_CODES as i64)],
+        },
+    ],
+    outputs: &[TensorSpec {
+        role: "object logits",
+        dtype: Dtype::F32,
+        shape: &[Some(1), Some(SEG_POINTS as i64), Some(1)],
+    }],
+    fix: TRAIN_FIX,
+};
+
+/// The estimator's ONNX contract: [`POSE_POINTS`] normalised object points and the category
+/// code → y axis, x axis, translation offset and size (see [`pose_from_output`]).
+pub const ESTIMATOR_CONTRACT: Contract = Contract {
+    network: "the pose/size estimator",
+    inputs: &[
+        TensorSpec {
+            role: "points",
+            dtype: Dtype::F32,
+            shape: &[Some(1), Some(POSE_POINTS as i64), Some(3)],
+        },
+        TensorSpec {
+            role: "category",
+            dtype: Dtype::F32,
+            shape: &[Some(1), Some(1), Some(CATEGORY_CODES as i64)],
+        },
+    ],
+    outputs: &[TensorSpec {
+        role: "pose",
+        dtype: Dtype::F32,
+        shape: &[Some(1), Some(1), Some(POSE_OUTPUTS as i64)],
+    }],
+    fix: TRAIN_FIX,
+};
+
+/// An ONNX point network (segmenter or estimator) checked against its contract.
 pub struct PointNetwork {
     session: Session,
     inputs: Vec<String>,
@@ -50,36 +102,19 @@ pub struct PointNetwork {
 }
 
 impl PointNetwork {
-    /// Loads `path`, which takes `points` points.
-    pub fn load(path: &Path, points: usize) -> Result<PointNetwork, StageError> {
-        let fail = |why: String| StageError {
-            stage: "pose network",
-            why: format!("{}: {why}", path.display()),
-        };
-        let path = native::require_file("a stage-2 network (run `make train`)", path.to_path_buf())
-            .map_err(|e| fail(e.to_string()))?;
-        let environment = native::onnx_environment().map_err(|e| fail(e.to_string()))?;
-        let session = Session::builder(environment)
-            .map_err(|e| fail(e.to_string()))?
-            .with_intra_threads(1)
-            .map_err(|e| fail(e.to_string()))?
-            .commit_from_file(&path)
-            .map_err(|e| fail(e.to_string()))?;
-        let inputs: Vec<String> = session
+    /// Loads `path` and checks it against `contract` (whose first input fixes the point count).
+    pub fn load(path: &Path, contract: &Contract) -> Result<PointNetwork, ModelError> {
+        let session = load_session(path, contract)?;
+        let inputs = session
             .inputs()
             .iter()
             .map(|i| i.name().to_string())
             .collect();
-        if inputs.len() != 2 {
-            return Err(fail(format!(
-                "has {} inputs, expected points and category",
-                inputs.len()
-            )));
-        }
+        let points = contract.inputs[0].shape[1].expect("point contracts fix the count") as usize;
         Ok(PointNetwork {
             session,
             inputs,
-            path,
+            path: path.to_path_buf(),
             points,
         })
     }
@@ -117,24 +152,49 @@ impl PointNetwork {
     }
 }
 
+/// Where a learned stage 2 finds its two networks.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct PoseModelFiles {
+    /// The segmenter's ONNX file.
+    pub segmenter: PathBuf,
+    /// The estimator's ONNX file.
+    pub estimator: PathBuf,
+}
+
+impl PoseModelFiles {
+    /// The two files of a models folder.
+    pub fn in_dir(dir: &Path) -> PoseModelFiles {
+        PoseModelFiles {
+            segmenter: dir.join(SEGMENTER_FILE),
+            estimator: dir.join(ESTIMATOR_FILE),
+        }
+    }
+}
+
 /// The learned pose stage: crop kind, segmentation on or off.
 pub struct LearnedPose {
-    segmenter: PointNetwork,
+    /// Loaded only when segmentation is on.
+    segmenter: Option<PointNetwork>,
     estimator: PointNetwork,
     /// Crop by the grounding's box or its mask.
     pub crop: CropKind,
-    /// Remove background points with the segmenter first.
-    pub segment: bool,
 }
 
 impl LearnedPose {
-    /// Loads both networks from `dir`.
-    pub fn load(dir: &Path, crop: CropKind, segment: bool) -> Result<LearnedPose, StageError> {
+    /// Loads the estimator, and the segmenter when `segment` is on (each checked against its
+    /// contract).
+    pub fn load(
+        files: &PoseModelFiles,
+        crop: CropKind,
+        segment: bool,
+    ) -> Result<LearnedPose, ModelError> {
+        let segmenter = segment
+            .then(|| PointNetwork::load(&files.segmenter, &SEGMENTER_CONTRACT))
+            .transpose()?;
         Ok(LearnedPose {
-            segmenter: PointNetwork::load(&dir.join(SEGMENTER_FILE), SEG_POINTS)?,
-            estimator: PointNetwork::load(&dir.join(ESTIMATOR_FILE), POSE_POINTS)?,
+            segmenter,
+            estimator: PointNetwork::load(&files.estimator, &ESTIMATOR_CONTRACT)?,
             crop,
-            segment,
         })
     }
 
@@ -150,10 +210,9 @@ impl LearnedPose {
                 why: "the crop has no depth".into(),
             });
         }
-        let object = if self.segment {
-            self.object_points(points, category)?
-        } else {
-            points.to_vec()
+        let object = match &mut self.segmenter {
+            Some(segmenter) => object_points(segmenter, points, category)?,
+            None => points.to_vec(),
         };
         let chosen: Vec<Point3> = spread_indices(object.len(), POSE_POINTS)
             .into_iter()
@@ -163,33 +222,31 @@ impl LearnedPose {
         let out = self.estimator.run(&normalise(&chosen, &centre), category)?;
         Ok(pose_from_output(&out, &centre))
     }
+}
 
-    /// The crop's points the segmenter labels object, of an even draw of `SEG_POINTS` (all the
-    /// drawn points if it keeps too few).
-    fn object_points(
-        &mut self,
-        points: &[Point3],
-        category: Category,
-    ) -> Result<Vec<Point3>, StageError> {
-        let sampled: Vec<Point3> = spread_indices(points.len(), SEG_POINTS)
-            .into_iter()
-            .map(|i| points[i])
-            .collect();
-        let logits = self
-            .segmenter
-            .run(&normalise(&sampled, &centroid(&sampled)), category)?;
-        let kept: Vec<Point3> = sampled
-            .iter()
-            .zip(&logits)
-            .filter(|(_, l)| **l > 0.0)
-            .map(|(p, _)| *p)
-            .collect();
-        Ok(if kept.len() >= MIN_OBJECT_POINTS {
-            kept
-        } else {
-            sampled
-        })
-    }
+/// The crop's points the segmenter labels object, of an even draw of `SEG_POINTS` (all the
+/// drawn points if it keeps too few).
+fn object_points(
+    segmenter: &mut PointNetwork,
+    points: &[Point3],
+    category: Category,
+) -> Result<Vec<Point3>, StageError> {
+    let sampled: Vec<Point3> = spread_indices(points.len(), SEG_POINTS)
+        .into_iter()
+        .map(|i| points[i])
+        .collect();
+    let logits = segmenter.run(&normalise(&sampled, &centroid(&sampled)), category)?;
+    let kept: Vec<Point3> = sampled
+        .iter()
+        .zip(&logits)
+        .filter(|(_, l)| **l > 0.0)
+        .map(|(p, _)| *p)
+        .collect();
+    Ok(if kept.len() >= MIN_OBJECT_POINTS {
+        kept
+    } else {
+        sampled
+    })
 }
 
 impl PoseEstimator for LearnedPose {
@@ -202,8 +259,8 @@ impl PoseEstimator for LearnedPose {
             CropKind::Mask => grounding.mask.as_deref(),
             CropKind::Bbox => None,
         };
-        let crop = cut(&obs.intrinsics, obs.depth_m, grounding.bbox, mask, None);
-        let (pose, size) = self.estimate_in_camera(&crop.points, grounding.category)?;
+        let points = crop_points(&obs.intrinsics, obs.depth_m, grounding.bbox, mask);
+        let (pose, size) = self.estimate_in_camera(&points, grounding.category)?;
         Ok(Estimate {
             category: grounding.category,
             pose: obs.camera.world_from_camera * pose,

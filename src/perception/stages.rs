@@ -1,10 +1,16 @@
 //! The perception stages of DESIGN.md's data flow, each behind a small trait so that methods are
 //! compositions: grounding (image + instruction → the target's box and mask) and pose (the
-//! grounded crop → category, R, t, size). Oracle implementations take the ground truth they
-//! stand in for when they are built; the others see only the [`Observation`].
+//! grounded crop → category, R, t, size).
+//!
+//! A stage that perceives implements [`Grounder`] or [`PoseEstimator`] and is given the
+//! [`Observation`] alone. A stage that stands in for perception with the ground truth implements
+//! [`OracleGrounder`] or [`OraclePoseEstimator`] and is also given the episode's [`Truth`]. The
+//! slots [`GroundingStage`] and [`PoseStage`] hold one of either, so a perceiving stage cannot
+//! see the truth by construction.
 
-use crate::geometry::{CameraPose, Intrinsics, PixelRect, Pose, Vector3};
+use crate::geometry::{CameraPose, Intrinsics, PixelRect, Pose, Vector3, backproject};
 use crate::objects::Category;
+use crate::sim::Percept;
 
 /// What the robot perceives in one episode: the sensor's RGB-D frame, the calibrated camera,
 /// and the instruction.
@@ -20,6 +26,19 @@ pub struct Observation<'a> {
     pub camera: CameraPose,
     /// What the person said.
     pub instruction: &'a str,
+}
+
+impl<'a> Observation<'a> {
+    /// The observation of `percept` with the instruction `instruction`.
+    pub fn new(percept: &'a Percept, instruction: &'a str) -> Observation<'a> {
+        Observation {
+            rgb: &percept.rgb,
+            depth_m: &percept.depth_m,
+            intrinsics: percept.intrinsics,
+            camera: percept.camera,
+            instruction,
+        }
+    }
 }
 
 /// The target as stage 1 finds it in the image.
@@ -64,23 +83,7 @@ pub struct StageError {
     pub why: String,
 }
 
-/// Stage 1: find the instruction's target in the image.
-pub trait Grounder {
-    /// The target's box (and mask) in `obs`.
-    fn ground(&mut self, obs: &Observation) -> Result<Grounding, StageError>;
-}
-
-/// Stage 2: the target's pose and size from its grounded crop.
-pub trait PoseEstimator {
-    /// The pose and size of the grounded object.
-    fn estimate(
-        &mut self,
-        obs: &Observation,
-        grounding: &Grounding,
-    ) -> Result<Estimate, StageError>;
-}
-
-/// What an oracle stage knows about the target (given only to stages named oracle).
+/// The instruction's target as the simulator knows it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TargetTruth {
     /// MuJoCo body id of the target (its value in the instance image).
@@ -93,91 +96,103 @@ pub struct TargetTruth {
     pub size: [f64; 3],
 }
 
-/// Ground-truth grounding: the target's visible mask in the rendered instance image.
-#[derive(Clone, Debug)]
-pub struct OracleGrounder<'a> {
-    truth: &'a TargetTruth,
-    instance: &'a [u16],
+/// The ground truth of one episode, built by the benchmark from the world and handed to oracle
+/// stages (and the metrics) only.
+#[derive(Clone, Copy, Debug)]
+pub struct Truth<'a> {
+    /// The target.
+    pub target: &'a TargetTruth,
+    /// Row-major MuJoCo body id per pixel of the frame.
+    pub instance: &'a [u16],
+    /// The pose the camera really rendered from.
+    pub camera_actual: CameraPose,
 }
 
-impl<'a> OracleGrounder<'a> {
-    /// An oracle for `truth` over the frame's instance image.
-    pub fn new(truth: &'a TargetTruth, instance: &'a [u16]) -> OracleGrounder<'a> {
-        OracleGrounder { truth, instance }
-    }
-}
-
-impl Grounder for OracleGrounder<'_> {
-    fn ground(&mut self, obs: &Observation) -> Result<Grounding, StageError> {
-        let mask: Vec<bool> = self
-            .instance
+impl Truth<'_> {
+    /// The target's visible pixels.
+    pub fn target_mask(&self) -> Vec<bool> {
+        self.instance
             .iter()
-            .map(|&b| b as usize == self.truth.body)
-            .collect();
-        let bbox = mask_box(&mask, &obs.intrinsics).ok_or_else(|| StageError {
-            stage: "oracle grounding",
-            why: "the target is not visible".into(),
-        })?;
-        Ok(Grounding {
-            bbox,
-            mask: Some(mask),
-            category: self.truth.category,
-            score: 1.0,
-        })
+            .map(|&b| b as usize == self.target.body)
+            .collect()
     }
 }
 
-/// Ground-truth pose: what a perfect estimator would see in the camera frame (from the true
-/// camera), placed in the world through the calibrated camera — so the calibration error
-/// remains, as it would for any estimator.
-#[derive(Clone, Debug)]
-pub struct OraclePose<'a> {
-    truth: &'a TargetTruth,
-    camera_actual: CameraPose,
+/// Stage 1 from what the camera sees: the target's box (and mask) in `obs`.
+pub trait Grounder: Send {
+    /// The target of `obs.instruction`.
+    fn ground(&mut self, obs: &Observation) -> Result<Grounding, StageError>;
 }
 
-impl<'a> OraclePose<'a> {
-    /// An oracle for `truth` as seen by the camera at `camera_actual`.
-    pub fn new(truth: &'a TargetTruth, camera_actual: CameraPose) -> OraclePose<'a> {
-        OraclePose {
-            truth,
-            camera_actual,
+/// Stage 1 from the ground truth.
+pub trait OracleGrounder: Send {
+    /// The target as the truth has it.
+    fn ground(&mut self, obs: &Observation, truth: &Truth) -> Result<Grounding, StageError>;
+}
+
+/// Stage 2 from what the camera sees: the grounded object's pose and size.
+pub trait PoseEstimator: Send {
+    /// The pose and size of the grounded object.
+    fn estimate(
+        &mut self,
+        obs: &Observation,
+        grounding: &Grounding,
+    ) -> Result<Estimate, StageError>;
+}
+
+/// Stage 2 from the ground truth.
+pub trait OraclePoseEstimator: Send {
+    /// The target's pose and size as the truth has it.
+    fn estimate(
+        &mut self,
+        obs: &Observation,
+        grounding: &Grounding,
+        truth: &Truth,
+    ) -> Result<Estimate, StageError>;
+}
+
+/// A method's stage 1: a grounder that perceives, or an oracle.
+pub enum GroundingStage {
+    /// Sees the observation only.
+    Perceives(Box<dyn Grounder>),
+    /// Also sees the truth.
+    Oracle(Box<dyn OracleGrounder>),
+}
+
+impl GroundingStage {
+    /// Runs the stage; only an oracle reads `truth`.
+    pub fn ground(&mut self, obs: &Observation, truth: &Truth) -> Result<Grounding, StageError> {
+        match self {
+            GroundingStage::Perceives(g) => g.ground(obs),
+            GroundingStage::Oracle(g) => g.ground(obs, truth),
         }
     }
 }
 
-impl PoseEstimator for OraclePose<'_> {
-    fn estimate(
-        &mut self,
-        obs: &Observation,
-        _grounding: &Grounding,
-    ) -> Result<Estimate, StageError> {
-        let in_camera = self.camera_actual.world_from_camera.inverse() * self.truth.pose;
-        Ok(Estimate {
-            category: self.truth.category,
-            pose: obs.camera.world_from_camera * in_camera,
-            size: self.truth.size,
-        })
-    }
+/// A method's stage 2: none (2D methods), an estimator that perceives, or an oracle.
+pub enum PoseStage {
+    /// No 3D estimate.
+    None,
+    /// Sees the observation and the grounding only.
+    Perceives(Box<dyn PoseEstimator>),
+    /// Also sees the truth.
+    Oracle(Box<dyn OraclePoseEstimator>),
 }
 
-/// The tight box of a mask; `None` if it is empty.
-pub fn mask_box(mask: &[bool], k: &Intrinsics) -> Option<PixelRect> {
-    let w = k.width as usize;
-    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
-    for (i, _) in mask.iter().enumerate().filter(|(_, m)| **m) {
-        let (x, y) = (i % w, i / w);
-        x0 = x0.min(x);
-        y0 = y0.min(y);
-        x1 = x1.max(x + 1);
-        y1 = y1.max(y + 1);
+impl PoseStage {
+    /// Runs the stage (`None` for a method without one); only an oracle reads `truth`.
+    pub fn estimate(
+        &mut self,
+        obs: &Observation,
+        grounding: &Grounding,
+        truth: &Truth,
+    ) -> Result<Option<Estimate>, StageError> {
+        match self {
+            PoseStage::None => Ok(None),
+            PoseStage::Perceives(p) => p.estimate(obs, grounding).map(Some),
+            PoseStage::Oracle(p) => p.estimate(obs, grounding, truth).map(Some),
+        }
     }
-    (x0 != usize::MAX).then_some(PixelRect {
-        x0: x0 as u32,
-        y0: y0 as u32,
-        x1: x1 as u32,
-        y1: y1 as u32,
-    })
 }
 
 /// The 3D point a 2D method takes for its target: the centre pixel of the box back-projected
@@ -193,20 +208,21 @@ pub fn box_centre_point(obs: &Observation, bbox: &PixelRect) -> Option<Vector3> 
         ((bbox.x1 - bbox.x0) as f64 / 10.0).max(1.0),
         ((bbox.y1 - bbox.y0) as f64 / 10.0).max(1.0),
     );
-    let mut depths: Vec<f32> = Vec::new();
-    for v in (cy - hh).max(0.0) as u32..((cy + hh) as u32).min(k.height) {
-        for u in (cx - hw).max(0.0) as u32..((cx + hw) as u32).min(k.width) {
-            let z = obs.depth_m[v as usize * k.width as usize + u as usize];
-            if z > 0.0 && z.is_finite() {
-                depths.push(z);
-            }
-        }
-    }
+    let centre = PixelRect {
+        x0: (cx - hw).max(0.0) as u32,
+        y0: (cy - hh).max(0.0) as u32,
+        x1: (cx + hw) as u32,
+        y1: (cy + hh) as u32,
+    };
+    let mut depths: Vec<f64> = backproject(k, obs.depth_m, centre, |_| true)
+        .iter()
+        .map(|p| p.z)
+        .collect();
     if depths.is_empty() {
         return None;
     }
-    depths.sort_by(f32::total_cmp);
-    let z = depths[depths.len() / 2] as f64;
+    depths.sort_by(f64::total_cmp);
+    let z = depths[depths.len() / 2];
     let p = k.unproject(cx - 0.5, cy - 0.5, z);
     Some(obs.camera.to_world(&p).coords)
 }

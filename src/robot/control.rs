@@ -5,10 +5,8 @@ use super::kinematics::{ARM_DOF, ArmJoints};
 use super::mjcf::{ARM_KP, ARM_KV, arm_joint_name, finger_joint_names, grip_site_name};
 use super::path::JointTrajectory;
 use super::{Arm, finger_joint, opening_range};
-use crate::geometry::{Matrix3, Pose};
-use crate::sim::{SimError, World};
-use mujoco_rs::prelude::*;
-use nalgebra::{Rotation3, Translation3, UnitQuaternion};
+use crate::geometry::Pose;
+use crate::sim::{ModelElement, SimError, World};
 
 /// Joint angles the arms rest at between motions: hands raised beside the table, out of the
 /// camera's view, fingers open.
@@ -53,15 +51,6 @@ pub struct Baxter {
 impl Baxter {
     /// Finds Baxter's actuators, joints and sites in `world`.
     pub fn find(world: &World) -> Result<Baxter, SimError> {
-        let model = world.model();
-        let id = |kind: MjtObjBase, name: &str, what: &'static str| {
-            model
-                .name_to_id(kind, name)
-                .ok_or_else(|| SimError::UnknownName {
-                    kind: what,
-                    name: name.to_string(),
-                })
-        };
         let mut arms = Vec::new();
         for arm in [Arm::Left, Arm::Right] {
             let mut actuators = [0; ARM_DOF];
@@ -69,20 +58,19 @@ impl Baxter {
             let mut qvel = [0; ARM_DOF];
             for i in 0..ARM_DOF {
                 let name = arm_joint_name(arm, i);
-                actuators[i] = id(MjtObjBase::mjOBJ_ACTUATOR, &name, "actuator")?;
-                let joint = id(MjtObjBase::mjOBJ_JOINT, &name, "joint")?;
-                qpos[i] = model.jnt_qposadr()[joint] as usize;
-                qvel[i] = model.jnt_dofadr()[joint] as usize;
+                actuators[i] = world.id_of(ModelElement::Actuator, &name)?;
+                let joint = world.joint_address(&name)?;
+                qpos[i] = joint.qpos;
+                qvel[i] = joint.dof;
             }
             let fingers = finger_joint_names(arm);
             let mut finger_actuators = [0; 2];
             let mut finger_qpos = [0; 2];
             for (k, name) in fingers.iter().enumerate() {
-                finger_actuators[k] = id(MjtObjBase::mjOBJ_ACTUATOR, name, "actuator")?;
-                let joint = id(MjtObjBase::mjOBJ_JOINT, name, "joint")?;
-                finger_qpos[k] = model.jnt_qposadr()[joint] as usize;
+                finger_actuators[k] = world.id_of(ModelElement::Actuator, name)?;
+                finger_qpos[k] = world.joint_address(name)?.qpos;
             }
-            let grip_site = id(MjtObjBase::mjOBJ_SITE, &grip_site_name(arm), "site")?;
+            let grip_site = world.id_of(ModelElement::Site, &grip_site_name(arm))?;
             arms.push(ArmHandles {
                 actuators,
                 qpos,
@@ -92,9 +80,9 @@ impl Baxter {
                 grip_site,
             });
         }
-        let base = id(MjtObjBase::mjOBJ_BODY, "base", "body")?;
-        let last = (base..model.ffi().nbody as usize)
-            .take_while(|&b| b == base || model.body_parentid()[b] as usize >= base)
+        let base = world.body_id("base")?;
+        let last = (base..world.body_count())
+            .take_while(|&b| b == base || world.body_parent(b) >= base)
             .last()
             .unwrap_or(base);
         let [left, right]: [ArmHandles; 2] = arms.try_into().expect("two arms");
@@ -117,24 +105,23 @@ impl Baxter {
     /// The arm's measured joint angles.
     pub fn joints(&self, world: &World, arm: Arm) -> ArmJoints {
         let h = self.handles(arm);
-        let qpos = world.data().qpos();
+        let qpos = world.qpos();
         std::array::from_fn(|i| qpos[h.qpos[i]])
     }
 
     /// The arm's measured joint rates.
     pub fn joint_rates(&self, world: &World, arm: Arm) -> ArmJoints {
         let h = self.handles(arm);
-        let qvel = world.data().qvel();
+        let qvel = world.qvel();
         std::array::from_fn(|i| qvel[h.qvel[i]])
     }
 
     /// Commands the arm's servos to track `q` moving at `qd`: the velocity enters as a
     /// feed-forward on the position target, which cancels the servo damping's lag.
     pub fn command_arm(&self, world: &mut World, arm: Arm, q: &ArmJoints, qd: &ArmJoints) {
-        let h = self.handles(arm).clone();
-        let ctrl = world.data_mut().ctrl_mut();
+        let h = self.handles(arm);
         for i in 0..ARM_DOF {
-            ctrl[h.actuators[i]] = q[i] + ARM_KV[i] / ARM_KP[i] * qd[i];
+            world.set_control(h.actuators[i], q[i] + ARM_KV[i] / ARM_KP[i] * qd[i]);
         }
     }
 
@@ -147,10 +134,8 @@ impl Baxter {
         let offset = finger.origin.translation.vector.y.abs();
         let target =
             (opening.clamp(range.min, range.max) / 2.0 - offset).clamp(finger.lower, finger.upper);
-        let h = self.handles(arm).clone();
-        let ctrl = world.data_mut().ctrl_mut();
-        for a in h.finger_actuators {
-            ctrl[a] = target;
+        for a in self.handles(arm).finger_actuators {
+            world.set_control(a, target);
         }
     }
 
@@ -158,20 +143,13 @@ impl Baxter {
     pub fn gripper_opening(&self, world: &World, arm: Arm) -> f64 {
         let h = self.handles(arm);
         let offset = finger_joint(arm).origin.translation.vector.y.abs();
-        let qpos = world.data().qpos();
+        let qpos = world.qpos();
         h.finger_qpos.iter().map(|&a| qpos[a] + offset).sum()
     }
 
     /// The grip site's pose in the world (base) frame, as MuJoCo has it.
     pub fn grip_pose(&self, world: &World, arm: Arm) -> Pose {
-        let h = self.handles(arm);
-        let p = world.data().site_xpos()[h.grip_site];
-        let m = world.data().site_xmat()[h.grip_site];
-        let r = Matrix3::from_row_slice(&m);
-        Pose::from_parts(
-            Translation3::new(p[0], p[1], p[2]),
-            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r)),
-        )
+        world.site_pose(self.handles(arm).grip_site)
     }
 
     /// Puts the arm at `q` at rest, fingers at `opening`, with the servos holding there. For
@@ -181,20 +159,10 @@ impl Baxter {
         let finger = finger_joint(arm);
         let offset = finger.origin.translation.vector.y.abs();
         let f = (opening / 2.0 - offset).clamp(finger.lower, finger.upper);
-        {
-            let data = world.data_mut();
-            let qpos = data.qpos_mut();
-            for i in 0..ARM_DOF {
-                qpos[h.qpos[i]] = q[i];
-            }
-            for a in h.finger_qpos {
-                qpos[a] = f;
-            }
-            let qvel = data.qvel_mut();
-            for i in 0..ARM_DOF {
-                qvel[h.qvel[i]] = 0.0;
-            }
-        }
+        let mut qpos: Vec<(usize, f64)> = (0..ARM_DOF).map(|i| (h.qpos[i], q[i])).collect();
+        qpos.extend(h.finger_qpos.map(|a| (a, f)));
+        let qvel: Vec<(usize, f64)> = h.qvel.iter().map(|&i| (i, 0.0)).collect();
+        world.reset_coordinates(&qpos, &qvel);
         self.command_arm(world, arm, q, &[0.0; ARM_DOF]);
         self.command_gripper(world, arm, opening);
         world.forward();

@@ -62,6 +62,20 @@ pub enum GenerateError {
     /// The library lacks objects to draw from.
     #[error("the object library has no benchmark {0}s: run `langgrasp objects generate`")]
     NoObjects(&'static str),
+    /// A scene file could not be read or written.
+    #[error(transparent)]
+    File(#[from] super::SceneError),
+    /// Nothing to regenerate.
+    #[error("{0} has no scene_*.json to regenerate: give --count and --seed")]
+    NothingToRegenerate(std::path::PathBuf),
+    /// Writing a scene failed.
+    #[error("writing {path}: {source}")]
+    Write {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
     /// No valid arrangement was found.
     #[error(
         "scene seed {seed}: no arrangement of the drawn objects passed the checks after {tries} tries ({why})"
@@ -79,6 +93,50 @@ pub enum GenerateError {
 /// The seed of scene `k` (1-based) of a set generated from `master`.
 pub fn scene_seed(master: u64, k: usize) -> u64 {
     master * 100 + k as u64
+}
+
+/// The scene files to write into `dir` and their seeds: with neither `count` nor `seed`, every
+/// scene_*.json already there, from the seed recorded in it; otherwise `count` scenes of master
+/// seed `seed` (defaults [`DEFAULT_COUNT`], [`DEFAULT_SEED`]), scene k with seed
+/// [`scene_seed`]`(seed, k)`.
+pub fn planned_scenes(
+    dir: &Path,
+    count: Option<usize>,
+    seed: Option<u64>,
+    library: &Library,
+) -> Result<Vec<(std::path::PathBuf, u64)>, GenerateError> {
+    if count.is_none() && seed.is_none() {
+        let files = super::scene_files(dir)?;
+        if files.is_empty() {
+            return Err(GenerateError::NothingToRegenerate(dir.to_path_buf()));
+        }
+        return files
+            .into_iter()
+            .map(|f| {
+                let scene = SceneFile::load(&f, library)?;
+                Ok((f, scene.seed))
+            })
+            .collect();
+    }
+    let master = seed.unwrap_or(DEFAULT_SEED);
+    Ok((1..=count.unwrap_or(DEFAULT_COUNT))
+        .map(|k| (dir.join(super::scene_file_name(k)), scene_seed(master, k)))
+        .collect())
+}
+
+/// Generates the scene of `seed` and writes it whole to `path`.
+pub fn write_scene(
+    path: &Path,
+    seed: u64,
+    library: &Library,
+    lib_dir: &Path,
+) -> Result<(), GenerateError> {
+    let scene = generate_scene(seed, library, lib_dir)?;
+    let text = serde_json::to_string_pretty(&scene).expect("scenes serialise") + "\n";
+    crate::files::write_atomically(path, text.as_bytes()).map_err(|source| GenerateError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Generates the scene of `seed`. The same seed gives the same file, bit for bit.
@@ -278,15 +336,18 @@ fn tilt(pose: &Pose) -> f64 {
 pub fn visible_fractions(sw: &mut SceneWorld) -> Result<Vec<f64>, GenerateError> {
     let mut renderer = Renderer::new(&sw.world)?;
     let (full, _) = renderer.render_instances(&mut sw.world)?;
-    let saved: Vec<f64> = sw.world.data().qpos().to_vec();
+    let saved: Vec<(usize, f64)> = sw.world.qpos().iter().copied().enumerate().collect();
     let mut fractions = Vec::new();
-    for (i, &(_, body)) in sw.bodies.clone().iter().enumerate() {
-        for (j, &adr) in sw.free_qpos.clone().iter().enumerate() {
-            if j != i {
-                // Behind the robot, out of the camera's view.
-                sw.world.data_mut().qpos_mut()[adr] = -10.0 - j as f64;
-            }
-        }
+    for (i, &(_, body)) in sw.bodies.iter().enumerate() {
+        // The others behind the robot, out of the camera's view.
+        let away: Vec<(usize, f64)> = sw
+            .free_qpos
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(j, &adr)| (adr, -10.0 - j as f64))
+            .collect();
+        sw.world.reset_coordinates(&away, &[]);
         sw.world.forward();
         let (alone, _) = renderer.render_instances(&mut sw.world)?;
         let count = |img: &[u16]| img.iter().filter(|&&b| b as usize == body).count();
@@ -296,7 +357,7 @@ pub fn visible_fractions(sw: &mut SceneWorld) -> Result<Vec<f64>, GenerateError>
         } else {
             count(&full) as f64 / unoccluded as f64
         });
-        sw.world.data_mut().qpos_mut().copy_from_slice(&saved);
+        sw.world.reset_coordinates(&saved, &[]);
         sw.world.forward();
     }
     Ok(fractions)

@@ -20,7 +20,7 @@ pub use file::{Instruction, InstructionType, SceneError, SceneFile, SceneObject}
 pub use generate::{generate_scene, scene_seed};
 pub use parts::{Anchor, Attribute, Location, Parts, Relation, RelationWord};
 pub use resolve::SceneView;
-pub use world::{SceneWorld, scene_world};
+pub use world::{SceneWorld, default_world, scene_world};
 
 use std::path::{Path, PathBuf};
 

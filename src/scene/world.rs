@@ -6,7 +6,6 @@ use crate::geometry::{CameraPose, Intrinsics, Pose};
 use crate::objects::{Library, LibraryError, ObjectRecord, object_body};
 use crate::robot::{Baxter, add_baxter};
 use crate::sim::{Appearance, CameraRig, RenderQuality, SimError, World, WorldBuilder};
-use mujoco_rs::prelude::*;
 use std::path::Path;
 
 /// Why a scene could not be made into a world.
@@ -40,11 +39,7 @@ impl SceneWorld {
 
     /// The pose of scene object `index` now.
     pub fn object_pose(&self, index: usize) -> Pose {
-        let q = &self.world.data().qpos()[self.free_qpos[index]..self.free_qpos[index] + 7];
-        Pose::from(&crate::geometry::PoseRecord {
-            position: [q[0], q[1], q[2]],
-            quaternion_wxyz: [q[3], q[4], q[5], q[6]],
-        })
+        self.world.free_pose(self.free_qpos[index])
     }
 }
 
@@ -96,14 +91,7 @@ pub fn assemble(
     let mut free_qpos = Vec::new();
     for (id, _, _) in objects {
         bodies.push((id.clone(), world.body_id(id)?));
-        let joint = world
-            .model()
-            .name_to_id(MjtObjBase::mjOBJ_JOINT, &format!("{id}_free"))
-            .ok_or_else(|| SimError::UnknownName {
-                kind: "joint",
-                name: format!("{id}_free"),
-            })?;
-        free_qpos.push(world.model().jnt_qposadr()[joint] as usize);
+        free_qpos.push(world.joint_address(&format!("{id}_free"))?.qpos);
     }
     Ok(SceneWorld {
         world,
@@ -134,4 +122,19 @@ pub fn scene_world(
         scene.appearance,
         quality,
     )
+}
+
+/// Seconds of physics that let the default world's props come to rest before a capture.
+pub const PROPS_SETTLE_S: f64 = 0.5;
+
+/// The default world: table, camera, Baxter at home and the primitive props, settled by
+/// physics (what `langgrasp render` and the speed profile look at).
+pub fn default_world(quality: RenderQuality) -> Result<World, SimError> {
+    let mut builder = WorldBuilder::tabletop(quality);
+    add_baxter(&mut builder);
+    crate::sim::props::add_default_props(&mut builder);
+    let mut world = builder.build()?;
+    Baxter::find(&world)?.reset_home(&mut world);
+    world.settle(PROPS_SETTLE_S)?;
+    Ok(world)
 }

@@ -1,6 +1,6 @@
 //! Writing a captured frame to disk in the layout other tools read.
 
-use super::render::Frame;
+use super::observe::Observed;
 use crate::geometry::{Intrinsics, PoseRecord};
 use crate::imaging::{self, ImageError};
 use serde::Serialize;
@@ -33,33 +33,39 @@ pub struct CaptureFiles {
     pub camera: PathBuf,
 }
 
-/// Writes `rgb.png`, `depth.png` (the given depth, e.g. after the sensor model), `instances.png`
-/// and `camera.json` into `dir`.
+/// Writes `rgb.png`, `depth.png` (the sensor's depth, or the exact one with `exact_depth`),
+/// `instances.png` and `camera.json` into `dir`.
 pub fn write_capture(
     dir: &Path,
-    frame: &Frame,
-    depth_m: &[f32],
+    observed: &Observed,
+    exact_depth: bool,
 ) -> Result<CaptureFiles, ImageError> {
+    let (percept, truth) = (&observed.percept, &observed.truth);
+    let depth_m = if exact_depth {
+        &truth.depth_m
+    } else {
+        &percept.depth_m
+    };
     let fail = |path: &Path, e: std::io::Error| ImageError::Write {
         path: path.display().to_string(),
         reason: e.to_string(),
     };
     std::fs::create_dir_all(dir).map_err(|e| fail(dir, e))?;
-    let k = frame.intrinsics;
+    let k = percept.intrinsics;
     let files = CaptureFiles {
         rgb: dir.join("rgb.png"),
         depth: dir.join("depth.png"),
         instances: dir.join("instances.png"),
         camera: dir.join("camera.json"),
     };
-    imaging::write_rgb_png(&files.rgb, k.width, k.height, &frame.rgb)?;
+    imaging::write_rgb_png(&files.rgb, k.width, k.height, &percept.rgb)?;
     imaging::write_gray16_png(
         &files.depth,
         k.width,
         k.height,
         &imaging::depth_to_millimetres(depth_m),
     )?;
-    imaging::write_gray16_png(&files.instances, k.width, k.height, &frame.instance)?;
+    imaging::write_gray16_png(&files.instances, k.width, k.height, &truth.instance)?;
     let m = k.matrix();
     let camera = CameraFile {
         intrinsics: &k,
@@ -68,8 +74,8 @@ pub fn write_capture(
             [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
             [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
         ],
-        world_from_camera: PoseRecord::from(&frame.camera.world_from_camera),
-        world_from_camera_actual: PoseRecord::from(&frame.camera_actual.world_from_camera),
+        world_from_camera: PoseRecord::from(&percept.camera.world_from_camera),
+        world_from_camera_actual: PoseRecord::from(&truth.camera_actual.world_from_camera),
         camera_frame: "OpenCV: x right, y down, z forward; world = Baxter base, x forward, y left, z up",
         depth: "z-depth in millimetres (16-bit PNG), 0 = no return",
     };

@@ -1,8 +1,7 @@
 //! Speed of the simulator's parts, measured: physics steps per second and milliseconds per frame.
 
-use super::props::default_world;
 use super::render::{PassTimings, RenderError, Renderer};
-use super::world::{RenderQuality, SimError};
+use super::world::{SimError, World};
 use serde::Serialize;
 use std::time::{Duration, Instant};
 
@@ -36,27 +35,24 @@ pub enum ProfileError {
     Render(#[from] RenderError),
 }
 
-/// Physics steps per second of the default world (props resting on the table).
-pub fn physics_steps_per_second(steps: usize) -> Result<f64, ProfileError> {
-    let mut world = default_world(RenderQuality::default())?;
+/// Physics steps per second of `world` stepped `steps` times.
+pub fn physics_steps_per_second(world: &mut World, steps: usize) -> Result<f64, ProfileError> {
     let start = Instant::now();
     world.step(steps)?;
     Ok(steps as f64 / start.elapsed().as_secs_f64())
 }
 
-/// Renders `frames` frames of the default world at `quality` and reports the median times.
-pub fn profile_rendering(
-    quality: RenderQuality,
-    frames: usize,
-) -> Result<RenderProfile, ProfileError> {
-    let mut world = default_world(quality)?;
-    let mut renderer = Renderer::new(&world)?;
-    renderer.render(&mut world)?;
+/// Renders `frames` frames of `world` (at the quality it was built with) and reports the median
+/// times.
+pub fn profile_rendering(world: &mut World, frames: usize) -> Result<RenderProfile, ProfileError> {
+    let quality = world.quality();
+    let mut renderer = Renderer::new(world)?;
+    renderer.render(world)?;
     let mut color = Vec::with_capacity(frames);
     let mut ids = Vec::with_capacity(frames);
     for _ in 0..frames {
         world.step(5)?;
-        renderer.render(&mut world)?;
+        renderer.render(world)?;
         color.push(renderer.timings().color);
         ids.push(renderer.timings().instances);
     }

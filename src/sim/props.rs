@@ -93,17 +93,3 @@ pub fn add_default_props(builder: &mut WorldBuilder) {
         builder.add_body(p.body());
     }
 }
-
-/// Seconds of physics that let the default props come to rest before a capture.
-pub const SETTLE_SECONDS: f64 = 0.5;
-
-/// The default world: table, camera, Baxter at home and props, settled by physics.
-pub fn default_world(quality: super::RenderQuality) -> Result<super::World, super::SimError> {
-    let mut builder = WorldBuilder::tabletop(quality);
-    crate::robot::add_baxter(&mut builder);
-    add_default_props(&mut builder);
-    let mut world = builder.build()?;
-    crate::robot::Baxter::find(&world)?.reset_home(&mut world);
-    world.step((SETTLE_SECONDS / super::TIMESTEP).round() as usize)?;
-    Ok(world)
-}

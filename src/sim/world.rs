@@ -3,8 +3,9 @@
 
 use super::camera::{CameraRig, D415_CAMERA_NAME};
 use super::mjcf::{Element, join};
-use crate::geometry::{CameraPose, Intrinsics, mujoco_camera_to_opencv};
+use crate::geometry::{CameraPose, Intrinsics, Pose, Vector3, mujoco_camera_to_opencv};
 use mujoco_rs::prelude::*;
+use nalgebra::{Matrix3, Rotation3, Translation3, UnitQuaternion};
 use std::sync::Arc;
 
 /// Simulation time step, seconds.
@@ -296,6 +297,28 @@ impl WorldBuilder {
     }
 }
 
+/// The kinds of named model element the harness looks up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModelElement {
+    /// A body.
+    Body,
+    /// A joint.
+    Joint,
+    /// An actuator.
+    Actuator,
+    /// A site.
+    Site,
+}
+
+/// Where a joint's coordinates live in the state vectors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct JointAddress {
+    /// Index of its first position coordinate in qpos.
+    pub qpos: usize,
+    /// Index of its first velocity coordinate in qvel.
+    pub dof: usize,
+}
+
 /// A saved simulation state (time restarts at zero on restore).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Snapshot {
@@ -321,7 +344,8 @@ impl World {
         &self.model
     }
 
-    /// The current state.
+    /// The current state (raw MuJoCo access for the simulator's own tests; the harness reads
+    /// the state through the methods below).
     pub fn data(&self) -> &MjData<Arc<MjModel>> {
         &self.data
     }
@@ -366,12 +390,7 @@ impl World {
 
     /// MuJoCo's id of the body called `name`.
     pub fn body_id(&self, name: &str) -> Result<usize, SimError> {
-        self.model
-            .name_to_id(MjtObjBase::mjOBJ_BODY, name)
-            .ok_or_else(|| SimError::UnknownName {
-                kind: "body",
-                name: name.into(),
-            })
+        self.id_of(ModelElement::Body, name)
     }
 
     /// The name of body `id`, if it has one.
@@ -416,6 +435,109 @@ impl World {
     /// Recomputes positions and contacts for the current state without advancing time.
     pub fn forward(&mut self) {
         self.data.forward();
+    }
+
+    /// Lets physics run for `seconds` (objects come to rest, contacts form).
+    pub fn settle(&mut self, seconds: f64) -> Result<(), SimError> {
+        self.step((seconds / TIMESTEP).round() as usize)
+    }
+
+    /// MuJoCo's id of the element of `kind` called `name`.
+    pub fn id_of(&self, kind: ModelElement, name: &str) -> Result<usize, SimError> {
+        let (obj, word) = match kind {
+            ModelElement::Body => (MjtObjBase::mjOBJ_BODY, "body"),
+            ModelElement::Joint => (MjtObjBase::mjOBJ_JOINT, "joint"),
+            ModelElement::Actuator => (MjtObjBase::mjOBJ_ACTUATOR, "actuator"),
+            ModelElement::Site => (MjtObjBase::mjOBJ_SITE, "site"),
+        };
+        self.model
+            .name_to_id(obj, name)
+            .ok_or_else(|| SimError::UnknownName {
+                kind: word,
+                name: name.into(),
+            })
+    }
+
+    /// Where joint `name` keeps its position (qpos) and velocity (qvel) coordinates.
+    pub fn joint_address(&self, name: &str) -> Result<JointAddress, SimError> {
+        let joint = self.id_of(ModelElement::Joint, name)?;
+        Ok(JointAddress {
+            qpos: self.model.jnt_qposadr()[joint] as usize,
+            dof: self.model.jnt_dofadr()[joint] as usize,
+        })
+    }
+
+    /// The parent of body `id` (the world body is its own parent).
+    pub fn body_parent(&self, id: usize) -> usize {
+        self.model.body_parentid()[id] as usize
+    }
+
+    /// Number of bodies, the world body included.
+    pub fn body_count(&self) -> usize {
+        self.model.ffi().nbody as usize
+    }
+
+    /// Joint positions.
+    pub fn qpos(&self) -> &[f64] {
+        self.data.qpos()
+    }
+
+    /// Joint velocities.
+    pub fn qvel(&self) -> &[f64] {
+        self.data.qvel()
+    }
+
+    /// Sets actuator `id`'s control (the only way anything moves during an episode).
+    pub fn set_control(&mut self, id: usize, value: f64) {
+        self.data.ctrl_mut()[id] = value;
+    }
+
+    /// Writes joint coordinates directly: only for resetting a scene, never during an episode
+    /// (DESIGN.md, "Physical honesty"). Call [`World::forward`] once all are written.
+    pub fn reset_coordinates(&mut self, qpos: &[(usize, f64)], qvel: &[(usize, f64)]) {
+        let q = self.data.qpos_mut();
+        qpos.iter().for_each(|&(i, v)| q[i] = v);
+        let qd = self.data.qvel_mut();
+        qvel.iter().for_each(|&(i, v)| qd[i] = v);
+    }
+
+    /// The position of body `id`'s frame in the world.
+    pub fn body_position(&self, id: usize) -> Vector3 {
+        Vector3::from(self.data.xpos()[id])
+    }
+
+    /// The pose of site `id` in the world.
+    pub fn site_pose(&self, id: usize) -> Pose {
+        let p = self.data.site_xpos()[id];
+        let r = Matrix3::from_row_slice(&self.data.site_xmat()[id]);
+        Pose::from_parts(
+            Translation3::new(p[0], p[1], p[2]),
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r)),
+        )
+    }
+
+    /// The pose a free joint's coordinates (starting at qpos `address`) give its body.
+    pub fn free_pose(&self, address: usize) -> Pose {
+        let q = &self.data.qpos()[address..address + 7];
+        Pose::from(&crate::geometry::PoseRecord {
+            position: [q[0], q[1], q[2]],
+            quaternion_wxyz: [q[3], q[4], q[5], q[6]],
+        })
+    }
+
+    /// The pairs of bodies in contact now.
+    pub fn contact_bodies(&self) -> Vec<(usize, usize)> {
+        let geom_body = self.model.geom_bodyid();
+        self.data
+            .contact()
+            .iter()
+            .map(|c| {
+                (
+                    geom_body[c.geom[0] as usize] as usize,
+                    geom_body[c.geom[1] as usize] as usize,
+                )
+            })
+            .collect()
     }
 
     fn check_stable(&self) -> Result<(), SimError> {

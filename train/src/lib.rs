@@ -8,14 +8,17 @@ use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor, TensorData};
-use langgrasp::dataset::crops::{
-    NOISE_SIGMA_M, POSE_POINTS, SEG_POINTS, add_noise, centroid, cut, dilated, expanded_box,
-    normalise, pose_target, sample_indices,
+use langgrasp::dataset::augment::{
+    NOISE_SIGMA_M, add_noise, dilated, expanded_box, labelled_crop, sample_indices,
 };
 use langgrasp::dataset::render::{ImageMeta, load_image};
 use langgrasp::geometry::{PixelRect, Point3, Pose};
 use langgrasp::objects::Category;
-use langgrasp::perception::pose_net::{CATEGORY_CODES, POSE_OUTPUTS, PointNetwork, category_code};
+use langgrasp::perception::crops::{POSE_POINTS, SEG_POINTS, centroid, normalise, pose_target};
+use langgrasp::perception::pose_net::{
+    CATEGORY_CODES, ESTIMATOR_CONTRACT, POSE_OUTPUTS, PointNetwork, SEGMENTER_CONTRACT,
+    category_code,
+};
 use nets::{PoseNet, Segmenter};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -66,7 +69,7 @@ pub fn samples(
             let code = category_code(inst.category);
             let pose_in_camera = Pose::from(&inst.pose_in_camera);
             let rect = expanded_box(bbox, 1.3, 0.05, &mut rng);
-            let mut crop = cut(&k, &image.depth_m, rect, None, Some(&truth));
+            let mut crop = labelled_crop(&k, &image.depth_m, rect, None, &truth);
             add_noise(&mut crop, NOISE_SIGMA_M, &mut rng);
             if let Some(s) = seg_sample(&crop.points, &crop.labels, code, &mut rng) {
                 seg.push(s);
@@ -80,7 +83,7 @@ pub fn samples(
                 x1: bbox.x1 + r,
                 y1: bbox.y1 + r,
             };
-            let mut crop = cut(&k, &image.depth_m, rect, Some(&grown), Some(&truth));
+            let mut crop = labelled_crop(&k, &image.depth_m, rect, Some(&grown), &truth);
             add_noise(&mut crop, NOISE_SIGMA_M, &mut rng);
             if let Some(s) = seg_sample(&crop.points, &crop.labels, code, &mut rng) {
                 seg.push(s);
@@ -390,9 +393,13 @@ pub fn ort_gap(
     forward: impl Fn(Tensor<3>, Tensor<3>) -> Tensor<3>,
 ) -> anyhow::Result<f32> {
     let ours = run_burn(forward, points, n, category);
-    let theirs = PointNetwork::load(path, n)
-        .and_then(|mut net| net.run(points, category))
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let contract = if n == SEG_POINTS {
+        &SEGMENTER_CONTRACT
+    } else {
+        &ESTIMATOR_CONTRACT
+    };
+    let mut net = PointNetwork::load(path, contract)?;
+    let theirs = net.run(points, category)?;
     if ours.len() != theirs.len() {
         anyhow::bail!(
             "{} gives {} outputs, burn {}",

@@ -4,9 +4,9 @@
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use langgrasp::dataset::crops::{POSE_POINTS, SEG_POINTS};
 use langgrasp::dataset::render::image_count;
 use langgrasp::objects::Category;
+use langgrasp::perception::crops::{POSE_POINTS, SEG_POINTS};
 use langgrasp::perception::pose_net::{ESTIMATOR_FILE, SEGMENTER_FILE};
 use langgrasp_train::{TrainConfig, export, ort_gap, samples, train_pose, train_segmenter};
 use std::path::PathBuf;

@@ -4,8 +4,8 @@
 //! cores, so CI's `make test` leaves these out; `make train` runs the same parity check on every
 //! export).
 
-use langgrasp::dataset::crops::{POSE_POINTS, SEG_POINTS};
 use langgrasp::objects::Category;
+use langgrasp::perception::crops::{POSE_POINTS, SEG_POINTS};
 use langgrasp::perception::pose_net::category_code;
 use langgrasp_train::{
     PoseSample, SegSample, TrainConfig, export, ort_gap, run_burn, train_pose, train_segmenter,

@@ -1,14 +1,17 @@
 //! NOCS-style evaluation of the learned stage 2 on rendered images of unseen (benchmark)
-//! instances: crops from the ground-truth masks or boxes, with or without segmentation.
+//! instances: crops from the ground-truth masks or boxes, with or without segmentation, and
+//! the paper's Table II ablation over both.
 
-use super::pose_net::LearnedPose;
-use crate::dataset::crops::{CropKind, cut};
-use crate::dataset::render::{DatasetError, image_count, load_image};
+use super::render::{DatasetError, image_count, load_image};
 use crate::geometry::{Pose, PoseRecord};
 use crate::metrics::pose::{Box3, PoseScore, PoseSummary, score, summarise};
-use crate::objects::{Category, Symmetry};
+use crate::metrics::symmetry_of;
+use crate::objects::Category;
+use crate::perception::crops::{CropKind, crop_points};
+use crate::perception::onnx::ModelError;
+use crate::perception::pose_net::{LearnedPose, PoseModelFiles};
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// One evaluated instance (a line of `--dump`).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -51,37 +54,57 @@ pub struct Evaluation {
     pub inference_s: Vec<f64>,
 }
 
+/// Why an evaluation could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum EvaluateError {
+    /// The folder holds no dataset images.
+    #[error(
+        "{0} holds no dataset images (000000/meta.json): render some with `langgrasp dataset --split benchmark --images 60 --out {0}`"
+    )]
+    NoImages(PathBuf),
+    /// An image could not be read.
+    #[error(transparent)]
+    Dataset(#[from] DatasetError),
+    /// A model could not be loaded.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}
+
 /// Evaluates `pose` over the first `images` images (all when `None`) of `dir`.
 pub fn evaluate(
     pose: &mut LearnedPose,
     dir: &Path,
     images: Option<usize>,
-) -> Result<Evaluation, DatasetError> {
-    let n = images.unwrap_or(usize::MAX).min(image_count(dir));
+) -> Result<Evaluation, EvaluateError> {
+    let available = image_count(dir);
+    if available == 0 {
+        return Err(EvaluateError::NoImages(dir.to_path_buf()));
+    }
+    let n = images.unwrap_or(usize::MAX).min(available);
     let mut results = Vec::new();
     let mut inference_s = Vec::new();
     for index in 0..n {
         let image = load_image(dir, index)?;
         let k = image.meta.intrinsics;
         for (inst, mask, rect) in image.croppable() {
-            let crop = match pose.crop {
-                CropKind::Mask => cut(&k, &image.depth_m, rect, Some(&mask), None),
-                CropKind::Bbox => cut(&k, &image.depth_m, rect, None, None),
+            let mask = match pose.crop {
+                CropKind::Mask => Some(mask.as_slice()),
+                CropKind::Bbox => None,
             };
+            let points = crop_points(&k, &image.depth_m, rect, mask);
             let started = std::time::Instant::now();
-            let estimate = pose.estimate_in_camera(&crop.points, inst.category);
+            let estimate = pose.estimate_in_camera(&points, inst.category);
             inference_s.push(started.elapsed().as_secs_f64());
             let truth = Box3 {
                 pose: Pose::from(&inst.pose_in_camera),
                 size: inst.size,
             };
-            let symmetric = inst.category.symmetry() == Symmetry::AboutY
-                || (inst.category == Category::Mug && !inst.handle_visible);
+            let symmetry = symmetry_of(inst.category, inst.handle_visible);
             let (estimate_pose, estimate_size, score, missed_why) = match estimate {
                 Ok((pose, size)) => (
                     Some(PoseRecord::from(&pose)),
                     Some(size),
-                    Some(score(&Box3 { pose, size }, &truth, symmetric)),
+                    Some(score(&Box3 { pose, size }, &truth, symmetry)),
                     None,
                 ),
                 Err(e) => (None, None, None, Some(e.to_string())),
@@ -123,6 +146,63 @@ pub fn report(results: &[InstanceResult]) -> Report {
         if !scores.is_empty() {
             out.insert(c.name().into(), summarise(&scores));
         }
+    }
+    out
+}
+
+/// One row of the ablation: a crop and segmentation setting and its overall scores.
+#[derive(Clone, Debug)]
+pub struct AblationRow {
+    /// Box or mask crop.
+    pub crop: CropKind,
+    /// Segmentation on or off.
+    pub segment: bool,
+    /// The evaluation.
+    pub evaluation: Evaluation,
+}
+
+/// The paper's Table II ablation: box and mask crops, each without and with segmentation, on
+/// the first `images` images of `dir`.
+pub fn ablation(
+    files: &PoseModelFiles,
+    dir: &Path,
+    images: Option<usize>,
+) -> Result<Vec<AblationRow>, EvaluateError> {
+    let mut rows = Vec::new();
+    for crop in [CropKind::Bbox, CropKind::Mask] {
+        for segment in [false, true] {
+            let mut pose = LearnedPose::load(files, crop, segment)?;
+            rows.push(AblationRow {
+                crop,
+                segment,
+                evaluation: evaluate(&mut pose, dir, images)?,
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// The ablation as a Markdown table (overall scores per row).
+pub fn ablation_table(rows: &[AblationRow]) -> String {
+    let mut out = String::from(
+        "| crop | segmentation | IoU25 | IoU50 | IoU75 | 5°2cm | 5°5cm | 10°2cm | 10°5cm | instances | no estimate |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for row in rows {
+        let a = &row.evaluation.report["all"];
+        out.push_str(&format!(
+            "| {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} | {} |\n",
+            row.crop.name(),
+            if row.segment { "on" } else { "off" },
+            a.iou25,
+            a.iou50,
+            a.iou75,
+            a.deg5_cm2,
+            a.deg5_cm5,
+            a.deg10_cm2,
+            a.deg10_cm5,
+            a.count,
+            a.missed
+        ));
     }
     out
 }

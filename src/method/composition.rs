@@ -1,0 +1,229 @@
+//! One choice per stage, and the text form users write them in:
+//! `grounding=oracle,crop=bbox,seg=off,pose=learned,planner=six-dof`, optionally with
+//! `segmenter=FILE` and `estimator=FILE` to bring one's own ONNX networks.
+
+use crate::perception::crops::CropKind;
+use std::fmt;
+use std::path::PathBuf;
+
+/// How stage 1 finds the target.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum GroundingChoice {
+    /// The target's true visible mask and box.
+    Oracle,
+}
+
+/// How stage 2 estimates the target's pose and size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PoseChoice {
+    /// No 3D estimate (2D methods).
+    None,
+    /// The true pose and size, seen through the calibrated camera.
+    Oracle,
+    /// The learned segmenter (with `seg=on`) and estimator on the grounding's crop.
+    Learned,
+}
+
+/// How the grasp is planned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PlannerChoice {
+    /// Category-aware 6-DoF grasps from the estimate.
+    SixDof,
+    /// Top-down at the 2D box centre.
+    Ingress,
+}
+
+/// A method's stages: one choice each (DESIGN.md's method matrix).
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Composition {
+    /// Stage 1.
+    pub grounding: GroundingChoice,
+    /// What stage 2 cuts its points by: the grounding's box or its mask.
+    pub crop: CropKind,
+    /// Whether the learned point segmenter removes background points first.
+    pub segment: bool,
+    /// Stage 2.
+    pub pose: PoseChoice,
+    /// Grasp planning.
+    pub planner: PlannerChoice,
+    /// The segmenter's ONNX file, instead of the run's models folder's.
+    pub segmenter: Option<PathBuf>,
+    /// The estimator's ONNX file, instead of the run's models folder's.
+    pub estimator: Option<PathBuf>,
+}
+
+/// Why a composition is not valid.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ComposeError {
+    /// A part is not `key=value`.
+    #[error("`{0}` is not key=value (keys: {KEYS})")]
+    NotKeyValue(String),
+    /// An unknown key.
+    #[error("unknown key `{0}` (keys: {KEYS})")]
+    UnknownKey(String),
+    /// A key given twice.
+    #[error("`{0}` is given twice")]
+    Repeated(String),
+    /// An unknown value.
+    #[error("`{key}={value}`: choose {choices}")]
+    UnknownValue {
+        /// The key.
+        key: String,
+        /// What was given.
+        value: String,
+        /// What may be given.
+        choices: &'static str,
+    },
+    /// Choices that do not go together.
+    #[error("{0}")]
+    Conflict(String),
+}
+
+const KEYS: &str = "grounding, crop, seg, pose, planner, segmenter, estimator";
+
+/// Parses `key=value,...`; keys left out take their defaults (grounding=oracle, crop=mask,
+/// pose=learned, seg=on with a learned pose and off otherwise, planner=six-dof with a pose stage
+/// and ingress without), and the result is checked.
+pub fn parse_composition(spec: &str) -> Result<Composition, ComposeError> {
+    let mut given: Vec<(&str, &str)> = Vec::new();
+    for part in spec.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (key, value) = part
+            .split_once('=')
+            .map(|(k, v)| (k.trim(), v.trim()))
+            .ok_or_else(|| ComposeError::NotKeyValue(part.to_string()))?;
+        if !KEYS.split(", ").any(|k| k == key) {
+            return Err(ComposeError::UnknownKey(key.to_string()));
+        }
+        if given.iter().any(|(k, _)| *k == key) {
+            return Err(ComposeError::Repeated(key.to_string()));
+        }
+        given.push((key, value));
+    }
+    let value = |key: &str| given.iter().find(|(k, _)| *k == key).map(|(_, v)| *v);
+    let unknown = |key: &str, value: &str, choices: &'static str| ComposeError::UnknownValue {
+        key: key.to_string(),
+        value: value.to_string(),
+        choices,
+    };
+    let grounding = match value("grounding").unwrap_or("oracle") {
+        "oracle" => GroundingChoice::Oracle,
+        v => return Err(unknown("grounding", v, "oracle")),
+    };
+    let crop = match value("crop").unwrap_or("mask") {
+        "mask" => CropKind::Mask,
+        "bbox" | "box" => CropKind::Bbox,
+        v => return Err(unknown("crop", v, "mask or bbox")),
+    };
+    let pose = match value("pose").unwrap_or("learned") {
+        "none" => PoseChoice::None,
+        "oracle" => PoseChoice::Oracle,
+        "learned" => PoseChoice::Learned,
+        v => return Err(unknown("pose", v, "none, oracle or learned")),
+    };
+    let segment = match value("seg") {
+        None => pose == PoseChoice::Learned,
+        Some("on") => true,
+        Some("off") => false,
+        Some(v) => return Err(unknown("seg", v, "on or off")),
+    };
+    let planner = match value("planner") {
+        None if pose == PoseChoice::None => PlannerChoice::Ingress,
+        None | Some("six-dof") => PlannerChoice::SixDof,
+        Some("ingress") => PlannerChoice::Ingress,
+        Some(v) => return Err(unknown("planner", v, "six-dof or ingress")),
+    };
+    let composition = Composition {
+        grounding,
+        crop,
+        segment,
+        pose,
+        planner,
+        segmenter: value("segmenter").map(PathBuf::from),
+        estimator: value("estimator").map(PathBuf::from),
+    };
+    composition.check()?;
+    Ok(composition)
+}
+
+impl Composition {
+    /// Whether the choices go together.
+    pub fn check(&self) -> Result<(), ComposeError> {
+        let conflict = |why: &str| Err(ComposeError::Conflict(why.to_string()));
+        if self.planner == PlannerChoice::SixDof && self.pose == PoseChoice::None {
+            return conflict("planner=six-dof needs a pose stage: set pose=learned or pose=oracle");
+        }
+        if self.segment && self.pose != PoseChoice::Learned {
+            return conflict(
+                "seg=on needs pose=learned (segmentation feeds the learned estimator)",
+            );
+        }
+        if (self.segmenter.is_some() || self.estimator.is_some())
+            && self.pose != PoseChoice::Learned
+        {
+            return conflict("segmenter= and estimator= need pose=learned");
+        }
+        if self.segmenter.is_some() && !self.segment {
+            return conflict("segmenter= needs seg=on");
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Display for Composition {
+    /// The composition in the `--compose` syntax (every key written).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let grounding = match self.grounding {
+            GroundingChoice::Oracle => "oracle",
+        };
+        let pose = match self.pose {
+            PoseChoice::None => "none",
+            PoseChoice::Oracle => "oracle",
+            PoseChoice::Learned => "learned",
+        };
+        let planner = match self.planner {
+            PlannerChoice::SixDof => "six-dof",
+            PlannerChoice::Ingress => "ingress",
+        };
+        write!(
+            f,
+            "grounding={grounding},crop={},seg={},pose={pose},planner={planner}",
+            self.crop.name(),
+            if self.segment { "on" } else { "off" }
+        )?;
+        if let Some(p) = &self.segmenter {
+            write!(f, ",segmenter={}", p.display())?;
+        }
+        if let Some(p) = &self.estimator {
+            write!(f, ",estimator={}", p.display())?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_composition_reads_back_from_its_text() {
+        let c = parse_composition("crop=bbox,seg=off,pose=learned,estimator=my.onnx").unwrap();
+        assert_eq!(parse_composition(&c.to_string()).unwrap(), c);
+        assert_eq!(c.planner, PlannerChoice::SixDof);
+        let two_d = parse_composition("pose=none").unwrap();
+        assert_eq!(
+            (two_d.planner, two_d.segment),
+            (PlannerChoice::Ingress, false)
+        );
+    }
+
+    #[test]
+    fn bad_compositions_name_the_key_or_the_conflict() {
+        let err = |s: &str| parse_composition(s).unwrap_err().to_string();
+        assert!(err("grounding=magic").contains("`grounding=magic`: choose oracle"));
+        assert!(err("colour=red").contains("unknown key `colour`"));
+        assert!(err("pose").contains("not key=value"));
+        assert!(err("pose=none,planner=six-dof").contains("needs a pose stage"));
+        assert!(err("pose=oracle,seg=on").contains("seg=on needs pose=learned"));
+        assert!(err("crop=bbox,crop=mask").contains("given twice"));
+    }
+}

@@ -1,0 +1,129 @@
+//! A composition built into stage objects (once per worker: models load here, not per scene),
+//! and the straight line an episode runs them in: stage 1 → stage 2 → grasp plan.
+
+use super::composition::{Composition, GroundingChoice, PlannerChoice, PoseChoice};
+use crate::grasp::{
+    Failure, GraspPlan, GraspPlanner, IngressPlanner, PlanError, PlanInput, SixDofPlanner,
+};
+use crate::perception::onnx::ModelError;
+use crate::perception::oracle::{TruthGrounder, TruthPose};
+use crate::perception::pose_net::{LearnedPose, PoseModelFiles};
+use crate::perception::stages::{
+    Estimate, Grounding, GroundingStage, Observation, PoseStage, StageError, Truth,
+};
+use std::path::Path;
+
+/// A method's built stages (what is fixed for a run, as MuJoCo's model is; an episode's state
+/// lives elsewhere).
+pub struct Stages {
+    grounding: GroundingStage,
+    pose: PoseStage,
+    planner: Box<dyn GraspPlanner>,
+}
+
+/// Why the stages gave no plan: the failure as the episode records it, and the stage's words.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StageFailure {
+    /// The failure.
+    pub failure: Failure,
+    /// What the stage said.
+    pub detail: String,
+}
+
+/// What the stages gave for one episode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StageOutputs {
+    /// Stage 1's output (`None` if it gave none).
+    pub grounding: Option<Grounding>,
+    /// Whether the method has a pose stage (else it is a 2D method).
+    pub three_d: bool,
+    /// Stage 2's output (`None` for a 2D method, or if it gave none).
+    pub estimate: Option<Estimate>,
+    /// The grasp, or why there is none.
+    pub plan: Result<GraspPlan, StageFailure>,
+}
+
+impl Stages {
+    /// Builds the stages of `composition`; learned stages load their networks from `models_dir`
+    /// unless the composition names its own files.
+    pub fn build(composition: &Composition, models_dir: &Path) -> Result<Stages, ModelError> {
+        let grounding = match composition.grounding {
+            GroundingChoice::Oracle => GroundingStage::Oracle(Box::new(TruthGrounder)),
+        };
+        let pose = match composition.pose {
+            PoseChoice::None => PoseStage::None,
+            PoseChoice::Oracle => PoseStage::Oracle(Box::new(TruthPose)),
+            PoseChoice::Learned => {
+                let mut files = PoseModelFiles::in_dir(models_dir);
+                if let Some(f) = &composition.segmenter {
+                    files.segmenter = f.clone();
+                }
+                if let Some(f) = &composition.estimator {
+                    files.estimator = f.clone();
+                }
+                PoseStage::Perceives(Box::new(LearnedPose::load(
+                    &files,
+                    composition.crop,
+                    composition.segment,
+                )?))
+            }
+        };
+        let planner: Box<dyn GraspPlanner> = match composition.planner {
+            PlannerChoice::SixDof => Box::new(SixDofPlanner::default()),
+            PlannerChoice::Ingress => Box::new(IngressPlanner::default()),
+        };
+        Ok(Stages {
+            grounding,
+            pose,
+            planner,
+        })
+    }
+
+    /// Stage 1, stage 2 and the plan for one episode; `truth` reaches the oracle stages only.
+    pub fn run(&mut self, obs: &Observation, truth: &Truth) -> StageOutputs {
+        let three_d = !matches!(self.pose, PoseStage::None);
+        let stopped = |grounding: Option<Grounding>, e: StageError| StageOutputs {
+            grounding,
+            three_d,
+            estimate: None,
+            plan: Err(StageFailure {
+                failure: Failure::NoOutput,
+                detail: e.to_string(),
+            }),
+        };
+        let grounding = match self.grounding.ground(obs, truth) {
+            Ok(g) => g,
+            Err(e) => return stopped(None, e),
+        };
+        let estimate = match self.pose.estimate(obs, &grounding, truth) {
+            Ok(e) => e,
+            Err(e) => return stopped(Some(grounding), e),
+        };
+        let plan = self
+            .planner
+            .plan(&PlanInput {
+                observation: obs,
+                grounding: &grounding,
+                estimate: estimate.as_ref(),
+            })
+            .map_err(|e| StageFailure {
+                failure: plan_failure(&e),
+                detail: e.to_string(),
+            });
+        StageOutputs {
+            grounding: Some(grounding),
+            three_d,
+            estimate,
+            plan,
+        }
+    }
+}
+
+fn plan_failure(e: &PlanError) -> Failure {
+    match e {
+        PlanError::MissingInput { .. } => Failure::NoOutput,
+        PlanError::NoFit(_) => Failure::Unreachable,
+        PlanError::NoCandidate { .. } if e.is_unreachable() => Failure::Unreachable,
+        PlanError::NoCandidate { .. } => Failure::CollisionOnApproach,
+    }
+}

@@ -63,12 +63,12 @@ pub enum BenchError {
     #[error("method `{0}` is given twice")]
     RepeatedMethod(String),
     /// A method's stage could not be built (a model missing, unreadable or of the wrong shape).
-    #[error("method `{method}`: {source}")]
+    #[error("method `{method}`: {error}")]
     Stage {
         /// The method.
         method: String,
         /// What failed.
-        source: ModelError,
+        error: ModelError,
     },
     /// The output path is a file.
     #[error("--out {0} is a file, not a folder: give a folder (it is created if missing)")]
@@ -82,12 +82,12 @@ pub enum BenchError {
         why: String,
     },
     /// Writing results failed.
-    #[error("writing {path}: {source}")]
+    #[error("writing {path}: {error}")]
     Write {
         /// File.
         path: PathBuf,
         /// OS error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A worker thread died.
     #[error("a benchmark worker stopped unexpectedly: {0}")]
@@ -155,10 +155,10 @@ pub fn prepare_workers(
             opts.methods
                 .iter()
                 .map(|m| {
-                    Stages::build(&m.composition, &opts.models_dir).map_err(|source| {
+                    Stages::build(&m.composition, &opts.models_dir).map_err(|error| {
                         BenchError::Stage {
                             method: m.name.clone(),
-                            source,
+                            error,
                         }
                     })
                 })
@@ -398,9 +398,9 @@ fn write_results(
     let mut files = Vec::new();
     for (name, text) in outputs {
         let path = opts.out.join(name);
-        write_atomically(&path, text.as_bytes()).map_err(|source| BenchError::Write {
+        write_atomically(&path, text.as_bytes()).map_err(|error| BenchError::Write {
             path: path.clone(),
-            source,
+            error,
         })?;
         files.push(path);
     }

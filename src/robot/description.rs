@@ -116,12 +116,12 @@ pub struct LinkSpec {
 #[derive(Debug, thiserror::Error)]
 pub enum DescriptionError {
     /// The file could not be read.
-    #[error("cannot read the robot description {path}: {source}")]
+    #[error("cannot read the robot description {path}: {error}")]
     Read {
         /// File.
         path: PathBuf,
         /// The OS error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// urdf-rs could not parse it.
     #[error("{path} is not valid URDF: {why}")]
@@ -166,9 +166,9 @@ impl RobotDescription {
 
     /// Reads and checks a URDF file.
     pub fn load(path: &Path) -> Result<RobotDescription, DescriptionError> {
-        let text = std::fs::read_to_string(path).map_err(|source| DescriptionError::Read {
+        let text = std::fs::read_to_string(path).map_err(|error| DescriptionError::Read {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         RobotDescription::parse(&text, &path.display().to_string())
     }

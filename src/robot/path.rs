@@ -17,14 +17,14 @@ pub const MAX_JOINT_JUMP_RAD: f64 = 0.2;
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PathError {
     /// A waypoint is unreachable.
-    #[error("waypoint {index} of {count} on the straight-line path: {source}")]
+    #[error("waypoint {index} of {count} on the straight-line path: {error}")]
     Unreachable {
         /// Waypoint index.
         index: usize,
         /// Waypoints in the path.
         count: usize,
         /// Why IK failed there.
-        source: IkError,
+        error: IkError,
     },
     /// The solution jumps between branches.
     #[error(
@@ -66,10 +66,10 @@ pub fn solve_path(
     for (index, pose) in poses.iter().enumerate() {
         let q = solver
             .solve(chain, pose, &previous)
-            .map_err(|source| PathError::Unreachable {
+            .map_err(|error| PathError::Unreachable {
                 index,
                 count: poses.len(),
-                source,
+                error,
             })?;
         if index > 0 {
             check_continuity(chain, &previous, &q, index)?;

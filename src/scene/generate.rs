@@ -69,12 +69,12 @@ pub enum GenerateError {
     #[error("{0} has no scene_*.json to regenerate: give --count and --seed")]
     NothingToRegenerate(std::path::PathBuf),
     /// Writing a scene failed.
-    #[error("writing {path}: {source}")]
+    #[error("writing {path}: {error}")]
     Write {
         /// The file.
         path: std::path::PathBuf,
         /// The OS error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// No valid arrangement was found.
     #[error(
@@ -133,9 +133,9 @@ pub fn write_scene(
 ) -> Result<(), GenerateError> {
     let scene = generate_scene(seed, library, lib_dir)?;
     let text = serde_json::to_string_pretty(&scene).expect("scenes serialise") + "\n";
-    crate::files::write_atomically(path, text.as_bytes()).map_err(|source| GenerateError::Write {
+    crate::files::write_atomically(path, text.as_bytes()).map_err(|error| GenerateError::Write {
         path: path.to_path_buf(),
-        source,
+        error,
     })
 }
 

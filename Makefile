@@ -3,7 +3,7 @@ SHELL := /bin/bash
 CARGO ?= cargo
 OUT ?= results/render
 
-.PHONY: deps build bench test lint fmt clippy profile clean-deps train
+.PHONY: deps build bench test test-train lint fmt clippy profile clean-deps train
 
 TRAIN_IMAGES ?= 800
 EVAL_IMAGES ?= 60
@@ -42,7 +42,12 @@ fmt:
 	$(CARGO) fmt --check
 
 clippy: deps
-	$(CARGO) clippy --locked --all-targets -- -D warnings
+	$(CARGO) clippy --locked --workspace --all-targets -- -D warnings
+
+# The burn-side tests of langgrasp-train (training lowers the loss, ONNX export matches burn, the
+# same seed trains the same network); burn takes about 12 minutes to compile on two cores.
+test-train: deps
+	$(CARGO) test --release --locked -p langgrasp-train
 
 lint: fmt clippy
 

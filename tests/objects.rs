@@ -296,3 +296,19 @@ fn a_broken_library_file_names_the_file_and_the_place() {
         "{missing}"
     );
 }
+
+#[test]
+fn committed_contact_sheet_equals_a_fresh_render() {
+    let dir = library_dir();
+    let library = Library::load(&dir).unwrap();
+    let sheet = langgrasp::objects::contact_sheet(&dir, &library, Split::Benchmark).unwrap();
+    let fresh = std::env::temp_dir().join(format!("langgrasp-sheet-{}.png", std::process::id()));
+    langgrasp::imaging::write_rgb_png(&fresh, sheet.width, sheet.height, &sheet.rgb).unwrap();
+    let same =
+        std::fs::read(&fresh).unwrap() == std::fs::read(dir.join("benchmark_sheet.png")).unwrap();
+    let _ = std::fs::remove_file(&fresh);
+    assert!(
+        same,
+        "objects/benchmark_sheet.png differs from a fresh render: run `langgrasp objects generate`"
+    );
+}

@@ -639,8 +639,6 @@ fn bench(args: BenchArgs) -> Result<()> {
 }
 
 fn dataset(args: DatasetArgs) -> Result<()> {
-    use langgrasp::dataset::render::{already_rendered, render_image};
-    use rayon::prelude::*;
     let split = match args.split {
         SplitArg::Train => Split::Train,
         SplitArg::Benchmark => Split::Benchmark,
@@ -651,27 +649,26 @@ fn dataset(args: DatasetArgs) -> Result<()> {
             .map(|n| n.get())
             .unwrap_or(1)
     });
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.max(1))
-        .build()?;
-    let todo: Vec<usize> = (0..args.images)
-        .filter(|&i| !already_rendered(&args.out, split, args.seed, i))
-        .collect();
-    let bar = indicatif::ProgressBar::new(todo.len() as u64);
-    pool.install(|| {
-        todo.par_iter().try_for_each(|&i| {
-            render_image(&library, &args.objects, split, args.seed, i, &args.out)?;
-            bar.inc(1);
-            Ok::<(), anyhow::Error>(())
-        })
-    })?;
+    let bar = indicatif::ProgressBar::new(args.images as u64);
+    let spec = langgrasp::dataset::render::DatasetSpec {
+        split,
+        seed: args.seed,
+        images: args.images,
+    };
+    let rendered = langgrasp::dataset::render::render_dataset(
+        &library,
+        &args.objects,
+        spec,
+        &args.out,
+        jobs,
+        &|| bar.inc(1),
+    )?;
     bar.finish_and_clear();
     println!(
-        "wrote {} {} images to {} ({} were already there)",
-        todo.len(),
+        "wrote {rendered} {} images to {} ({} were already there)",
         split.name(),
         args.out.display(),
-        args.images - todo.len()
+        args.images - rendered
     );
     Ok(())
 }

@@ -1,27 +1,13 @@
 //! Configuration errors fail before the first episode: one line that names the file, folder or
 //! tensor and the one fix, a non-zero exit, and no results folder.
 
+mod common;
+
+use common::assert_one_line_naming;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn langgrasp(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_langgrasp"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn assert_one_line_naming(stderr: &str, needles: &[&str]) {
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "expected one line, got:\n{stderr}");
-    for n in needles {
-        assert!(lines[0].contains(n), "`{n}` missing from: {}", lines[0]);
-    }
+    common::langgrasp(args, &[])
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -148,10 +134,10 @@ fn a_model_with_the_wrong_output_shape_is_refused_at_load() {
         outputs: ESTIMATOR_CONTRACT.outputs,
         ..SEGMENTER_CONTRACT
     };
-    let err = load_session(&committed("segmenter.onnx"), &wrong)
-        .err()
-        .expect("the output shape differs")
-        .to_string();
+    let Err(err) = load_session(&committed("segmenter.onnx"), &wrong) else {
+        panic!("the output shape differs, yet the model loaded");
+    };
+    let err = err.to_string();
     for needle in [
         "segmenter.onnx",
         "output 0",

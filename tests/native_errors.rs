@@ -1,27 +1,8 @@
 //! A missing library, model file or EGL gives one clear line that says what to run.
 
-use std::process::Command;
+mod common;
 
-fn langgrasp(args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_langgrasp"));
-    cmd.args(args);
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    let out = cmd.output().expect("the binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn assert_one_line_naming(stderr: &str, needles: &[&str]) {
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "expected one line, got:\n{stderr}");
-    for n in needles {
-        assert!(lines[0].contains(n), "`{n}` missing from: {}", lines[0]);
-    }
-}
+use common::{assert_one_line_naming, langgrasp};
 
 #[test]
 fn missing_language_model_says_run_make_deps() {

@@ -124,6 +124,54 @@ pub fn already_rendered(dir: &Path, split: Split, seed: u64, index: usize) -> bo
     })
 }
 
+/// Which images a dataset has: the split its objects come from, its master seed, and how many.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DatasetSpec {
+    /// The objects' split.
+    pub split: Split,
+    /// Master seed (image k's seed is [`image_seed`]).
+    pub seed: u64,
+    /// Images `0..images`.
+    pub images: usize,
+}
+
+/// Renders the images of `spec` into `dir` on `jobs` threads, keeping those already complete
+/// there; `on_image` is called after each rendered image. Returns how many were rendered (the
+/// rest were already there).
+pub fn render_dataset(
+    library: &Library,
+    lib_dir: &Path,
+    spec: DatasetSpec,
+    dir: &Path,
+    jobs: usize,
+    on_image: &(dyn Fn() + Sync),
+) -> Result<usize, DatasetError> {
+    use rayon::prelude::*;
+    let DatasetSpec {
+        split,
+        seed,
+        images,
+    } = spec;
+    let todo: Vec<usize> = (0..images)
+        .filter(|&i| !already_rendered(dir, split, seed, i))
+        .collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .map_err(|e| DatasetError::Image {
+            index: 0,
+            why: format!("cannot start {jobs} threads: {e}"),
+        })?;
+    pool.install(|| {
+        todo.par_iter().try_for_each(|&i| {
+            render_image(library, lib_dir, split, seed, i, dir)?;
+            on_image();
+            Ok(())
+        })
+    })?;
+    Ok(todo.len())
+}
+
 /// Renders image `index` into `dir`.
 pub fn render_image(
     library: &Library,

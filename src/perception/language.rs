@@ -109,14 +109,7 @@ impl TextEncoder {
 
     /// Loads a MiniLM-style ONNX model (inputs input_ids, attention_mask, token_type_ids).
     pub fn load(model: &Path, tokenizer: &Path) -> Result<TextEncoder, LanguageError> {
-        if !model.is_file() {
-            return Err(ModelError::Missing {
-                network: MINILM_CONTRACT.network,
-                path: model.to_path_buf(),
-                fix: MINILM_CONTRACT.fix,
-            }
-            .into());
-        }
+        let session = load_session(model, &MINILM_CONTRACT)?;
         let tokenizer_path =
             native::require_file("the MiniLM tokenizer.json", tokenizer.to_path_buf())?;
         let mut tokenizer =
@@ -126,7 +119,6 @@ impl TextEncoder {
             })?;
         // The published tokenizer pads every sentence to 128 tokens; we run one sentence at a time.
         tokenizer.with_padding(None);
-        let session = load_session(model, &MINILM_CONTRACT)?;
         let model = model.to_path_buf();
         let input_names = session
             .inputs()

@@ -2,11 +2,20 @@
 //! with a simulated Baxter, after Cheang et al. (ICRA 2022).
 //!
 //! The stages of the data flow (DESIGN.md), one module each:
-//! - [`sim`]: the MuJoCo world, off-screen RGB-D + instance rendering, the depth sensor model;
-//! - [`perception`]: from image and instruction to the target's pose (language encoder so far);
+//! - [`sim`]: the MuJoCo world, off-screen RGB-D + instance rendering, the depth sensor model,
+//!   and the one observation call;
+//! - [`objects`], [`robot`], [`scene`]: the object library, Baxter, and the benchmark scenes
+//!   with their instructions and the resolver of their spatial words;
+//! - [`perception`]: from image and instruction to the target's box, mask, pose and size (stage
+//!   traits, oracles, the learned stage 2, the language encoder);
+//! - [`grasp`]: planners, execution through the actuators, the success judge;
+//! - [`method`]: methods as compositions of stages, built once per worker;
+//! - [`bench`]: episodes, the run, the paper's tables;
+//! - [`dataset`]: rendered training and evaluation images, training crops, stage 2's evaluation;
 //!
-//! and what they share: [`geometry`] (frames, intrinsics, back-projection), [`imaging`] (PNG
-//! output) and [`native`] (finding the fetched native libraries).
+//! and what they share: [`geometry`] (frames, intrinsics, back-projection), [`metrics`] (every
+//! metric definition), [`imaging`] (PNG output and drawing), [`files`] (atomic writes),
+//! [`timing`] (spreads of timings) and [`native`] (finding the fetched native libraries).
 
 pub mod bench;
 pub mod dataset;

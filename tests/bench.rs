@@ -58,3 +58,46 @@ fn two_jobs_give_the_same_episodes_as_one_and_every_table_is_written() {
     );
     assert!(oracle.iter().all(|e| e.localized));
 }
+
+#[test]
+fn two_learned_variants_in_one_run_each_keep_their_own_configuration() {
+    use langgrasp::method::{composed_method, method};
+    let dir = std::env::temp_dir().join(format!("langgrasp-bench-variants-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(
+        langgrasp::scene::default_dir().join("scene_07.json"),
+        dir.join("scene_07.json"),
+    )
+    .unwrap();
+    let run = |methods: Vec<langgrasp::method::Method>, out: &str| {
+        let mut o = options(&dir, out, 1);
+        o.methods = methods;
+        run_bench(&o, &|| {}).unwrap().episodes
+    };
+    let mask_seg = method("oracle-grounding").unwrap();
+    let box_noseg = composed_method("box-noseg", "crop=bbox,seg=off,pose=learned").unwrap();
+    let both = run(vec![mask_seg.clone(), box_noseg.clone()], "both");
+    let alone_mask = run(vec![mask_seg], "mask");
+    let alone_box = run(vec![box_noseg], "box");
+    let of = |name: &str| -> Vec<_> { both.iter().filter(|e| e.method == name).cloned().collect() };
+    let strip_timing = |v: Vec<langgrasp::bench::episode::EpisodeRecord>| -> Vec<_> {
+        v.into_iter()
+            .map(|mut e| {
+                (e.plan_ms, e.physics_ms, e.render_ms) = (0.0, 0.0, 0.0);
+                e
+            })
+            .collect()
+    };
+    assert_eq!(
+        strip_timing(of("oracle-grounding")),
+        strip_timing(alone_mask)
+    );
+    assert_eq!(strip_timing(of("box-noseg")), strip_timing(alone_box));
+    let errors =
+        |name: &str| -> Vec<Option<f64>> { of(name).iter().map(|e| e.position_error_cm).collect() };
+    assert_ne!(
+        errors("oracle-grounding"),
+        errors("box-noseg"),
+        "a box crop without segmentation estimates differently from a mask crop with it"
+    );
+}

@@ -148,3 +148,27 @@ fn a_model_with_the_wrong_output_shape_is_refused_at_load() {
     }
     assert!(load_session(&committed("segmenter.onnx"), &SEGMENTER_CONTRACT).is_ok());
 }
+
+#[test]
+fn a_composition_with_its_own_wrong_estimator_names_that_file() {
+    let out = scratch("own-estimator").join("out");
+    let (code, stderr) = langgrasp(&[
+        "bench",
+        "--compose",
+        "crop=bbox,seg=off,pose=learned,estimator=models/segmenter.onnx",
+        "--name",
+        "mine",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    assert_one_line_naming(
+        &stderr,
+        &[
+            "method `mine`",
+            "models/segmenter.onnx",
+            "expected [1, 256, 3]",
+        ],
+    );
+    assert!(!out.exists());
+}

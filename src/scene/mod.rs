@@ -4,8 +4,9 @@
 //! - [`file`]: the scene file and its checks; [`parts`]: what an instruction says;
 //! - [`resolve`]: which objects satisfy the parts (the one definition of the spatial words);
 //! - [`instructions`] and [`wording`]: generating instructions that mean their target alone;
-//! - [`generate`]: seeded placement, physics settling, visibility; [`world`]: a scene as a
-//!   MuJoCo world; [`show`]: the scene drawn for a person to check.
+//! - [`generate`]: seeded placement, physics settling, visibility, and the scene files written;
+//! - [`world`]: a scene as a MuJoCo world (and the default world of props); [`show`]: the scene
+//!   drawn for a person to check.
 
 pub mod file;
 pub mod generate;

@@ -3,6 +3,7 @@
 
 use crate::geometry::{Pose, Vector3};
 use crate::grasp::{Execution, Failure, Feature, GraspPlan, execute};
+use crate::method::stages::StageFailure;
 use crate::method::{StageOutputs, Stages};
 use crate::metrics;
 use crate::objects::Category;
@@ -94,6 +95,15 @@ pub struct EpisodeOutcome {
 }
 
 impl SceneRun<'_> {
+    /// The ground truth of an episode whose target is object `target`.
+    fn truth(&self, target: usize) -> Truth<'_> {
+        Truth {
+            target: &self.truths[target],
+            instance: &self.observed.truth.instance,
+            camera_actual: self.observed.truth.camera_actual,
+        }
+    }
+
     /// Runs `plan` on object `target` from the start state, or replays an identical plan's run.
     fn execute(&mut self, target: usize, plan: &GraspPlan) -> (Execution, bool) {
         if let Some((_, _, done)) = self
@@ -123,62 +133,60 @@ pub fn run_episode(
         .iter()
         .position(|o| o.id == instruction.target)
         .expect("validated scenes have their targets");
-    let target_truth = scene.truths[target].clone();
     let started = Instant::now();
-    let outputs = {
-        let truth = Truth {
-            target: &target_truth,
-            instance: &scene.observed.truth.instance,
-            camera_actual: scene.observed.truth.camera_actual,
-        };
-        stages.run(
-            &Observation::new(&scene.observed.percept, &instruction.text),
-            &truth,
-        )
-    };
+    let outputs = stages.run(
+        &Observation::new(&scene.observed.percept, &instruction.text),
+        &scene.truth(target),
+    );
     let plan_ms = started.elapsed().as_secs_f64() * 1e3;
-    let execution = match &outputs.plan {
-        Ok(plan) => Some(scene.execute(target, plan)),
-        Err(_) => None,
+    let executed = match &outputs.plan {
+        Ok(plan) => Ok(scene.execute(target, plan)),
+        Err(stopped) => Err(stopped.clone()),
     };
-    let record = measure(
-        scene,
+    let happened = Happened {
         instruction,
         method,
         target,
-        &target_truth,
-        &outputs,
-        execution.as_ref(),
+        outputs,
+        executed,
         plan_ms,
-    );
+    };
     EpisodeOutcome {
-        record,
-        grasp: outputs.plan.as_ref().ok().map(|p| p.grasp),
-        top_of_lift: execution.and_then(|(run, _)| run.top_of_lift),
+        record: measure(scene, &happened),
+        grasp: happened.outputs.plan.as_ref().ok().map(|p| p.grasp),
+        top_of_lift: happened.executed.ok().and_then(|(run, _)| run.top_of_lift),
     }
 }
 
-/// Every metric of the episode, in one place after the stages (DESIGN.md's definitions).
-#[allow(clippy::too_many_arguments)]
-fn measure(
-    scene: &SceneRun,
-    instruction: &Instruction,
-    method: &str,
+/// What happened in one episode, before it is measured.
+struct Happened<'a> {
+    instruction: &'a Instruction,
+    method: &'a str,
+    /// The target's index in the scene.
     target: usize,
-    truth: &TargetTruth,
-    outputs: &StageOutputs,
-    execution: Option<&(Execution, bool)>,
+    outputs: StageOutputs,
+    /// The plan's run and whether it replayed an earlier one, or why the stages gave no plan.
+    executed: Result<(Execution, bool), StageFailure>,
+    /// Perception and planning time, ms.
     plan_ms: f64,
-) -> EpisodeRecord {
+}
+
+/// Every metric of the episode, in one place after the stages (DESIGN.md's definitions).
+fn measure(scene: &SceneRun, happened: &Happened) -> EpisodeRecord {
+    let Happened {
+        instruction,
+        method,
+        target,
+        outputs,
+        executed,
+        plan_ms,
+    } = happened;
+    let (target, plan_ms) = (*target, *plan_ms);
+    let episode_truth = scene.truth(target);
+    let truth = episode_truth.target;
     let grounding = outputs.grounding.as_ref();
     let chosen = grounding.and_then(|g| chosen_object(scene, g));
-    let target_mask: Vec<bool> = scene
-        .observed
-        .truth
-        .instance
-        .iter()
-        .map(|&b| b as usize == truth.body)
-        .collect();
+    let target_mask = episode_truth.target_mask();
     let hit = grounding
         .and_then(|g| g.mask.as_ref())
         .is_some_and(|m| metrics::mask_iou(m, &target_mask) >= metrics::GROUNDING_IOU);
@@ -188,18 +196,16 @@ fn measure(
     } else {
         grounding.and_then(|g| box_centre_point(&obs, &g.bbox))
     };
-    // A stage that gave nothing localizes nothing, whatever its grounding.
-    let stopped = matches!(&outputs.plan, Err(f) if f.failure == Failure::NoOutput);
-    let localized = !stopped && metrics::localized(hit, point.as_ref(), &truth.pose, &truth.size);
+    // Without a grounding there is no hit; without an estimate a 3D method has no point.
+    let localized = metrics::localized(hit, point.as_ref(), &truth.pose, &truth.size);
     let symmetry = metrics::symmetry_of(truth.category, scene.handle_visible[target]);
-    let (failure, detail) = match (&outputs.plan, execution) {
-        (Err(f), _) => (Some(f.failure), f.detail.clone()),
-        (Ok(_), Some((run, _))) => match run.failure {
+    let (failure, detail) = match executed {
+        Err(f) => (Some(f.failure), f.detail.clone()),
+        Ok((run, _)) => match run.failure {
             None => (None, String::new()),
             Some(_) if chosen != Some(target) => (Some(Failure::WrongObject), run.detail.clone()),
             Some(f) => (Some(f), run.detail.clone()),
         },
-        (Ok(_), None) => unreachable!("a plan is always executed"),
     };
     let plan = outputs.plan.as_ref().ok();
     EpisodeRecord {
@@ -212,7 +218,9 @@ fn measure(
         method: method.to_string(),
         chosen: chosen.map(|i| scene.scene.objects[i].id.clone()),
         localized,
-        grasped: execution.is_some_and(|(run, _)| run.failure.is_none()),
+        grasped: executed
+            .as_ref()
+            .is_ok_and(|(run, _)| run.failure.is_none()),
         failure,
         detail,
         arm: plan.map(|p| p.arm),
@@ -226,12 +234,12 @@ fn measure(
             .as_ref()
             .map(|e| metrics::rotation_error_deg(symmetry, &e.pose, &truth.pose)),
         plan_ms,
-        physics_ms: match execution {
-            Some((run, false)) => run.physics.as_secs_f64() * 1e3,
+        physics_ms: match executed {
+            Ok((run, false)) => run.physics.as_secs_f64() * 1e3,
             _ => 0.0,
         },
         render_ms: scene.render_ms,
-        simulated_s: execution.map_or(0.0, |(run, _)| run.simulated_s),
+        simulated_s: executed.as_ref().map_or(0.0, |(run, _)| run.simulated_s),
     }
 }
 

@@ -167,7 +167,8 @@ enum ScenesCommand {
     /// Generate scene files. Without --count or --seed, regenerates every scene_*.json in
     /// --out from the seed recorded in it.
     Generate(ScenesGenerateArgs),
-    /// Render a scene with each object's id and list its instructions, for a person to check.
+    /// Render a scene with each object's id and list its instructions, for a person to check;
+    /// or audit one instruction (--instruction) or all of them (--audit) as pictures.
     Show(ScenesShowArgs),
 }
 
@@ -191,9 +192,16 @@ struct ScenesGenerateArgs {
 struct ScenesShowArgs {
     /// The scene file.
     file: PathBuf,
-    /// PNG to write (default: the scene file with .png).
+    /// PNG to write (default: the scene file with .png, or with _iNN.png / _audit.png).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Draw one instruction for a person to check: its target ringed green, the objects its
+    /// anchors mean ringed orange, its words above.
+    #[arg(long, conflicts_with = "audit")]
+    instruction: Option<String>,
+    /// Draw every instruction of the scene that way, half size, four to a row.
+    #[arg(long)]
+    audit: bool,
     /// Object library folder.
     #[arg(long, default_value = "objects")]
     objects: PathBuf,
@@ -547,7 +555,7 @@ fn robot_reach(args: ReachArgs) -> Result<()> {
 
 fn generate_scenes(args: ScenesGenerateArgs) -> Result<()> {
     let library = objects::Library::load(&args.objects)?;
-    let jobs = scene::generate::planned_scenes(&args.out, args.count, args.seed, &library)?;
+    let jobs = scene::generate::planned_scenes(&args.out, args.count, args.seed)?;
     let bar = indicatif::ProgressBar::new(jobs.len() as u64).with_message("generating scenes");
     for (path, seed) in &jobs {
         scene::generate::write_scene(path, *seed, &library, &args.objects)?;
@@ -561,8 +569,24 @@ fn generate_scenes(args: ScenesGenerateArgs) -> Result<()> {
 fn show_scene(args: ScenesShowArgs) -> Result<()> {
     let library = objects::Library::load(&args.objects)?;
     let scene = scene::SceneFile::load(&args.file, &library)?;
-    let sheet = scene::show::scene_sheet(&scene, &library, &args.objects)?;
-    let out = args.out.unwrap_or_else(|| args.file.with_extension("png"));
+    let (sheet, suffix) = match (&args.instruction, args.audit) {
+        (Some(id), _) => (
+            scene::show::instruction_picture(&scene, &library, &args.objects, id)?,
+            format!("_{id}.png"),
+        ),
+        (None, true) => (
+            scene::show::audit_sheet(&scene, &library, &args.objects)?,
+            "_audit.png".to_string(),
+        ),
+        (None, false) => (
+            scene::show::scene_sheet(&scene, &library, &args.objects)?,
+            ".png".to_string(),
+        ),
+    };
+    let out = args.out.unwrap_or_else(|| {
+        let stem = args.file.with_extension("");
+        PathBuf::from(format!("{}{suffix}", stem.display()))
+    });
     imaging::write_rgb_png(&out, sheet.width, sheet.height, &sheet.rgb)?;
     println!("wrote {}", out.display());
     Ok(())

@@ -145,3 +145,57 @@ fn broken_scene_files_fail_with_the_file_and_field() {
     let err = broken("type.json", |v| v["instructions"][0]["type"] = "f".into());
     assert!(err.contains("unknown variant `f`"), "{err}");
 }
+
+#[test]
+fn the_bottle_beside_the_purple_cup_in_scene_10_is_not_behind_it() {
+    use langgrasp::scene::{Anchor, Attribute, Parts, Relation, RelationWord};
+    // The old radial rule called o3 "the water bottle behind the purple cup": it stands 19 cm to
+    // the cup's right and 1 cm nearer along the table.
+    let library = library();
+    let path = langgrasp::scene::default_dir().join("scene_10.json");
+    let scene = SceneFile::load(&path, &library).unwrap();
+    let view = SceneView::of_scene(&scene, &library);
+    let parts = Parts {
+        relation: Some(Relation {
+            word: RelationWord::Behind,
+            anchors: vec![Anchor {
+                category: Category::Mug,
+                attribute: Some(Attribute::Colour("purple".into())),
+            }],
+        }),
+        ..Parts::category(Category::Bottle)
+    };
+    let behind = view.resolve(&parts);
+    assert!(!behind.contains(&"o3"), "{behind:?}");
+}
+
+#[test]
+fn an_audit_picture_rings_the_target_and_names_a_missing_instruction() {
+    let library = library();
+    let path = langgrasp::scene::default_dir().join("scene_03.json");
+    let scene = SceneFile::load(&path, &library).unwrap();
+    let with_anchor = scene
+        .instructions
+        .iter()
+        .find(|i| i.parts.relation.is_some())
+        .expect("scene 3 has relations");
+    let picture = langgrasp::scene::show::instruction_picture(
+        &scene,
+        &library,
+        &Library::default_dir(),
+        &with_anchor.id,
+    )
+    .unwrap();
+    let count = |rgb: [u8; 3]| picture.rgb.chunks(3).filter(|p| *p == rgb).count();
+    assert!(count([40, 220, 60]) > 200, "the target's ring");
+    assert!(count([255, 150, 20]) > 200, "the anchor's ring");
+    let err = langgrasp::scene::show::instruction_picture(
+        &scene,
+        &library,
+        &Library::default_dir(),
+        "i99",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("i99"), "{err}");
+}

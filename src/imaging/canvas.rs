@@ -43,6 +43,42 @@ impl Canvas {
         }
     }
 
+    /// The outline of a rectangle, `thickness` pixels wide, from corner (x0, y0) to (x1, y1).
+    pub fn outline(
+        &mut self,
+        (x0, y0): (f64, f64),
+        (x1, y1): (f64, f64),
+        thickness: u32,
+        colour: [u8; 3],
+    ) {
+        for (a, b) in [
+            ((x0, y0), (x1, y0)),
+            ((x1, y0), (x1, y1)),
+            ((x1, y1), (x0, y1)),
+            ((x0, y1), (x0, y0)),
+        ] {
+            self.line(a, b, thickness, colour);
+        }
+    }
+
+    /// This canvas at half the width and height, each pixel the mean of a 2×2 block.
+    pub fn half(&self) -> Canvas {
+        let (w, h) = (self.width / 2, self.height / 2);
+        let mut out = Canvas::new(w, h, [0, 0, 0]);
+        for y in 0..h as usize {
+            for x in 0..w as usize {
+                for c in 0..3 {
+                    let at = |dx: usize, dy: usize| {
+                        self.rgb[3 * ((2 * y + dy) * self.width as usize + 2 * x + dx) + c] as u32
+                    };
+                    out.rgb[3 * (y * w as usize + x) + c] =
+                        ((at(0, 0) + at(1, 0) + at(0, 1) + at(1, 1) + 2) / 4) as u8;
+                }
+            }
+        }
+        out
+    }
+
     /// Fills a rectangle.
     pub fn fill_rect(&mut self, x: u32, y: u32, w: u32, h: u32, colour: [u8; 3]) {
         for row in y..y + h {

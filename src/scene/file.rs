@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// Scene file format version.
-pub const SCENE_VERSION: u32 = 1;
+pub const SCENE_VERSION: u32 = 2;
 /// Two objects' footprints (circles) may not overlap by more than this, metres (settled
 /// objects can touch).
 pub const OVERLAP_TOLERANCE_M: f64 = 0.002;
@@ -139,6 +139,24 @@ pub enum SceneError {
         /// What is wrong and how to fix it.
         reason: String,
     },
+}
+
+/// The seed a scene file records, whatever its version (what regenerating it needs).
+pub fn recorded_seed(path: &Path) -> Result<u64, SceneError> {
+    #[derive(Deserialize)]
+    struct Seed {
+        seed: u64,
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| SceneError::Read {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    serde_json::from_str::<Seed>(&text)
+        .map(|s| s.seed)
+        .map_err(|e| SceneError::Parse {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })
 }
 
 impl SceneFile {

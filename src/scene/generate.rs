@@ -96,14 +96,13 @@ pub fn scene_seed(master: u64, k: usize) -> u64 {
 }
 
 /// The scene files to write into `dir` and their seeds: with neither `count` nor `seed`, every
-/// scene_*.json already there, from the seed recorded in it; otherwise `count` scenes of master
+/// scene_*.json already there, from the seed recorded in it (whatever its version); otherwise `count` scenes of master
 /// seed `seed` (defaults [`DEFAULT_COUNT`], [`DEFAULT_SEED`]), scene k with seed
 /// [`scene_seed`]`(seed, k)`.
 pub fn planned_scenes(
     dir: &Path,
     count: Option<usize>,
     seed: Option<u64>,
-    library: &Library,
 ) -> Result<Vec<(std::path::PathBuf, u64)>, GenerateError> {
     if count.is_none() && seed.is_none() {
         let files = super::scene_files(dir)?;
@@ -113,8 +112,8 @@ pub fn planned_scenes(
         return files
             .into_iter()
             .map(|f| {
-                let scene = SceneFile::load(&f, library)?;
-                Ok((f, scene.seed))
+                let seed = super::file::recorded_seed(&f)?;
+                Ok((f, seed))
             })
             .collect();
     }

@@ -63,8 +63,12 @@ fn choose_parts<R: Rng>(
     options.into_iter().find(unique)
 }
 
-/// Type (e): an attribute with a location or a relation. Combinations that need both halves
-/// (each alone is ambiguous) come first, as people use them.
+/// Type (e): an attribute with a location or a relation. The location or relation is always
+/// judged among the objects that share the attribute (the resolver filters by the attribute
+/// first). Preferred, in order: combinations that need both halves (the attribute alone and
+/// the location or relation alone are each ambiguous), as people use them; then those where
+/// the attribute is shared and the location or relation tells the sharers apart; then any that
+/// means the target alone.
 fn choose_combined<R: Rng>(view: &SceneView, target: usize, rng: &mut R) -> Option<Parts> {
     let category = view.objects[target].category;
     let base = Parts::category(category);
@@ -86,18 +90,21 @@ fn choose_combined<R: Rng>(view: &SceneView, target: usize, rng: &mut R) -> Opti
         .into_iter()
         .filter(|p| view.resolve_indices(p) == [target])
         .collect();
-    let needs_both = |p: &Parts| {
+    let attribute_shared = |p: &Parts| {
         let mut attribute_only = p.clone();
         attribute_only.location = None;
         attribute_only.relation = None;
+        view.resolve_indices(&attribute_only).len() > 1
+    };
+    let rest_ambiguous = |p: &Parts| {
         let mut rest_only = p.clone();
         rest_only.attribute = None;
-        view.resolve_indices(&attribute_only).len() > 1
-            && view.resolve_indices(&rest_only).len() > 1
+        view.resolve_indices(&rest_only).len() > 1
     };
     unique
         .iter()
-        .find(|p| needs_both(p))
+        .find(|p| attribute_shared(p) && rest_ambiguous(p))
+        .or_else(|| unique.iter().find(|p| attribute_shared(p)))
         .or(unique.first())
         .cloned()
 }

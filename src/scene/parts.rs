@@ -20,19 +20,20 @@ pub enum Attribute {
     Short,
 }
 
-/// An absolute location among the objects of a category (DESIGN.md: in the camera's view).
+/// An absolute location among the objects of a category, in the view's table frame
+/// (`scene::resolve` defines each).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Location {
-    /// Farthest left in the image.
+    /// Farthest left across the table, as the camera sees it.
     Leftmost,
-    /// Farthest right in the image.
+    /// Farthest right across the table.
     Rightmost,
     /// The median left to right (an odd number of at least three).
     Middle,
-    /// Nearest the camera.
+    /// Nearest the camera along the table.
     Nearest,
-    /// Farthest from the camera.
+    /// Farthest from the camera along the table.
     Farthest,
 }
 
@@ -47,21 +48,22 @@ impl Location {
     ];
 }
 
-/// A spatial relation to other objects (DESIGN.md: in the camera's view).
+/// A spatial relation to other objects, in the view's table frame (`scene::resolve` defines
+/// each).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RelationWord {
-    /// Farther from the camera than the anchor, roughly in line.
+    /// Farther along the table than the anchor, within 45° of straight behind it.
     Behind,
-    /// Nearer the camera than the anchor, roughly in line.
+    /// Nearer along the table than the anchor, within 45° of straight in front of it.
     InFrontOf,
-    /// Left of the anchor in the image.
+    /// Left of the anchor across the table, within 45° of straight across.
     LeftOf,
-    /// Right of the anchor in the image.
+    /// Right of the anchor across the table, within 45° of straight across.
     RightOf,
-    /// Close to the anchor on the table.
+    /// Close to the anchor on the table, and clearly the closest of its category.
     NextTo,
-    /// Between two anchors in the image plane.
+    /// Between two anchors on the table, near the segment joining them.
     Between,
 }
 

@@ -1,8 +1,10 @@
 //! A scene for a person to check: the camera's view with each object's id at its centre, and
 //! its instructions listed beside it.
 
-use super::file::SceneFile;
-use super::world::{SceneWorldError, scene_world};
+use super::file::{Instruction, SceneFile};
+use super::resolve::SceneView;
+use super::world::{SceneWorldError, scene_camera, scene_world};
+use crate::geometry::{Pose, Vector3};
 use crate::imaging::Canvas;
 use crate::objects::Library;
 use crate::sim::{RenderError, RenderQuality, Renderer};
@@ -17,7 +19,21 @@ pub enum ShowError {
     /// Rendering failed.
     #[error(transparent)]
     Render(#[from] RenderError),
+    /// No such instruction.
+    #[error(
+        "the scene has no instruction `{0}` (its ids are i01, i02, …: see `langgrasp scenes show FILE`)"
+    )]
+    NoInstruction(String),
 }
+
+/// The target's ring in audit pictures.
+const TARGET_RGB: [u8; 3] = [40, 220, 60];
+/// The anchors' rings.
+const ANCHOR_RGB: [u8; 3] = [255, 150, 20];
+/// Audit panels per row of the sheet.
+const PANELS_PER_ROW: u32 = 4;
+/// Text lines under each audit panel.
+const PANEL_TEXT_LINES: u32 = 3;
 
 const PANEL_W: u32 = 660;
 const LINE_H: u32 = 11;
@@ -80,5 +96,160 @@ fn instruction_lines(scene: &SceneFile, library: &Library) -> Vec<(String, bool)
             ));
         }
     }
+    lines
+}
+
+/// The audit picture of one instruction: the camera's view with the target ringed green and
+/// the objects its anchor phrases mean ringed orange, the words and the resolver's answer
+/// above.
+pub fn instruction_picture(
+    scene: &SceneFile,
+    library: &Library,
+    lib_dir: &Path,
+    id: &str,
+) -> Result<Canvas, ShowError> {
+    let instruction = scene
+        .instructions
+        .iter()
+        .find(|i| i.id == id)
+        .ok_or_else(|| ShowError::NoInstruction(id.to_string()))?;
+    let rgb = scene_rgb(scene, library, lib_dir)?;
+    let view = SceneView::of_scene(scene, library);
+    let panel = marked_view(scene, library, &view, &rgb, instruction);
+    let mut canvas = Canvas::new(panel.width, panel.height + 2 * LINE_H + MARGIN, [250; 3]);
+    canvas.blit(
+        0,
+        2 * LINE_H + MARGIN,
+        panel.width,
+        panel.height,
+        &panel.rgb,
+    );
+    for (i, line) in caption(&view, instruction).iter().enumerate() {
+        canvas.text(MARGIN, 4 + i as u32 * LINE_H, 1, line, [10, 10, 10]);
+    }
+    Ok(canvas)
+}
+
+/// Every instruction of a scene as a half-size audit panel, four to a row, each with its words
+/// and the resolver's answer beneath.
+pub fn audit_sheet(
+    scene: &SceneFile,
+    library: &Library,
+    lib_dir: &Path,
+) -> Result<Canvas, ShowError> {
+    let rgb = scene_rgb(scene, library, lib_dir)?;
+    let view = SceneView::of_scene(scene, library);
+    let k = scene_camera(&scene.camera).intrinsics;
+    let (w, h) = (k.width / 2, k.height / 2 + PANEL_TEXT_LINES * LINE_H + 4);
+    let rows = (scene.instructions.len() as u32).div_ceil(PANELS_PER_ROW);
+    let mut canvas = Canvas::new(PANELS_PER_ROW * w, rows.max(1) * h, [250; 3]);
+    for (n, instruction) in scene.instructions.iter().enumerate() {
+        let (x, y) = (
+            (n as u32 % PANELS_PER_ROW) * w,
+            (n as u32 / PANELS_PER_ROW) * h,
+        );
+        let panel = marked_view(scene, library, &view, &rgb, instruction).half();
+        canvas.blit(x, y, panel.width, panel.height, &panel.rgb);
+        for (i, line) in caption(&view, instruction).iter().enumerate() {
+            canvas.text(
+                x + 3,
+                y + panel.height + 2 + i as u32 * LINE_H,
+                1,
+                line,
+                [10, 10, 10],
+            );
+        }
+    }
+    Ok(canvas)
+}
+
+fn scene_rgb(scene: &SceneFile, library: &Library, lib_dir: &Path) -> Result<Vec<u8>, ShowError> {
+    let mut sw = scene_world(scene, library, lib_dir, RenderQuality::default())?;
+    let mut renderer = Renderer::new(&sw.world)?;
+    Ok(renderer.render_rgbd(&mut sw.world)?.0)
+}
+
+/// The view with the instruction's target and anchors ringed.
+fn marked_view(
+    scene: &SceneFile,
+    library: &Library,
+    view: &SceneView,
+    rgb: &[u8],
+    instruction: &Instruction,
+) -> Canvas {
+    let rig = scene_camera(&scene.camera);
+    let k = rig.intrinsics;
+    let mut canvas = Canvas::new(k.width, k.height, [0; 3]);
+    canvas.blit(0, 0, k.width, k.height, rgb);
+    let records = scene.records(library);
+    let ring = |canvas: &mut Canvas, i: usize, colour: [u8; 3]| {
+        let pose = Pose::from(&scene.objects[i].pose);
+        let size = records[i].size;
+        let corners: Vec<(f64, f64)> = (0..8)
+            .filter_map(|c| {
+                let local = Vector3::new(
+                    if c & 1 == 0 { -0.5 } else { 0.5 } * size[0],
+                    if c & 2 == 0 { -0.5 } else { 0.5 } * size[1],
+                    if c & 4 == 0 { -0.5 } else { 0.5 } * size[2],
+                );
+                let world = pose.transform_point(&local.into());
+                k.project(&rig.actual.to_camera(&world))
+            })
+            .collect();
+        let lo = corners
+            .iter()
+            .fold((f64::MAX, f64::MAX), |a, p| (a.0.min(p.0), a.1.min(p.1)));
+        let hi = corners
+            .iter()
+            .fold((f64::MIN, f64::MIN), |a, p| (a.0.max(p.0), a.1.max(p.1)));
+        canvas.outline(
+            (lo.0 - 3.0, lo.1 - 3.0),
+            (hi.0 + 3.0, hi.1 + 3.0),
+            4,
+            colour,
+        );
+    };
+    if let Some(relation) = &instruction.parts.relation {
+        for anchor in &relation.anchors {
+            for i in view.anchor(anchor) {
+                ring(&mut canvas, i, ANCHOR_RGB);
+            }
+        }
+    }
+    if let Some(t) = scene
+        .objects
+        .iter()
+        .position(|o| o.id == instruction.target)
+    {
+        ring(&mut canvas, t, TARGET_RGB);
+    }
+    canvas
+}
+
+/// The instruction's id, type and words (wrapped), and what the resolver makes of them.
+fn caption(view: &SceneView, instruction: &Instruction) -> Vec<String> {
+    const WIDTH: usize = 52;
+    let mut lines = vec![format!(
+        "{} ({}) target {}",
+        instruction.id,
+        instruction.kind.letter(),
+        instruction.target
+    )];
+    let mut line = String::new();
+    for word in instruction.text.split_whitespace() {
+        if !line.is_empty() && line.len() + 1 + word.len() > WIDTH {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    lines.push(line);
+    let resolved = view.resolve(&instruction.parts);
+    if resolved != [instruction.target.as_str()] {
+        lines[0].push_str(&format!("  RESOLVES TO [{}]", resolved.join(", ")));
+    }
+    lines.truncate(PANEL_TEXT_LINES as usize);
     lines
 }

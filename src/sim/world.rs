@@ -350,8 +350,8 @@ impl World {
         &self.data
     }
 
-    /// The current state, mutable (controls go in `ctrl`; the harness never writes qpos
-    /// during an episode).
+    /// The current state, mutable (raw MuJoCo access for the simulator's own tests; the
+    /// harness moves the robot only through [`World::set_control`]).
     pub fn data_mut(&mut self) -> &mut MjData<Arc<MjModel>> {
         &mut self.data
     }

@@ -117,28 +117,36 @@ pub fn sweep_clear(from: &Pose, to: &Pose, opening: f64, cloud: &[Vector3]) -> R
 
 /// Arm links are grown by this much when checked against the cloud, metres.
 pub const LINK_MARGIN_M: f64 = 0.01;
-/// Joint-space motions are checked at this many configurations.
-pub const PATH_SAMPLES: usize = 24;
+/// Joint-space motions are checked at configurations this far apart (the largest joint's
+/// change, radians): the hand moves at most about 4 cm between two checks.
+pub const PATH_STEP_RAD: f64 = 0.04;
 
-/// Checks the arm's links (their URDF collision shapes, grown by [`LINK_MARGIN_M`]) along a
-/// joint path — piecewise linear through `waypoints` — against `cloud`.
+/// Checks the arm along a joint path — piecewise linear through `waypoints` — against the
+/// table and `cloud`: its links (their URDF collision shapes, grown by [`LINK_MARGIN_M`]) and
+/// the gripper with its fingers open to `opening` (grown by [`GRIPPER_MARGIN_M`]).
 pub fn arm_path_clear(
     chain: &ArmChain,
     waypoints: &[ArmJoints],
+    opening: f64,
     cloud: &[Vector3],
 ) -> Result<(), String> {
-    if cloud.is_empty() || waypoints.is_empty() {
+    if waypoints.is_empty() {
         return Ok(());
     }
     let description = RobotDescription::baxter();
-    let samples = sample_path(waypoints, PATH_SAMPLES);
-    for q in &samples {
+    let boxes = gripper_boxes(opening);
+    for q in &sample_path(waypoints, PATH_STEP_RAD) {
         for (link, pose) in chain.link_poses(q) {
             let Some(spec) = description.link(link) else {
                 continue;
             };
             for shape in &spec.collisions {
                 let frame = pose * shape.origin;
+                if over_table(&frame.translation.vector)
+                    && lowest_point(&shape.primitive, &frame) < TABLE.top_z + TABLE_CLEARANCE_M
+                {
+                    return Err(format!("the {link} would touch the table"));
+                }
                 let inverse = frame.inverse();
                 if cloud.iter().any(|p| {
                     inside_shape(
@@ -150,23 +158,78 @@ pub fn arm_path_clear(
                 }
             }
         }
+        let grip = chain.fk(q, crate::robot::ArmFrame::Grip);
+        if over_table(&grip.translation.vector)
+            && fingertip_height(&grip, &boxes) < TABLE.top_z + TABLE_CLEARANCE_M
+        {
+            return Err("the fingers would touch the table".into());
+        }
+        if gripper_hits(&grip, &boxes, cloud) {
+            return Err("the fingers would pass through seen points".into());
+        }
     }
     Ok(())
 }
 
-/// `n` configurations spread evenly (by joint-space length) along a piecewise-linear path.
-fn sample_path(waypoints: &[ArmJoints], n: usize) -> Vec<ArmJoints> {
-    if waypoints.len() == 1 {
-        return waypoints.to_vec();
-    }
-    let trajectory = crate::robot::JointTrajectory::new(waypoints.to_vec(), 1.0, 1.0);
-    (0..=n)
-        .map(|i| {
-            trajectory
-                .sample(trajectory.duration() * i as f64 / n as f64)
-                .0
+/// Whether any cloud point lies in the gripper's boxes (grown by [`GRIPPER_MARGIN_M`]) at
+/// `pose`.
+fn gripper_hits(pose: &Pose, boxes: &[GripBox], cloud: &[Vector3]) -> bool {
+    let inverse = pose.inverse();
+    cloud.iter().any(|p| {
+        let q = inverse.transform_point(&(*p).into());
+        boxes.iter().any(|(lo, hi)| {
+            (0..3).all(|i| q[i] >= lo[i] - GRIPPER_MARGIN_M && q[i] <= hi[i] + GRIPPER_MARGIN_M)
         })
-        .collect()
+    })
+}
+
+/// Whether a point is above the table's top (within its outline, with a hand's width to spare).
+fn over_table(p: &Vector3) -> bool {
+    (p.x - TABLE.centre_xy[0]).abs() <= TABLE.half_xy[0] + 0.1
+        && (p.y - TABLE.centre_xy[1]).abs() <= TABLE.half_xy[1] + 0.1
+}
+
+/// The lowest point of a collision primitive placed at `frame`.
+fn lowest_point(p: &Primitive, frame: &Pose) -> f64 {
+    let centre = frame.translation.vector;
+    match *p {
+        Primitive::Sphere(r) => centre.z - r,
+        Primitive::Box(size) => (0..8)
+            .map(|c| {
+                let corner = Vector3::new(
+                    if c & 1 == 0 { -0.5 } else { 0.5 } * size[0],
+                    if c & 2 == 0 { -0.5 } else { 0.5 } * size[1],
+                    if c & 4 == 0 { -0.5 } else { 0.5 } * size[2],
+                );
+                frame.transform_point(&corner.into()).z
+            })
+            .fold(f64::INFINITY, f64::min),
+        Primitive::Cylinder { radius, length } => {
+            let axis = frame.rotation * Vector3::z();
+            // The rim's lowest point at each end: the radius along the steepest descent
+            // across the axis.
+            let across = (1.0 - axis.z * axis.z).max(0.0).sqrt() * radius;
+            centre.z - (axis.z.abs() * length / 2.0) - across
+        }
+    }
+}
+
+/// Configurations along a piecewise-linear joint path, no two consecutive ones more than `step`
+/// apart in any joint.
+fn sample_path(waypoints: &[ArmJoints], step: f64) -> Vec<ArmJoints> {
+    let mut out = vec![waypoints[0]];
+    for pair in waypoints.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        let largest = (0..a.len())
+            .map(|i| (b[i] - a[i]).abs())
+            .fold(0.0, f64::max);
+        let n = (largest / step).ceil().max(1.0) as usize;
+        out.extend((1..=n).map(|k| {
+            let t = k as f64 / n as f64;
+            std::array::from_fn(|i| a[i] + (b[i] - a[i]) * t)
+        }));
+    }
+    out
 }
 
 fn inside_shape(p: &Primitive, q: &Vector3) -> bool {

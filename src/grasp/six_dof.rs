@@ -145,7 +145,7 @@ impl SixDofPlanner {
         let motion: Vec<ArmJoints> = std::iter::once(home(c.arm))
             .chain(plan.descent.iter().copied())
             .collect();
-        arm_path_clear(&chain, &motion, cloud).map_err(Rejection::Blocked)?;
+        arm_path_clear(&chain, &motion, c.opening, cloud).map_err(Rejection::Blocked)?;
         Ok(plan)
     }
 }

@@ -101,14 +101,7 @@ pub fn sweep_clear(from: &Pose, to: &Pose, opening: f64, cloud: &[Vector3]) -> R
         if length > 0.0 {
             pose.translation.vector -= line / length * back;
         }
-        let inverse = pose.inverse();
-        let hit = cloud.iter().any(|p| {
-            let q = inverse.transform_point(&(*p).into());
-            boxes.iter().any(|(lo, hi)| {
-                (0..3).all(|i| q[i] >= lo[i] - GRIPPER_MARGIN_M && q[i] <= hi[i] + GRIPPER_MARGIN_M)
-            })
-        });
-        if hit {
+        if gripper_hits(&pose, &boxes, GRIPPER_MARGIN_M, cloud) {
             return Err(Blocked::Points { at_m: back });
         }
     }
@@ -117,6 +110,9 @@ pub fn sweep_clear(from: &Pose, to: &Pose, opening: f64, cloud: &[Vector3]) -> R
 
 /// Arm links are grown by this much when checked against the cloud, metres.
 pub const LINK_MARGIN_M: f64 = 0.01;
+/// The open gripper is grown by this much when checked along a joint-space motion (the servos
+/// follow a fast transit to within a centimetre or so), metres.
+pub const PATH_GRIPPER_MARGIN_M: f64 = 0.01;
 /// Joint-space motions are checked at configurations this far apart (the largest joint's
 /// change, radians): the hand moves at most about 4 cm between two checks.
 pub const PATH_STEP_RAD: f64 = 0.04;
@@ -164,22 +160,21 @@ pub fn arm_path_clear(
         {
             return Err("the fingers would touch the table".into());
         }
-        if gripper_hits(&grip, &boxes, cloud) {
+        if gripper_hits(&grip, &boxes, PATH_GRIPPER_MARGIN_M, cloud) {
             return Err("the fingers would pass through seen points".into());
         }
     }
     Ok(())
 }
 
-/// Whether any cloud point lies in the gripper's boxes (grown by [`GRIPPER_MARGIN_M`]) at
-/// `pose`.
-fn gripper_hits(pose: &Pose, boxes: &[GripBox], cloud: &[Vector3]) -> bool {
+/// Whether any cloud point lies in the gripper's boxes, grown by `margin`, at `pose`.
+fn gripper_hits(pose: &Pose, boxes: &[GripBox], margin: f64, cloud: &[Vector3]) -> bool {
     let inverse = pose.inverse();
     cloud.iter().any(|p| {
         let q = inverse.transform_point(&(*p).into());
-        boxes.iter().any(|(lo, hi)| {
-            (0..3).all(|i| q[i] >= lo[i] - GRIPPER_MARGIN_M && q[i] <= hi[i] + GRIPPER_MARGIN_M)
-        })
+        boxes
+            .iter()
+            .any(|(lo, hi)| (0..3).all(|i| q[i] >= lo[i] - margin && q[i] <= hi[i] + margin))
     })
 }
 

@@ -53,6 +53,13 @@ struct BenchArgs {
     /// Folder of scene_*.json files.
     #[arg(long, default_value = "scenes")]
     scenes: PathBuf,
+    /// Instead of --scenes, generate fresh scenes from this master seed (as `scenes generate
+    /// --seed`) into OUT/scenes/ and run those: a measurement on scenes nobody tuned for.
+    #[arg(long)]
+    scene_seed: Option<u64>,
+    /// How many scenes --scene-seed generates.
+    #[arg(long, default_value_t = scene::generate::DEFAULT_COUNT, requires = "scene_seed")]
+    count: usize,
     /// Object library folder.
     #[arg(long, default_value = "objects")]
     objects: PathBuf,
@@ -631,7 +638,7 @@ fn bench(args: BenchArgs) -> Result<()> {
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from("results").join(bench::run::utc_timestamp()));
-    let options = bench::BenchOptions {
+    let mut options = bench::BenchOptions {
         scenes_dir: args.scenes,
         objects_dir: args.objects,
         models_dir: args.models,
@@ -640,8 +647,26 @@ fn bench(args: BenchArgs) -> Result<()> {
         jobs,
         images: args.images,
         command: std::env::args().collect::<Vec<_>>().join(" "),
+        scene_seed: args.scene_seed,
     };
     let library = objects::Library::load(&options.objects_dir)?;
+    if let Some(seed) = args.scene_seed {
+        if args.count == 0 {
+            anyhow::bail!("--count 0: give at least one scene");
+        }
+        bench::run::check_options(&options)?;
+        let bar = indicatif::ProgressBar::new(args.count as u64)
+            .with_message(format!("generating {} scenes of seed {seed}", args.count));
+        options.scenes_dir = bench::run::generate_scene_set(
+            &library,
+            &options.objects_dir,
+            seed,
+            args.count,
+            &options.out.join("scenes"),
+            &|| bar.inc(1),
+        )?;
+        bar.finish_and_clear();
+    }
     let scenes = bench::run::load_scenes(&options.scenes_dir, &library)?;
     let total = bench::run::episode_count(&scenes, &options.methods);
     let bar = indicatif::ProgressBar::new(total as u64).with_style(

@@ -24,6 +24,7 @@ fn options(scenes: &Path, out: &str, jobs: usize) -> BenchOptions {
         jobs,
         images: false,
         command: "test".into(),
+        scene_seed: None,
     }
 }
 
@@ -100,4 +101,42 @@ fn two_learned_variants_in_one_run_each_keep_their_own_configuration() {
         errors("box-noseg"),
         "a box crop without segmentation estimates differently from a mask crop with it"
     );
+}
+
+#[test]
+fn a_fresh_scene_seed_gives_the_same_scenes_and_results_twice() {
+    let run = |name: &str| {
+        let out =
+            std::env::temp_dir().join(format!("langgrasp-seed-{}-{name}", std::process::id()));
+        let status = std::process::Command::new(env!("CARGO_BIN_EXE_langgrasp"))
+            .args([
+                "bench",
+                "--scene-seed",
+                "5",
+                "--count",
+                "1",
+                "--method",
+                "oracle",
+            ])
+            .arg("--out")
+            .arg(&out)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert!(
+            status.status.success(),
+            "{}",
+            String::from_utf8_lossy(&status.stderr)
+        );
+        let read = |f: &str| std::fs::read(out.join(f)).unwrap();
+        let run_json: serde_json::Value = serde_json::from_slice(&read("run.json")).unwrap();
+        assert_eq!(run_json["scene_seed"], 5);
+        (read("scenes/scene_01.json"), read("episodes.csv"))
+    };
+    let (scene_a, episodes_a) = run("a");
+    let (scene_b, episodes_b) = run("b");
+    assert_eq!(scene_a, scene_b);
+    assert_eq!(episodes_a, episodes_b);
+    let scene: serde_json::Value = serde_json::from_slice(&scene_a).unwrap();
+    assert_eq!(scene["seed"], 501, "scene 1 of master seed 5");
 }

@@ -42,6 +42,9 @@ pub struct BenchOptions {
     pub images: bool,
     /// The command line, for run.json.
     pub command: String,
+    /// The master seed the scenes were generated from, when the run made its own
+    /// (`--scene-seed`), for run.json.
+    pub scene_seed: Option<u64>,
 }
 
 /// Why a run failed.
@@ -89,6 +92,9 @@ pub enum BenchError {
         /// OS error.
         error: std::io::Error,
     },
+    /// Scenes could not be generated.
+    #[error("generating scenes: {0}")]
+    Generate(String),
     /// A worker thread died.
     #[error("a benchmark worker stopped unexpectedly: {0}")]
     Worker(String),
@@ -132,9 +138,34 @@ pub fn episode_count(scenes: &[(String, SceneFile)], methods: &[Method]) -> usiz
         * methods.len()
 }
 
-/// Checks everything a run needs before its first episode: the output folder, the methods,
-/// and every stage of every method built (models loaded and checked); gives one set of built
-/// stages per worker.
+/// Checks everything a run needs before its first episode or file: the output folder, the
+/// methods, and every stage of every method built once (models loaded and checked).
+pub fn check_options(opts: &BenchOptions) -> Result<(), BenchError> {
+    prepare_workers(opts, 1).map(|_| ())
+}
+
+/// Generates `count` scenes of master seed `seed` (as `langgrasp scenes generate --seed`) into
+/// `dir`, for a run on scenes nobody tuned for; gives the folder.
+pub fn generate_scene_set(
+    library: &Library,
+    objects_dir: &Path,
+    seed: u64,
+    count: usize,
+    dir: &Path,
+    on_scene: &dyn Fn(),
+) -> Result<PathBuf, BenchError> {
+    let planned = crate::scene::generate::planned_scenes(dir, Some(count), Some(seed))
+        .map_err(|e| BenchError::Generate(e.to_string()))?;
+    for (path, scene_seed) in planned {
+        crate::scene::generate::write_scene(&path, scene_seed, library, objects_dir)
+            .map_err(|e| BenchError::Generate(e.to_string()))?;
+        on_scene();
+    }
+    Ok(dir.to_path_buf())
+}
+
+/// Checks everything a run needs before its first episode (see [`check_options`]); gives one
+/// set of built stages per worker.
 pub fn prepare_workers(
     opts: &BenchOptions,
     workers: usize,
@@ -368,6 +399,7 @@ fn write_results(
         "mujoco": "3.17.0",
         "methods": opts.methods.iter().map(|m| serde_json::json!({"name": m.name, "composition": m.composition.to_string()})).collect::<Vec<_>>(),
         "scenes": scenes.iter().map(|(n, s)| serde_json::json!({"name": n, "seed": s.seed})).collect::<Vec<_>>(),
+        "scene_seed": opts.scene_seed,
         "jobs": opts.jobs,
         "episodes": episodes.len(),
         "wall_s": wall_s,

@@ -69,14 +69,17 @@ struct BenchArgs {
     models: PathBuf,
     /// Named methods to run (repeat the option; default: all named methods unless --compose is
     /// given). `oracle`: ground-truth grounding and pose into the 6-DoF planner;
-    /// `ingress-oracle`: ground-truth 2D box into the INGRESS-style top-down planner;
+    /// `ingress-oracle`: ground-truth 2D box into the INGRESS-style planner (the box's point
+    /// cluster, top-down antipodal grasps); `box-centre-oracle`: ground-truth 2D box, top-down
+    /// at its centre;
     /// `oracle-grounding`: ground-truth mask into the learned segmenter and estimator, then the
     /// 6-DoF planner.
     #[arg(long = "method")]
     methods: Vec<String>,
     /// Also run a composition of stages of your own (repeat for several, each with a --name):
     /// comma-separated key=value among grounding=oracle, crop=mask|bbox, seg=on|off,
-    /// pose=none|oracle|learned, planner=six-dof|ingress, and segmenter=FILE / estimator=FILE
+    /// pose=none|oracle|learned, planner=six-dof|ingress|box-centre, and segmenter=FILE /
+    /// estimator=FILE
     /// for your own ONNX networks. Keys left out take defaults (crop=mask, pose=learned, seg=on
     /// with a learned pose, planner=six-dof with a pose stage). Example:
     /// --compose grounding=oracle,crop=bbox,seg=off,pose=learned,planner=six-dof --name box-noseg

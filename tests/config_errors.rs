@@ -121,7 +121,10 @@ fn a_bad_composition_names_the_key() {
         "x",
     ]);
     assert_eq!(code, 1);
-    assert_one_line_naming(&stderr, &["planner=sideways", "six-dof or ingress"]);
+    assert_one_line_naming(
+        &stderr,
+        &["planner=sideways", "six-dof, ingress or box-centre"],
+    );
 }
 
 #[test]

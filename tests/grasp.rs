@@ -3,7 +3,7 @@
 
 use langgrasp::geometry::PixelRect;
 use langgrasp::grasp::six_dof::candidates;
-use langgrasp::grasp::{GraspPlanner, PlanInput, SixDofPlanner, execute};
+use langgrasp::grasp::{GraspPlanner, IngressPlanner, PlanInput, SixDofPlanner, execute};
 use langgrasp::objects::{Library, ObjectRecord, upright_pose};
 use langgrasp::perception::stages::{Estimate, Grounding, Observation};
 use langgrasp::scene::world::assemble;
@@ -82,4 +82,64 @@ fn bowl_rim_grasp_lifts_bowl() {
 #[test]
 fn mug_rim_grasp_lifts_mug() {
     assert_eq!(lift_alone("mug_bench_02", 0.60, 0.12, 1.0), "rim");
+}
+
+/// Places library object `id` alone on the table and plans with the INGRESS-style planner from
+/// its true 2D box only; runs the plan.
+fn lift_alone_from_its_box(id: &str, x: f64, y: f64, yaw: f64) {
+    let dir = Library::default_dir();
+    let library = Library::load(&dir).unwrap();
+    let record: &ObjectRecord = library.get(id, &dir).unwrap();
+    let pose = upright_pose(record, x, y, TABLE.top_z + 0.001, yaw);
+    let objects = vec![("o1".to_string(), record, pose)];
+    let mut sw = assemble(
+        &dir,
+        &objects,
+        CameraRig::d415_on_base(),
+        Appearance::default(),
+        RenderQuality::default(),
+    )
+    .unwrap();
+    sw.world.step(250).unwrap();
+    let observed = Camera::new(&sw.world, DepthSensor::d415(1))
+        .unwrap()
+        .observe(&mut sw.world)
+        .unwrap();
+    let body = sw.bodies[0].1;
+    let mask: Vec<bool> = observed
+        .truth
+        .instance
+        .iter()
+        .map(|&b| b as usize == body)
+        .collect();
+    let obs = Observation::new(&observed.percept, "");
+    let grounding = Grounding {
+        bbox: PixelRect::of_mask(&mask, &obs.intrinsics).unwrap(),
+        mask: None,
+        category: record.category,
+        score: 1.0,
+    };
+    let input = PlanInput {
+        observation: &obs,
+        grounding: &grounding,
+        estimate: None,
+    };
+    let plan = IngressPlanner::default().plan(&input).unwrap();
+    let run = execute(&mut sw, 0, &plan);
+    assert_eq!(run.failure, None, "{id}: {:?} {}", run.failure, run.detail);
+}
+
+#[test]
+fn the_ingress_style_planner_lifts_a_bowl_from_its_box() {
+    lift_alone_from_its_box("bowl_bench_02", 0.58, 0.12, 0.0);
+}
+
+#[test]
+fn the_ingress_style_planner_lifts_a_mug_from_its_box() {
+    lift_alone_from_its_box("mug_bench_04", 0.58, 0.12, 1.0);
+}
+
+#[test]
+fn the_ingress_style_planner_lifts_a_bottle_from_its_box() {
+    lift_alone_from_its_box("bottle_bench_04", 0.62, -0.12, 0.0);
 }

@@ -1,22 +1,47 @@
-//! The INGRESS-style baseline: a top-down grasp at the back-projected centre of the 2D box,
-//! the fingers closing across the box's short image axis, the arm chosen by the box's width in
-//! metres. It uses only the box and the depth inside it.
+//! The INGRESS-style 2D baseline, as an engineer with a 2D box and a depth camera would build it
+//! (INGRESS's robot demo segmented the point cloud inside the box): the box's valid depth
+//! back-projected, the table removed, the largest cluster kept, and a model-free top-down
+//! antipodal search on it — candidate centres on the cluster's upper surface, several yaws,
+//! kept when the closing line meets points on both sides within a gripper's range, scored by how
+//! well the points fill the closing region, and checked like every grasp (fingers, pads and the
+//! arm's whole motion clear of the depth cloud). No category, no 3D pose.
 
-use super::six_dof::{Candidate, plan_motion};
+use super::clearance::{TABLE_BAND_M, approach_clear, obstacle_cloud};
+use super::six_dof::{Candidate, first_feasible};
 use super::{Feature, GraspPlan, GraspPlanner, PlanError, PlanInput};
 use crate::geometry::Vector3;
-use crate::perception::stages::box_centre_point;
+use crate::perception::crops::crop_points;
 use crate::robot::grip::top_down;
 use crate::robot::{Arm, DampedLeastSquares, opening_range};
 use crate::sim::TABLE;
+use std::collections::HashMap;
 
-/// The grip site goes this far below the visible surface at the box centre, so that the pads
-/// close around what is seen there (metres).
-pub const BELOW_SURFACE_M: f64 = 0.015;
-/// And never lower than this above the table.
+/// Clustering voxel: points in touching voxels of this size are one object, metres.
+pub const CLUSTER_VOXEL_M: f64 = 0.01;
+/// A cluster needs this many points to be grasped.
+pub const MIN_CLUSTER_POINTS: usize = 30;
+/// Candidate centres lie on a grid of this pitch over the cluster, metres.
+pub const CENTRE_PITCH_M: f64 = 0.01;
+/// Yaws tried at each centre (over half a turn: a parallel gripper is symmetric).
+pub const YAWS: usize = 8;
+/// The grip site goes this far below the highest point of the centre's cell (the pads' centre
+/// a little under the surface it closes on), metres…
+pub const BELOW_TOP_M: f64 = 0.008;
+/// …but never lower than this above the table.
 pub const MIN_HEIGHT_M: f64 = 0.02;
+/// Leans of the approach across the closing line tried for each centre and yaw, radians
+/// (straight down first).
+pub const TILTS: [f64; 5] = [0.0, 0.25, -0.25, 0.45, -0.45];
+/// Half the pads' width across the closing line (the 1.7 cm fingers), metres.
+pub const PAD_HALF_WIDTH_M: f64 = 0.0085;
+/// Half the height of the band the pads close on, metres.
+pub const PAD_HALF_HEIGHT_M: f64 = 0.0125;
+/// The closing region is judged in bins of this length along the closing line, metres.
+pub const FILL_BIN_M: f64 = 0.004;
+/// Candidates, best first, given to the motion checks.
+pub const CANDIDATES_CHECKED: usize = 60;
 
-/// The 2D top-down baseline.
+/// The fair INGRESS-style planner.
 #[derive(Clone, Debug, Default)]
 pub struct IngressPlanner {
     solver: DampedLeastSquares,
@@ -25,41 +50,218 @@ pub struct IngressPlanner {
 impl GraspPlanner for IngressPlanner {
     fn plan(&self, input: &PlanInput) -> Result<GraspPlan, PlanError> {
         let obs = input.observation;
-        let bbox = &input.grounding.bbox;
-        let centre = box_centre_point(obs, bbox).ok_or(PlanError::MissingInput {
-            planner: "INGRESS-style",
-            what: "depth inside the box centre",
-        })?;
-        let depth = obs.camera.to_camera(&centre.into()).z;
-        let (w, h) = ((bbox.x1 - bbox.x0) as f64, (bbox.y1 - bbox.y0) as f64);
-        let short_px = w.min(h);
-        let width_m = short_px * depth / obs.intrinsics.fx;
-        let arm = if opening_range(Arm::Left).fits(width_m) {
-            Arm::Left
-        } else {
-            Arm::Right
-        };
-        // The short image axis, as a direction on the table.
-        let (du, dv) = if w <= h { (1.0, 0.0) } else { (0.0, 1.0) };
-        let k = &obs.intrinsics;
-        let a = obs.camera.to_world(&k.unproject(k.cx, k.cy, depth)).coords;
-        let b = obs
-            .camera
-            .to_world(&k.unproject(k.cx + du * 10.0, k.cy + dv * 10.0, depth))
-            .coords;
-        let across = Vector3::new(b.x - a.x, b.y - a.y, 0.0);
-        let yaw = (-across.x).atan2(across.y);
-        let z = (centre.z - BELOW_SURFACE_M).max(TABLE.top_z + MIN_HEIGHT_M);
-        let candidate = Candidate {
-            feature: Feature::Centre,
-            arm,
-            grasp: top_down(Vector3::new(centre.x, centre.y, z), yaw),
-            opening: opening_range(arm).max,
-        };
-        plan_motion(&self.solver, &candidate).map_err(|why| PlanError::NoCandidate {
-            tried: 1,
-            unreachable: true,
-            reasons: format!("top-down at the box centre ({arm:?} arm): {why}"),
+        let in_box: Vec<Vector3> =
+            crop_points(&obs.intrinsics, obs.depth_m, input.grounding.bbox, None)
+                .iter()
+                .map(|p| obs.camera.to_world(p).coords)
+                .filter(|p| p.z > TABLE.top_z + TABLE_BAND_M)
+                .collect();
+        let cluster = largest_cluster(&in_box);
+        if cluster.len() < MIN_CLUSTER_POINTS {
+            return Err(PlanError::MissingInput {
+                planner: "INGRESS-style",
+                what: "a cluster of depth points above the table in the box",
+            });
+        }
+        let mut scored: Vec<(f64, Candidate)> = Vec::new();
+        for centre in surface_centres(&cluster) {
+            for k in 0..YAWS {
+                let yaw = std::f64::consts::PI * k as f64 / YAWS as f64;
+                scored.extend(antipodal(&cluster, &centre, yaw));
+            }
+        }
+        if scored.is_empty() {
+            return Err(PlanError::NoFit(
+                "no closing line on the cluster fits either gripper".into(),
+            ));
+        }
+        // Best fill first; ties keep the grid's order, so the choice is deterministic.
+        scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let candidates: Vec<Candidate> = scored
+            .into_iter()
+            .take(CANDIDATES_CHECKED)
+            .map(|(_, c)| c)
+            .collect();
+        // The table's plane is a fixed part of the cell: points within the band above it are it.
+        let cloud = obstacle_cloud(obs, None);
+        first_feasible(&self.solver, &candidates, &cloud)
+    }
+}
+
+type Voxel = (i64, i64, i64);
+
+fn voxel(p: &Vector3, size: f64) -> Voxel {
+    (
+        (p.x / size).floor() as i64,
+        (p.y / size).floor() as i64,
+        (p.z / size).floor() as i64,
+    )
+}
+
+/// The points of the largest group of touching voxels (26-neighbourhood).
+fn largest_cluster(points: &[Vector3]) -> Vec<Vector3> {
+    let mut cells: HashMap<Voxel, Vec<usize>> = HashMap::new();
+    for (i, p) in points.iter().enumerate() {
+        cells.entry(voxel(p, CLUSTER_VOXEL_M)).or_default().push(i);
+    }
+    let mut keys: Vec<Voxel> = cells.keys().copied().collect();
+    keys.sort();
+    let mut label: HashMap<Voxel, usize> = HashMap::new();
+    let mut sizes: Vec<usize> = Vec::new();
+    for start in keys {
+        if label.contains_key(&start) {
+            continue;
+        }
+        let id = sizes.len();
+        let mut size = 0;
+        let mut stack = vec![start];
+        label.insert(start, id);
+        while let Some(v) = stack.pop() {
+            size += cells[&v].len();
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for dz in -1..=1 {
+                        let n = (v.0 + dx, v.1 + dy, v.2 + dz);
+                        if cells.contains_key(&n) && !label.contains_key(&n) {
+                            label.insert(n, id);
+                            stack.push(n);
+                        }
+                    }
+                }
+            }
+        }
+        sizes.push(size);
+    }
+    let Some(best) = (0..sizes.len()).max_by_key(|&i| (sizes[i], usize::MAX - i)) else {
+        return Vec::new();
+    };
+    points
+        .iter()
+        .filter(|p| label[&voxel(p, CLUSTER_VOXEL_M)] == best)
+        .copied()
+        .collect()
+}
+
+/// One candidate centre per cell of a [`CENTRE_PITCH_M`] grid over the cluster seen from above:
+/// the cell's centre at the height of its highest point, in the grid's order.
+fn surface_centres(cluster: &[Vector3]) -> Vec<Vector3> {
+    let mut top: HashMap<(i64, i64), f64> = HashMap::new();
+    for p in cluster {
+        let cell = (
+            (p.x / CENTRE_PITCH_M).floor() as i64,
+            (p.y / CENTRE_PITCH_M).floor() as i64,
+        );
+        let z = top.entry(cell).or_insert(f64::MIN);
+        *z = z.max(p.z);
+    }
+    let mut cells: Vec<((i64, i64), f64)> = top.into_iter().collect();
+    cells.sort_by(|a, b| a.0.cmp(&b.0));
+    cells
+        .into_iter()
+        .map(|((i, j), z)| {
+            Vector3::new(
+                (i as f64 + 0.5) * CENTRE_PITCH_M,
+                (j as f64 + 0.5) * CENTRE_PITCH_M,
+                z,
+            )
         })
+        .collect()
+}
+
+/// A top-down grasp at `centre` closing along `yaw`, scored by how well the cluster fills the
+/// closing region, if the closing line meets points on both sides of the centre and their span
+/// fits a gripper (the narrow left one first).
+fn antipodal(cluster: &[Vector3], centre: &Vector3, yaw: f64) -> Option<(f64, Candidate)> {
+    let closing = Vector3::new(-yaw.sin(), yaw.cos(), 0.0);
+    let across = Vector3::new(yaw.cos(), yaw.sin(), 0.0);
+    let z = (centre.z - BELOW_TOP_M).max(TABLE.top_z + MIN_HEIGHT_M);
+    let grip = Vector3::new(centre.x, centre.y, z);
+    let along: Vec<f64> = cluster
+        .iter()
+        .filter(|p| {
+            let d = *p - grip;
+            d.dot(&across).abs() <= PAD_HALF_WIDTH_M && d.z.abs() <= PAD_HALF_HEIGHT_M
+        })
+        .map(|p| (p - grip).dot(&closing))
+        .collect();
+    [Arm::Left, Arm::Right].into_iter().find_map(|arm| {
+        let range = opening_range(arm);
+        let reach = range.max / 2.0;
+        let between: Vec<f64> = along.iter().copied().filter(|s| s.abs() < reach).collect();
+        let (lo, hi) = between
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(lo, hi), &s| (lo.min(s), hi.max(s)));
+        if between.is_empty() || lo >= 0.0 || hi <= 0.0 || !range.fits(hi - lo) {
+            return None;
+        }
+        // The fingers and pads must come down beside the object, not on it: straight down, or
+        // leaning across the closing line (a wall that curves under its rim needs it; which
+        // way is the collision check's to find, not a model's).
+        let grasp = TILTS.iter().find_map(|&tilt| {
+            let g = top_down(grip, yaw)
+                * nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), tilt);
+            approach_clear(&g, range.max, cluster).is_ok().then_some(g)
+        })?;
+        let bins = ((hi - lo) / FILL_BIN_M).ceil().max(1.0) as usize;
+        let mut filled = vec![false; bins];
+        for s in &between {
+            filled[(((s - lo) / FILL_BIN_M) as usize).min(bins - 1)] = true;
+        }
+        let fill = filled.iter().filter(|&&f| f).count() as f64 / bins as f64;
+        // Centred contacts close without pushing the object aside.
+        let centring = 1.0 - ((hi + lo) / 2.0).abs() / reach;
+        Some((
+            fill * centring,
+            Candidate {
+                feature: Feature::Centre,
+                arm,
+                grasp,
+                opening: range.max,
+            },
+        ))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_largest_cluster_wins_and_apart_points_are_left_out() {
+        let mut points: Vec<Vector3> = (0..50)
+            .map(|i| {
+                Vector3::new(
+                    0.6 + 0.002 * (i % 10) as f64,
+                    0.0,
+                    -0.1 + 0.002 * (i / 10) as f64,
+                )
+            })
+            .collect();
+        points.extend((0..5).map(|i| Vector3::new(0.8, 0.2 + 0.001 * i as f64, -0.1)));
+        let c = largest_cluster(&points);
+        assert_eq!(c.len(), 50);
+        assert!(c.iter().all(|p| p.x < 0.7));
+    }
+
+    #[test]
+    fn a_thin_wall_is_pinched_by_the_narrow_gripper_and_a_wide_gap_by_neither() {
+        // A wall 4 mm thick and 10 cm long along x at y = 0, its top 5.5 cm above the table.
+        let wall: Vec<Vector3> = (0..1000)
+            .map(|i| {
+                Vector3::new(
+                    0.55 + 0.001 * (i % 100) as f64,
+                    -0.002 + 0.001 * ((i / 100) % 5) as f64,
+                    TABLE.top_z + 0.05 + 0.005 * (i / 500) as f64,
+                )
+            })
+            .collect();
+        let top = wall.iter().map(|p| p.z).fold(f64::MIN, f64::max);
+        let centre = Vector3::new(0.60, 0.0, top);
+        // Closing across the wall (along y): yaw 0.
+        let (score, c) = antipodal(&wall, &centre, 0.0).expect("a pinch across the wall");
+        assert_eq!(c.arm, Arm::Left);
+        assert!(score > 0.5, "{score}");
+        // Closing along the wall: its points run past both fingers, wider than any gripper.
+        assert!(antipodal(&wall, &centre, std::f64::consts::FRAC_PI_2).is_none());
     }
 }

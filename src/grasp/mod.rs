@@ -2,18 +2,21 @@
 //! pose and size) into a grasp for one of Baxter's arms, and the execution and judging of it in
 //! MuJoCo.
 //!
-//! - [`GraspPlanner`]: the planner stage; [`SixDofPlanner`] (category-aware, from an estimate)
-//!   and [`IngressPlanner`] (top-down, from a 2D box);
+//! - [`GraspPlanner`]: the planner stage; [`SixDofPlanner`] (category-aware, from an estimate),
+//!   [`IngressPlanner`] (model-free top-down antipodal grasps on the box's point cluster) and
+//!   [`BoxCentrePlanner`] (top-down at the box centre, naive);
 //! - [`clearance`]: the approach checked against the table and the depth cloud;
 //! - [`execute`]: pre-grasp → approach → close → lift → hold, through the actuators only;
 //! - [`judge`]: the success rule of DESIGN.md, in one place.
 
+pub mod box_centre;
 pub mod clearance;
 pub mod execute;
 pub mod ingress;
 pub mod judge;
 pub mod six_dof;
 
+pub use box_centre::BoxCentrePlanner;
 pub use execute::{Execution, execute};
 pub use ingress::IngressPlanner;
 pub use judge::{Failure, LiftJudge};

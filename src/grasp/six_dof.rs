@@ -76,29 +76,39 @@ impl GraspPlanner for SixDofPlanner {
             )));
         }
         let cloud = obstacle_cloud(input.observation, Some(estimate));
-        let mut reasons = Vec::new();
-        let mut unreachable = true;
-        for c in &candidates {
-            match self.check(c, &cloud) {
-                Ok(plan) => return Ok(plan),
-                Err(rejection) => {
-                    unreachable &= matches!(rejection, Rejection::Unreachable(_));
-                    if reasons.len() < REASONS_KEPT {
-                        reasons.push(format!(
-                            "{} ({:?} arm): {rejection}",
-                            c.feature.name(),
-                            c.arm
-                        ));
-                    }
+        first_feasible(&self.solver, &candidates, &cloud)
+    }
+}
+
+/// The plan of the first of `candidates` (in preference order) whose approach, motion and
+/// path are clear of `cloud` and solve by IK; else why none is, with the first few reasons.
+pub fn first_feasible(
+    solver: &dyn IkSolver,
+    candidates: &[Candidate],
+    cloud: &[Vector3],
+) -> Result<GraspPlan, PlanError> {
+    let mut reasons = Vec::new();
+    let mut unreachable = true;
+    for c in candidates {
+        match checked_plan(solver, c, cloud) {
+            Ok(plan) => return Ok(plan),
+            Err(rejection) => {
+                unreachable &= matches!(rejection, Rejection::Unreachable(_));
+                if reasons.len() < REASONS_KEPT {
+                    reasons.push(format!(
+                        "{} ({:?} arm): {rejection}",
+                        c.feature.name(),
+                        c.arm
+                    ));
                 }
             }
         }
-        Err(PlanError::NoCandidate {
-            tried: candidates.len(),
-            unreachable,
-            reasons: reasons.join("; "),
-        })
     }
+    Err(PlanError::NoCandidate {
+        tried: candidates.len(),
+        unreachable,
+        reasons: reasons.join("; "),
+    })
 }
 
 /// Why a candidate was not taken.
@@ -122,32 +132,35 @@ pub struct MotionError {
     pub why: String,
 }
 
-impl SixDofPlanner {
-    /// Makes the plan for candidate `c`, or says why not.
-    fn check(&self, c: &Candidate, cloud: &[Vector3]) -> Result<GraspPlan, Rejection> {
-        let pre = backed_off(&c.grasp, PRE_GRASP_M);
-        approach_clear(&c.grasp, c.opening, cloud)
-            .and_then(|()| sweep_clear(&raised(&pre), &pre, c.opening, cloud))
-            .map_err(|b| {
-                let why = match b {
-                    Blocked::Table => "the fingers would hit the table".to_string(),
-                    Blocked::Points { at_m } => {
-                        format!(
-                            "something is in the way {:.0} cm before the grasp",
-                            at_m * 100.0
-                        )
-                    }
-                };
-                Rejection::Blocked(why)
-            })?;
-        let plan = plan_motion(&self.solver, c)?;
-        let chain = ArmChain::baxter(c.arm);
-        let motion: Vec<ArmJoints> = std::iter::once(home(c.arm))
-            .chain(plan.descent.iter().copied())
-            .collect();
-        arm_path_clear(&chain, &motion, c.opening, cloud).map_err(Rejection::Blocked)?;
-        Ok(plan)
-    }
+/// The plan for candidate `c`, or why not: the approach and the descent swept clear, the motion
+/// solved, and the arm's whole path from home clear.
+fn checked_plan(
+    solver: &dyn IkSolver,
+    c: &Candidate,
+    cloud: &[Vector3],
+) -> Result<GraspPlan, Rejection> {
+    let pre = backed_off(&c.grasp, PRE_GRASP_M);
+    approach_clear(&c.grasp, c.opening, cloud)
+        .and_then(|()| sweep_clear(&raised(&pre), &pre, c.opening, cloud))
+        .map_err(|b| {
+            let why = match b {
+                Blocked::Table => "the fingers would hit the table".to_string(),
+                Blocked::Points { at_m } => {
+                    format!(
+                        "something is in the way {:.0} cm before the grasp",
+                        at_m * 100.0
+                    )
+                }
+            };
+            Rejection::Blocked(why)
+        })?;
+    let plan = plan_motion(solver, c)?;
+    let chain = ArmChain::baxter(c.arm);
+    let motion: Vec<ArmJoints> = std::iter::once(home(c.arm))
+        .chain(plan.descent.iter().copied())
+        .collect();
+    arm_path_clear(&chain, &motion, c.opening, cloud).map_err(Rejection::Blocked)?;
+    Ok(plan)
 }
 
 /// `pose` raised by [`ABOVE_M`].

@@ -29,8 +29,10 @@ pub enum PoseChoice {
 pub enum PlannerChoice {
     /// Category-aware 6-DoF grasps from the estimate.
     SixDof,
-    /// Top-down at the 2D box centre.
+    /// INGRESS-style: model-free top-down antipodal grasps on the 2D box's point cluster.
     Ingress,
+    /// Top-down at the 2D box centre, unchecked (naive).
+    BoxCentre,
 }
 
 /// A method's stages: one choice each (DESIGN.md's method matrix).
@@ -130,7 +132,8 @@ pub fn parse_composition(spec: &str) -> Result<Composition, ComposeError> {
         None if pose == PoseChoice::None => PlannerChoice::Ingress,
         None | Some("six-dof") => PlannerChoice::SixDof,
         Some("ingress") => PlannerChoice::Ingress,
-        Some(v) => return Err(unknown("planner", v, "six-dof or ingress")),
+        Some("box-centre") => PlannerChoice::BoxCentre,
+        Some(v) => return Err(unknown("planner", v, "six-dof, ingress or box-centre")),
     };
     let composition = Composition {
         grounding,
@@ -183,6 +186,7 @@ impl fmt::Display for Composition {
         let planner = match self.planner {
             PlannerChoice::SixDof => "six-dof",
             PlannerChoice::Ingress => "ingress",
+            PlannerChoice::BoxCentre => "box-centre",
         };
         write!(
             f,

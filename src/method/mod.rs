@@ -27,7 +27,7 @@ pub struct Method {
 }
 
 /// The named methods, in table order: name, composition (the `--compose` syntax), summary.
-pub const NAMED_METHODS: [(&str, &str, &str); 3] = [
+pub const NAMED_METHODS: [(&str, &str, &str); 4] = [
     (
         "oracle",
         "grounding=oracle,crop=mask,pose=oracle,planner=six-dof",
@@ -36,7 +36,12 @@ pub const NAMED_METHODS: [(&str, &str, &str); 3] = [
     (
         "ingress-oracle",
         "grounding=oracle,crop=bbox,pose=none,planner=ingress",
-        "ground-truth 2D box → the INGRESS-style top-down planner",
+        "ground-truth 2D box → the INGRESS-style planner (the box's point cluster, top-down antipodal grasps)",
+    ),
+    (
+        "box-centre-oracle",
+        "grounding=oracle,crop=bbox,pose=none,planner=box-centre",
+        "ground-truth 2D box → top-down at the box centre (naive)",
     ),
     (
         "oracle-grounding",

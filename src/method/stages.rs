@@ -3,7 +3,8 @@
 
 use super::composition::{Composition, GroundingChoice, PlannerChoice, PoseChoice};
 use crate::grasp::{
-    Failure, GraspPlan, GraspPlanner, IngressPlanner, PlanError, PlanInput, SixDofPlanner,
+    BoxCentrePlanner, Failure, GraspPlan, GraspPlanner, IngressPlanner, PlanError, PlanInput,
+    SixDofPlanner,
 };
 use crate::perception::onnx::ModelError;
 use crate::perception::oracle::{TruthGrounder, TruthPose};
@@ -71,6 +72,7 @@ impl Stages {
         let planner: Box<dyn GraspPlanner> = match composition.planner {
             PlannerChoice::SixDof => Box::new(SixDofPlanner::default()),
             PlannerChoice::Ingress => Box::new(IngressPlanner::default()),
+            PlannerChoice::BoxCentre => Box::new(BoxCentrePlanner::default()),
         };
         Ok(Stages {
             grounding,

@@ -155,7 +155,7 @@ fn surface_centres(cluster: &[Vector3]) -> Vec<Vector3> {
         *z = z.max(p.z);
     }
     let mut cells: Vec<((i64, i64), f64)> = top.into_iter().collect();
-    cells.sort_by(|a, b| a.0.cmp(&b.0));
+    cells.sort_by_key(|c| c.0);
     cells
         .into_iter()
         .map(|((i, j), z)| {

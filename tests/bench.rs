@@ -140,3 +140,32 @@ fn a_fresh_scene_seed_gives_the_same_scenes_and_results_twice() {
     let scene: serde_json::Value = serde_json::from_slice(&scene_a).unwrap();
     assert_eq!(scene["seed"], 501, "scene 1 of master seed 5");
 }
+
+#[test]
+fn a_grasp_whose_direct_transit_hits_a_neighbour_is_routed_clear() {
+    // Scene 6 of master seed 31: the oracle's preferred rim grasp of the bowl o3 came down from
+    // home with its open fingers through the mug o2 (recorded as `transit: touched object o2`)
+    // before the transit was checked with the fingers.
+    let library = Library::load(&Library::default_dir()).unwrap();
+    let scene = langgrasp::scene::generate_scene(
+        langgrasp::scene::scene_seed(31, 6),
+        &library,
+        &Library::default_dir(),
+    )
+    .unwrap();
+    let dir = std::env::temp_dir().join(format!("langgrasp-transit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("scene_06.json"),
+        serde_json::to_string_pretty(&scene).unwrap(),
+    )
+    .unwrap();
+    let mut o = options(&dir, "transit", 1);
+    o.methods = vec![langgrasp::method::method("oracle").unwrap()];
+    let episodes = run_bench(&o, &|| {}).unwrap().episodes;
+    let bowl: Vec<_> = episodes.iter().filter(|e| e.target == "o3").collect();
+    assert!(!bowl.is_empty());
+    for e in bowl {
+        assert!(e.grasped, "{}: {:?} {}", e.instruction, e.failure, e.detail);
+    }
+}

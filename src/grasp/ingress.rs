@@ -50,6 +50,7 @@ pub struct IngressPlanner {
 impl GraspPlanner for IngressPlanner {
     fn plan(&self, input: &PlanInput) -> Result<GraspPlan, PlanError> {
         let obs = input.observation;
+        // The table's plane is a fixed part of the cell: points within the band above it are it.
         let in_box: Vec<Vector3> =
             crop_points(&obs.intrinsics, obs.depth_m, input.grounding.bbox, None)
                 .iter()
@@ -82,7 +83,6 @@ impl GraspPlanner for IngressPlanner {
             .take(CANDIDATES_CHECKED)
             .map(|(_, c)| c)
             .collect();
-        // The table's plane is a fixed part of the cell: points within the band above it are it.
         let cloud = obstacle_cloud(obs, None);
         first_feasible(&self.solver, &candidates, &cloud)
     }

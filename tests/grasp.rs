@@ -6,17 +6,23 @@ use langgrasp::grasp::six_dof::candidates;
 use langgrasp::grasp::{GraspPlanner, IngressPlanner, PlanInput, SixDofPlanner, execute};
 use langgrasp::objects::{Library, ObjectRecord, upright_pose};
 use langgrasp::perception::stages::{Estimate, Grounding, Observation};
+use langgrasp::scene::SceneWorld;
 use langgrasp::scene::world::assemble;
-use langgrasp::sim::{Appearance, Camera, CameraRig, DepthSensor, RenderQuality, TABLE};
+use langgrasp::sim::{Appearance, Camera, CameraRig, DepthSensor, Observed, RenderQuality, TABLE};
 
-/// Places library object `id` alone on the table at (x, y, yaw), plans with the true pose and
-/// runs the plan; returns the feature grasped.
-fn lift_alone(id: &str, x: f64, y: f64, yaw: f64) -> &'static str {
+/// Library object `id` alone on the table at (x, y, yaw), settled, and the camera's look at it:
+/// the world, the look, the object's record and its true grounding (visible mask and box).
+fn alone_on_table(
+    id: &str,
+    x: f64,
+    y: f64,
+    yaw: f64,
+) -> (SceneWorld, Observed, ObjectRecord, Grounding) {
     let dir = Library::default_dir();
     let library = Library::load(&dir).unwrap();
-    let record: &ObjectRecord = library.get(id, &dir).unwrap();
-    let pose = upright_pose(record, x, y, TABLE.top_z + 0.001, yaw);
-    let objects = vec![("o1".to_string(), record, pose)];
+    let record: ObjectRecord = library.get(id, &dir).unwrap().clone();
+    let pose = upright_pose(&record, x, y, TABLE.top_z + 0.001, yaw);
+    let objects = vec![("o1".to_string(), &record, pose)];
     let mut sw = assemble(
         &dir,
         &objects,
@@ -37,13 +43,20 @@ fn lift_alone(id: &str, x: f64, y: f64, yaw: f64) -> &'static str {
         .iter()
         .map(|&b| b as usize == body)
         .collect();
-    let obs = Observation::new(&observed.percept, "");
     let grounding = Grounding {
-        bbox: PixelRect::of_mask(&mask, &obs.intrinsics).unwrap(),
+        bbox: PixelRect::of_mask(&mask, &observed.percept.intrinsics).unwrap(),
         mask: Some(mask),
         category: record.category,
         score: 1.0,
     };
+    (sw, observed, record, grounding)
+}
+
+/// Places library object `id` alone on the table at (x, y, yaw), plans with the true pose and
+/// runs the plan; returns the feature grasped.
+fn lift_alone(id: &str, x: f64, y: f64, yaw: f64) -> &'static str {
+    let (mut sw, observed, record, grounding) = alone_on_table(id, x, y, yaw);
+    let obs = Observation::new(&observed.percept, "");
     let estimate = Estimate {
         category: record.category,
         pose: sw.object_pose(0),
@@ -85,40 +98,11 @@ fn mug_rim_grasp_lifts_mug() {
 }
 
 /// Places library object `id` alone on the table and plans with the INGRESS-style planner from
-/// its true 2D box only; runs the plan.
+/// its true 2D box only (no mask, no category use, no pose); runs the plan.
 fn lift_alone_from_its_box(id: &str, x: f64, y: f64, yaw: f64) {
-    let dir = Library::default_dir();
-    let library = Library::load(&dir).unwrap();
-    let record: &ObjectRecord = library.get(id, &dir).unwrap();
-    let pose = upright_pose(record, x, y, TABLE.top_z + 0.001, yaw);
-    let objects = vec![("o1".to_string(), record, pose)];
-    let mut sw = assemble(
-        &dir,
-        &objects,
-        CameraRig::d415_on_base(),
-        Appearance::default(),
-        RenderQuality::default(),
-    )
-    .unwrap();
-    sw.world.step(250).unwrap();
-    let observed = Camera::new(&sw.world, DepthSensor::d415(1))
-        .unwrap()
-        .observe(&mut sw.world)
-        .unwrap();
-    let body = sw.bodies[0].1;
-    let mask: Vec<bool> = observed
-        .truth
-        .instance
-        .iter()
-        .map(|&b| b as usize == body)
-        .collect();
+    let (mut sw, observed, _, mut grounding) = alone_on_table(id, x, y, yaw);
+    grounding.mask = None;
     let obs = Observation::new(&observed.percept, "");
-    let grounding = Grounding {
-        bbox: PixelRect::of_mask(&mask, &obs.intrinsics).unwrap(),
-        mask: None,
-        category: record.category,
-        score: 1.0,
-    };
     let input = PlanInput {
         observation: &obs,
         grounding: &grounding,

@@ -152,7 +152,7 @@ pub fn run_episode(
         plan_ms,
     };
     EpisodeOutcome {
-        record: measure(scene, &happened),
+        record: happened.measure(scene),
         grasp: happened.outputs.plan.as_ref().ok().map(|p| p.grasp),
         top_of_lift: happened.executed.ok().and_then(|(run, _)| run.top_of_lift),
     }
@@ -171,75 +171,79 @@ struct Happened<'a> {
     plan_ms: f64,
 }
 
-/// Every metric of the episode, in one place after the stages (DESIGN.md's definitions).
-fn measure(scene: &SceneRun, happened: &Happened) -> EpisodeRecord {
-    let Happened {
-        instruction,
-        method,
-        target,
-        outputs,
-        executed,
-        plan_ms,
-    } = happened;
-    let (target, plan_ms) = (*target, *plan_ms);
-    let episode_truth = scene.truth(target);
-    let truth = episode_truth.target;
-    let grounding = outputs.grounding.as_ref();
-    let chosen = grounding.and_then(|g| chosen_object(scene, g));
-    let target_mask = episode_truth.target_mask();
-    let hit = grounding
-        .and_then(|g| g.mask.as_ref())
-        .is_some_and(|m| metrics::mask_iou(m, &target_mask) >= metrics::GROUNDING_IOU);
-    let obs = Observation::new(&scene.observed.percept, &instruction.text);
-    let point: Option<Vector3> = if outputs.three_d {
-        outputs.estimate.as_ref().map(|e| e.centre())
-    } else {
-        grounding.and_then(|g| box_centre_point(&obs, &g.bbox))
-    };
-    // Without a grounding there is no hit; without an estimate a 3D method has no point.
-    let localized = metrics::localized(hit, point.as_ref(), &truth.pose, &truth.size);
-    let symmetry = metrics::symmetry_of(truth.category, scene.handle_visible[target]);
-    let (failure, detail) = match executed {
-        Err(f) => (Some(f.failure), f.detail.clone()),
-        Ok((run, _)) => match run.failure {
-            None => (None, String::new()),
-            Some(_) if chosen != Some(target) => (Some(Failure::WrongObject), run.detail.clone()),
-            Some(f) => (Some(f), run.detail.clone()),
-        },
-    };
-    let plan = outputs.plan.as_ref().ok();
-    EpisodeRecord {
-        scene: scene.name.clone(),
-        instruction: instruction.id.clone(),
-        kind: instruction.kind,
-        text: instruction.text.clone(),
-        target: instruction.target.clone(),
-        category: truth.category,
-        method: method.to_string(),
-        chosen: chosen.map(|i| scene.scene.objects[i].id.clone()),
-        localized,
-        grasped: executed
-            .as_ref()
-            .is_ok_and(|(run, _)| run.failure.is_none()),
-        failure,
-        detail,
-        arm: plan.map(|p| p.arm),
-        feature: plan.map(|p| p.feature),
-        position_error_cm: outputs
-            .estimate
-            .as_ref()
-            .map(|e| metrics::translation_error_cm(&e.pose, &truth.pose)),
-        rotation_error_deg: outputs
-            .estimate
-            .as_ref()
-            .map(|e| metrics::rotation_error_deg(symmetry, &e.pose, &truth.pose)),
-        plan_ms,
-        physics_ms: match executed {
-            Ok((run, false)) => run.physics.as_secs_f64() * 1e3,
-            _ => 0.0,
-        },
-        render_ms: scene.render_ms,
-        simulated_s: executed.as_ref().map_or(0.0, |(run, _)| run.simulated_s),
+impl Happened<'_> {
+    /// Every metric of the episode, in one place after the stages (DESIGN.md's definitions).
+    fn measure(&self, scene: &SceneRun) -> EpisodeRecord {
+        let Happened {
+            instruction,
+            method,
+            target,
+            outputs,
+            executed,
+            plan_ms,
+        } = self;
+        let (target, plan_ms) = (*target, *plan_ms);
+        let episode_truth = scene.truth(target);
+        let truth = episode_truth.target;
+        let grounding = outputs.grounding.as_ref();
+        let chosen = grounding.and_then(|g| chosen_object(scene, g));
+        let target_mask = episode_truth.target_mask();
+        let hit = grounding
+            .and_then(|g| g.mask.as_ref())
+            .is_some_and(|m| metrics::mask_iou(m, &target_mask) >= metrics::GROUNDING_IOU);
+        let obs = Observation::new(&scene.observed.percept, &instruction.text);
+        let point: Option<Vector3> = if outputs.three_d {
+            outputs.estimate.as_ref().map(|e| e.centre())
+        } else {
+            grounding.and_then(|g| box_centre_point(&obs, &g.bbox))
+        };
+        // Without a grounding there is no hit; without an estimate a 3D method has no point.
+        let localized = metrics::localized(hit, point.as_ref(), &truth.pose, &truth.size);
+        let symmetry = metrics::symmetry_of(truth.category, scene.handle_visible[target]);
+        let (failure, detail) = match executed {
+            Err(f) => (Some(f.failure), f.detail.clone()),
+            Ok((run, _)) => match run.failure {
+                None => (None, String::new()),
+                Some(_) if chosen != Some(target) => {
+                    (Some(Failure::WrongObject), run.detail.clone())
+                }
+                Some(f) => (Some(f), run.detail.clone()),
+            },
+        };
+        let plan = outputs.plan.as_ref().ok();
+        EpisodeRecord {
+            scene: scene.name.clone(),
+            instruction: instruction.id.clone(),
+            kind: instruction.kind,
+            text: instruction.text.clone(),
+            target: instruction.target.clone(),
+            category: truth.category,
+            method: method.to_string(),
+            chosen: chosen.map(|i| scene.scene.objects[i].id.clone()),
+            localized,
+            grasped: executed
+                .as_ref()
+                .is_ok_and(|(run, _)| run.failure.is_none()),
+            failure,
+            detail,
+            arm: plan.map(|p| p.arm),
+            feature: plan.map(|p| p.feature),
+            position_error_cm: outputs
+                .estimate
+                .as_ref()
+                .map(|e| metrics::translation_error_cm(&e.pose, &truth.pose)),
+            rotation_error_deg: outputs
+                .estimate
+                .as_ref()
+                .map(|e| metrics::rotation_error_deg(symmetry, &e.pose, &truth.pose)),
+            plan_ms,
+            physics_ms: match executed {
+                Ok((run, false)) => run.physics.as_secs_f64() * 1e3,
+                _ => 0.0,
+            },
+            render_ms: scene.render_ms,
+            simulated_s: executed.as_ref().map_or(0.0, |(run, _)| run.simulated_s),
+        }
     }
 }
 

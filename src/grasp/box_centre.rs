@@ -4,7 +4,7 @@
 //! planner is [`super::ingress`].
 
 use super::six_dof::{Candidate, plan_motion};
-use super::{Feature, GraspPlan, GraspPlanner, PlanError, PlanInput};
+use super::{Feature, GraspPlan, GraspPlanner, MIN_GRIP_HEIGHT_M, PlanError, PlanInput};
 use crate::geometry::Vector3;
 use crate::perception::stages::box_centre_point;
 use crate::robot::grip::top_down;
@@ -14,8 +14,6 @@ use crate::sim::TABLE;
 /// The grip site goes this far below the visible surface at the box centre, so that the pads
 /// close around what is seen there (metres).
 pub const BELOW_SURFACE_M: f64 = 0.015;
-/// And never lower than this above the table.
-pub const MIN_HEIGHT_M: f64 = 0.02;
 
 /// The box-centre top-down baseline.
 #[derive(Clone, Debug, Default)]
@@ -50,7 +48,7 @@ impl GraspPlanner for BoxCentrePlanner {
             .coords;
         let across = Vector3::new(b.x - a.x, b.y - a.y, 0.0);
         let yaw = (-across.x).atan2(across.y);
-        let z = (centre.z - BELOW_SURFACE_M).max(TABLE.top_z + MIN_HEIGHT_M);
+        let z = (centre.z - BELOW_SURFACE_M).max(TABLE.top_z + MIN_GRIP_HEIGHT_M);
         let candidate = Candidate {
             feature: Feature::Centre,
             arm,

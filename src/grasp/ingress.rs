@@ -8,7 +8,7 @@
 
 use super::clearance::{TABLE_BAND_M, approach_clear, obstacle_cloud};
 use super::six_dof::{Candidate, first_feasible};
-use super::{Feature, GraspPlan, GraspPlanner, PlanError, PlanInput};
+use super::{Feature, GraspPlan, GraspPlanner, MIN_GRIP_HEIGHT_M, PlanError, PlanInput};
 use crate::geometry::Vector3;
 use crate::perception::crops::crop_points;
 use crate::robot::grip::top_down;
@@ -25,10 +25,9 @@ pub const CENTRE_PITCH_M: f64 = 0.01;
 /// Yaws tried at each centre (over half a turn: a parallel gripper is symmetric).
 pub const YAWS: usize = 8;
 /// The grip site goes this far below the highest point of the centre's cell (the pads' centre
-/// a little under the surface it closes on), metres…
+/// a little under the surface it closes on; never lower than [`MIN_GRIP_HEIGHT_M`] above the
+/// table), metres.
 pub const BELOW_TOP_M: f64 = 0.008;
-/// …but never lower than this above the table.
-pub const MIN_HEIGHT_M: f64 = 0.02;
 /// Leans of the approach across the closing line tried for each centre and yaw, radians
 /// (straight down first).
 pub const TILTS: [f64; 5] = [0.0, 0.25, -0.25, 0.45, -0.45];
@@ -174,7 +173,7 @@ fn surface_centres(cluster: &[Vector3]) -> Vec<Vector3> {
 fn antipodal(cluster: &[Vector3], centre: &Vector3, yaw: f64) -> Option<(f64, Candidate)> {
     let closing = Vector3::new(-yaw.sin(), yaw.cos(), 0.0);
     let across = Vector3::new(yaw.cos(), yaw.sin(), 0.0);
-    let z = (centre.z - BELOW_TOP_M).max(TABLE.top_z + MIN_HEIGHT_M);
+    let z = (centre.z - BELOW_TOP_M).max(TABLE.top_z + MIN_GRIP_HEIGHT_M);
     let grip = Vector3::new(centre.x, centre.y, z);
     let along: Vec<f64> = cluster
         .iter()

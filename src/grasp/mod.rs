@@ -30,6 +30,8 @@ use crate::robot::{Arm, ArmJoints};
 pub const PRE_GRASP_M: f64 = 0.10;
 /// The lift after closing, metres (DESIGN.md: the judge wants 10 cm of it held).
 pub const LIFT_M: f64 = 0.15;
+/// A top-down grip site never goes lower than this above the table (the 2D planners), metres.
+pub const MIN_GRIP_HEIGHT_M: f64 = 0.02;
 /// The arm comes from home to this far above the pre-grasp, then descends straight to it.
 pub const ABOVE_M: f64 = 0.15;
 

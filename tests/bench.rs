@@ -141,31 +141,53 @@ fn a_fresh_scene_seed_gives_the_same_scenes_and_results_twice() {
     assert_eq!(scene["seed"], 501, "scene 1 of master seed 5");
 }
 
+/// Runs `oracle` on scene `index` of master seed `seed` and asserts that every episode whose
+/// target is `target` ends in a grasp.
+fn oracle_grasps(seed: u64, index: usize, target: &str) {
+    let library = Library::load(&Library::default_dir()).unwrap();
+    let scene = langgrasp::scene::generate_scene(
+        langgrasp::scene::scene_seed(seed, index),
+        &library,
+        &Library::default_dir(),
+    )
+    .unwrap();
+    let name = format!("transit-{seed}-{index}");
+    let dir = std::env::temp_dir().join(format!("langgrasp-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join(format!("scene_{index:02}.json")),
+        serde_json::to_string_pretty(&scene).unwrap(),
+    )
+    .unwrap();
+    let mut o = options(&dir, &name, 1);
+    o.methods = vec![langgrasp::method::method("oracle").unwrap()];
+    let episodes = run_bench(&o, &|| {}).unwrap().episodes;
+    let targeted: Vec<_> = episodes.iter().filter(|e| e.target == target).collect();
+    assert!(!targeted.is_empty());
+    for e in targeted {
+        assert!(e.grasped, "{}: {:?} {}", e.instruction, e.failure, e.detail);
+    }
+}
+
 #[test]
 fn a_grasp_whose_direct_transit_hits_a_neighbour_is_routed_clear() {
     // Scene 6 of master seed 31: the oracle's preferred rim grasp of the bowl o3 came down from
     // home with its open fingers through the mug o2 (recorded as `transit: touched object o2`)
     // before the transit was checked with the fingers.
-    let library = Library::load(&Library::default_dir()).unwrap();
-    let scene = langgrasp::scene::generate_scene(
-        langgrasp::scene::scene_seed(31, 6),
-        &library,
-        &Library::default_dir(),
-    )
-    .unwrap();
-    let dir = std::env::temp_dir().join(format!("langgrasp-transit-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(
-        dir.join("scene_06.json"),
-        serde_json::to_string_pretty(&scene).unwrap(),
-    )
-    .unwrap();
-    let mut o = options(&dir, "transit", 1);
-    o.methods = vec![langgrasp::method::method("oracle").unwrap()];
-    let episodes = run_bench(&o, &|| {}).unwrap().episodes;
-    let bowl: Vec<_> = episodes.iter().filter(|e| e.target == "o3").collect();
-    assert!(!bowl.is_empty());
-    for e in bowl {
-        assert!(e.grasped, "{}: {:?} {}", e.instruction, e.failure, e.detail);
-    }
+    oracle_grasps(31, 6, "o3");
+}
+
+#[test]
+fn the_transit_goes_over_a_glass_bottle_that_the_depth_camera_cannot_see() {
+    // Scene 2 of master seed 7: the right arm's direct path from home to the purple bottle o1
+    // swept through the glass bottle o5, which leaves no depth (`transit: touched object o5`).
+    oracle_grasps(7, 2, "o1");
+}
+
+#[test]
+fn the_transit_is_checked_against_the_target_too() {
+    // Committed scene 6 (seed 202206): rising above home first, the right arm swung through
+    // the white bottle o5 it was sent for and knocked it over while the transit was checked
+    // only against the other objects' points.
+    oracle_grasps(2022, 6, "o5");
 }

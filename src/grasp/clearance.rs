@@ -42,27 +42,39 @@ fn gripper_boxes(opening: f64) -> [GripBox; 3] {
     ]
 }
 
-/// The depth points that could be in the way: above the table, outside the target's estimated
-/// box, in the world frame.
-pub fn obstacle_cloud(obs: &Observation, target: Option<&Estimate>) -> Vec<Vector3> {
+/// What the depth camera shows of the cell above the table, in the world frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Obstacles {
+    /// Every point but the target's own (outside its estimated box): what the gripper must
+    /// miss on its way in, since it closes on the target.
+    pub others: Vec<Vector3>,
+    /// Every point: what the arm must miss from home to above the pre-grasp, the target
+    /// included (knocking it over on the way is as much a failure as hitting a neighbour).
+    pub all: Vec<Vector3>,
+}
+
+/// The depth points that could be in the way, split by the target's estimated box (with no
+/// target, both sets are every point).
+pub fn obstacle_cloud(obs: &Observation, target: Option<&Estimate>) -> Obstacles {
     let k = &obs.intrinsics;
-    let mut points = Vec::new();
+    let mut all = Vec::new();
     for v in (0..k.height).step_by(CLOUD_STRIDE as usize) {
         for u in (0..k.width).step_by(CLOUD_STRIDE as usize) {
             let Some(p) = backproject_pixel(k, obs.depth_m, u, v) else {
                 continue;
             };
             let p = obs.camera.to_world(&p).coords;
-            if p.z < TABLE.top_z + TABLE_BAND_M {
-                continue;
+            if p.z >= TABLE.top_z + TABLE_BAND_M {
+                all.push(p);
             }
-            if target.is_some_and(|e| inside_box(&e.pose, &e.size, &p, TARGET_MARGIN_M)) {
-                continue;
-            }
-            points.push(p);
         }
     }
-    points
+    let others = all
+        .iter()
+        .copied()
+        .filter(|p| !target.is_some_and(|e| inside_box(&e.pose, &e.size, p, TARGET_MARGIN_M)))
+        .collect();
+    Obstacles { others, all }
 }
 
 /// Why an approach is not clear.

@@ -74,7 +74,13 @@ fn run_phases(
     top: &mut Option<Snapshot>,
 ) -> Result<Early, SimError> {
     let arm = plan.arm;
-    let transit = JointTrajectory::new(vec![home(arm), plan.above], TRANSIT_SPEED, 0.5);
+    let transit = JointTrajectory::new(
+        std::iter::once(home(arm))
+            .chain(plan.transit.iter().copied())
+            .collect(),
+        TRANSIT_SPEED,
+        0.5,
+    );
     let descent = JointTrajectory::new(plan.descent.clone(), APPROACH_SPEED, 0.3);
     let approach = JointTrajectory::new(plan.approach.clone(), APPROACH_SPEED, 0.3);
     let lift = JointTrajectory::new(plan.lift.clone(), APPROACH_SPEED, 0.3);

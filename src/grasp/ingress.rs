@@ -82,8 +82,7 @@ impl GraspPlanner for IngressPlanner {
             .take(CANDIDATES_CHECKED)
             .map(|(_, c)| c)
             .collect();
-        let cloud = obstacle_cloud(obs, None);
-        first_feasible(&self.solver, &candidates, &cloud)
+        first_feasible(&self.solver, &candidates, &obstacle_cloud(obs, None))
     }
 }
 

@@ -34,6 +34,14 @@ pub const LIFT_M: f64 = 0.15;
 pub const MIN_GRIP_HEIGHT_M: f64 = 0.02;
 /// The arm comes from home to this far above the pre-grasp, then descends straight to it.
 pub const ABOVE_M: f64 = 0.15;
+/// The point above the pre-grasp is at least this high above the table top (the tallest
+/// library object is 31 cm), so that the arm comes from home over the objects and only its
+/// straight descent passes near them: the depth camera does not see glass, and a low transit
+/// can hit what no check knows of.
+pub const TRANSIT_HEIGHT_M: f64 = 0.40;
+/// The preferred transit first raises the hand straight above its home place to this height
+/// above the table top, metres.
+pub const OVER_HOME_HEIGHT_M: f64 = 0.45;
 
 /// The part of an object a grasp holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -82,8 +90,8 @@ pub struct GraspPlan {
     pub approach: Vec<ArmJoints>,
     /// Joint path of the straight lift.
     pub lift: Vec<ArmJoints>,
-    /// Joint angles above the pre-grasp that the arm passes through from home.
-    pub above: ArmJoints,
+    /// The joint waypoints from home (not included) to above the pre-grasp (the last).
+    pub transit: Vec<ArmJoints>,
     /// Pad-to-pad opening while approaching, metres.
     pub opening: f64,
 }

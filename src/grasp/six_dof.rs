@@ -3,16 +3,22 @@
 //! handle), ranked by preference and kept only when the gripper fits, IK reaches the
 //! pre-grasp, the straight approach and the lift, and the approach is clear.
 
-use super::clearance::{Blocked, approach_clear, arm_path_clear, obstacle_cloud, sweep_clear};
-use super::{ABOVE_M, Feature, GraspPlan, GraspPlanner, LIFT_M, PRE_GRASP_M, PlanError, PlanInput};
+use super::clearance::{
+    Blocked, Obstacles, approach_clear, arm_path_clear, obstacle_cloud, sweep_clear,
+};
+use super::{
+    ABOVE_M, Feature, GraspPlan, GraspPlanner, LIFT_M, OVER_HOME_HEIGHT_M, PRE_GRASP_M, PlanError,
+    PlanInput, TRANSIT_HEIGHT_M,
+};
 use crate::geometry::{Pose, Vector3};
 use crate::objects::Category;
 use crate::perception::stages::Estimate;
 use crate::robot::grip::{backed_off, grip_pose, side, top_down};
 use crate::robot::{
-    Arm, ArmChain, ArmJoints, DampedLeastSquares, IkSolver, home, opening_range, solve_path,
-    straight_line,
+    Arm, ArmChain, ArmFrame, ArmJoints, DampedLeastSquares, IkSolver, home, opening_range,
+    solve_path, straight_line,
 };
+use crate::sim::TABLE;
 
 /// Category priors for the parts a size estimate cannot show (metres): a bottle's neck…
 pub const NECK_DIAMETER_PRIOR: f64 = 0.026;
@@ -75,22 +81,23 @@ impl GraspPlanner for SixDofPlanner {
                 estimate.size[2] * 100.0
             )));
         }
-        let cloud = obstacle_cloud(input.observation, Some(estimate));
-        first_feasible(&self.solver, &candidates, &cloud)
+        let obstacles = obstacle_cloud(input.observation, Some(estimate));
+        first_feasible(&self.solver, &candidates, &obstacles)
     }
 }
 
 /// The plan of the first of `candidates` (in preference order) whose approach, motion and
-/// path are clear of `cloud` and solve by IK; else why none is, with the first few reasons.
+/// path are clear of `obstacles` and solve by IK; else why none is, with the first few
+/// reasons.
 pub fn first_feasible(
     solver: &dyn IkSolver,
     candidates: &[Candidate],
-    cloud: &[Vector3],
+    obstacles: &Obstacles,
 ) -> Result<GraspPlan, PlanError> {
     let mut reasons = Vec::new();
     let mut unreachable = true;
     for c in candidates {
-        match checked_plan(solver, c, cloud) {
+        match checked_plan(solver, c, obstacles) {
             Ok(plan) => return Ok(plan),
             Err(rejection) => {
                 unreachable &= matches!(rejection, Rejection::Unreachable(_));
@@ -132,16 +139,18 @@ pub struct MotionError {
     pub why: String,
 }
 
-/// The plan for candidate `c`, or why not: the approach and the descent swept clear, the motion
-/// solved, and the arm's whole path from home clear.
+/// The plan for candidate `c`, or why not: the approach and the descent swept clear of what is
+/// not the target, the motion solved, and one of the transit routes from home clear of
+/// everything seen.
 fn checked_plan(
     solver: &dyn IkSolver,
     c: &Candidate,
-    cloud: &[Vector3],
+    obstacles: &Obstacles,
 ) -> Result<GraspPlan, Rejection> {
     let pre = backed_off(&c.grasp, PRE_GRASP_M);
-    approach_clear(&c.grasp, c.opening, cloud)
-        .and_then(|()| sweep_clear(&raised(&pre), &pre, c.opening, cloud))
+    let near = &obstacles.others;
+    approach_clear(&c.grasp, c.opening, near)
+        .and_then(|()| sweep_clear(&raised(&pre), &pre, c.opening, near))
         .map_err(|b| {
             let why = match b {
                 Blocked::Table => "the fingers would hit the table".to_string(),
@@ -154,20 +163,59 @@ fn checked_plan(
             };
             Rejection::Blocked(why)
         })?;
-    let plan = plan_motion(solver, c)?;
+    let mut plan = plan_motion(solver, c)?;
     let chain = ArmChain::baxter(c.arm);
-    let motion: Vec<ArmJoints> = std::iter::once(home(c.arm))
-        .chain(plan.descent.iter().copied())
-        .collect();
-    arm_path_clear(&chain, &motion, c.opening, cloud).map_err(Rejection::Blocked)?;
-    Ok(plan)
+    let mut first_block = None;
+    for route in transit_routes(solver, &chain, &plan.transit) {
+        let motion: Vec<ArmJoints> = std::iter::once(home(c.arm))
+            .chain(route.iter().copied())
+            .chain(plan.descent.iter().copied())
+            .collect();
+        match arm_path_clear(&chain, &motion, c.opening, &obstacles.all) {
+            Ok(()) => {
+                plan.transit = route;
+                return Ok(plan);
+            }
+            Err(why) => {
+                first_block.get_or_insert(why);
+            }
+        }
+    }
+    Err(Rejection::Blocked(first_block.unwrap_or_default()))
 }
 
-/// `pose` raised by [`ABOVE_M`].
+/// `pose` raised by [`ABOVE_M`], and to at least [`TRANSIT_HEIGHT_M`] above the table.
 pub fn raised(pose: &Pose) -> Pose {
     let mut p = *pose;
-    p.translation.vector.z += ABOVE_M;
+    let z = p.translation.vector.z + ABOVE_M;
+    p.translation.vector.z = z.max(TABLE.top_z + TRANSIT_HEIGHT_M);
     p
+}
+
+/// The ways from home to above the pre-grasp (the last of `direct`, which is the plain joint
+/// path), most preferred first: over the top — the hand first rises straight above its home
+/// place to [`OVER_HOME_HEIGHT_M`] — and then direct. The depth camera does not see glass, so
+/// the route that keeps the arm high is tried first even when the direct one looks clear.
+fn transit_routes(
+    solver: &dyn IkSolver,
+    chain: &ArmChain,
+    direct: &[ArmJoints],
+) -> Vec<Vec<ArmJoints>> {
+    let start = home(chain.arm());
+    let mut over = chain.fk(&start, ArmFrame::Grip);
+    let mut routes = Vec::new();
+    if over.translation.vector.z < TABLE.top_z + OVER_HOME_HEIGHT_M {
+        over.translation.vector.z = TABLE.top_z + OVER_HOME_HEIGHT_M;
+        if let Ok(q_over) = solver.solve(chain, &over, &start) {
+            routes.push(
+                std::iter::once(q_over)
+                    .chain(direct.iter().copied())
+                    .collect(),
+            );
+        }
+    }
+    routes.push(direct.to_vec());
+    routes
 }
 
 fn leg<E: std::fmt::Display>(leg: &'static str) -> impl Fn(E) -> MotionError {
@@ -190,6 +238,7 @@ pub fn plan_motion(solver: &dyn IkSolver, c: &Candidate) -> Result<GraspPlan, Mo
     let q_above = solver
         .solve(&chain, &above, &q_pre)
         .map_err(leg("above the pre-grasp"))?;
+
     let descent = solve_path(&chain, solver, &q_above, &straight_line(&above, &pre))
         .map_err(leg("descent"))?;
     let q_pre = *descent.last().expect("paths have waypoints");
@@ -208,7 +257,7 @@ pub fn plan_motion(solver: &dyn IkSolver, c: &Candidate) -> Result<GraspPlan, Mo
         descent,
         approach,
         lift,
-        above: q_above,
+        transit: vec![q_above],
         opening: opening_range(c.arm).max,
     })
 }

@@ -43,6 +43,10 @@ enum Command {
     /// Evaluate the learned pose stage on rendered benchmark-split images (NOCS metrics),
     /// printing the box/mask × with/without segmentation ablation.
     EvalPose(EvalPoseArgs),
+    /// Evaluate a proposal stage (every object's box, mask, category and colour) on rendered
+    /// benchmark-split images: per category box AP50, mask AP50/AP75, recall, mask IoU, false
+    /// positives per image, category and colour accuracy, time per frame.
+    EvalProposals(EvalProposalsArgs),
     /// The benchmark scenes: generate them from seeds, or draw one with its instructions.
     #[command(subcommand)]
     Scenes(ScenesCommand),
@@ -168,6 +172,42 @@ struct EvalPoseArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Write one JSON line per evaluated instance here.
+    #[arg(long)]
+    dump: Option<PathBuf>,
+}
+
+/// Which proposal stage `eval-proposals` scores.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum ProposalsArg {
+    /// The proposal network (models/proposals.onnx, or --model).
+    Learned,
+    /// Model-free: table plane removed, the rest split into surfaces that touch in 3D.
+    Depth,
+    /// The instance image and the library's labels (a check of the metric: scores 100).
+    Truth,
+}
+
+#[derive(Args, Debug)]
+struct EvalProposalsArgs {
+    /// Rendered evaluation images (`langgrasp dataset --split benchmark`).
+    #[arg(long)]
+    data: PathBuf,
+    /// The proposal stage.
+    #[arg(long, value_enum, default_value = "learned")]
+    proposals: ProposalsArg,
+    /// The proposal network's ONNX file (with `--proposals learned`).
+    #[arg(long, default_value = "models/proposals.onnx")]
+    model: PathBuf,
+    /// Object library folder (the colour names come from it).
+    #[arg(long, default_value = "objects")]
+    objects: PathBuf,
+    /// Evaluate at most this many images.
+    #[arg(long)]
+    images: Option<usize>,
+    /// Write the report JSON here (`{"all": {...}, "bottle": {...}, ...}`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write one JSON line per instance to find here (its match, IoU, predicted labels).
     #[arg(long)]
     dump: Option<PathBuf>,
 }
@@ -366,6 +406,7 @@ impl Cli {
             Command::Bench(args) => bench(args),
             Command::Dataset(args) => dataset(args),
             Command::EvalPose(args) => eval_pose(args),
+            Command::EvalProposals(args) => eval_proposals(args),
             Command::Scenes(ScenesCommand::Generate(args)) => generate_scenes(args),
             Command::Scenes(ScenesCommand::Show(args)) => show_scene(args),
             Command::Robot(RobotCommand::Fk(args)) => robot_fk(args),
@@ -722,6 +763,57 @@ fn dataset(args: DatasetArgs) -> Result<()> {
         args.out.display(),
         args.images - rendered
     );
+    Ok(())
+}
+
+fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
+    use langgrasp::dataset::eval_proposals::{ProposalEvaluation, evaluate_proposals};
+    use langgrasp::perception::proposal_net::LearnedProposals;
+    use langgrasp::perception::proposals::{DepthProposals, ProposalStage};
+    let count = langgrasp::dataset::render::image_count(&args.data);
+    let n = args.images.unwrap_or(count).min(count);
+    let bar = indicatif::ProgressBar::new(n as u64).with_message("proposing");
+    let on_image = || bar.inc(1);
+    let mut stage = match args.proposals {
+        ProposalsArg::Learned => {
+            ProposalStage::Perceives(Box::new(LearnedProposals::load(&args.model)?))
+        }
+        ProposalsArg::Depth => ProposalStage::Perceives(Box::new(DepthProposals)),
+        ProposalsArg::Truth => ProposalStage::Truth,
+    };
+    let evaluation: ProposalEvaluation = evaluate_proposals(
+        &mut stage,
+        &args.data,
+        &args.objects,
+        args.images,
+        &on_image,
+    )?;
+    bar.finish_and_clear();
+    print!(
+        "{}",
+        langgrasp::dataset::eval_proposals::table(&evaluation.report)
+    );
+    let ms: Vec<f64> = evaluation.frame_s.iter().map(|s| s * 1e3).collect();
+    let t = langgrasp::timing::Spread::of(&ms);
+    eprintln!(
+        "{:?} proposals, one thread: mean {:.1} ms, p90 {:.1} ms, max {:.1} ms per frame",
+        args.proposals, t.mean, t.p90, t.max
+    );
+    let json = serde_json::to_string_pretty(&evaluation.report)? + "\n";
+    match &args.out {
+        Some(path) => langgrasp::files::write_atomically(path, json.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?,
+        None => print!("{json}"),
+    }
+    if let Some(path) = &args.dump {
+        let lines: String = evaluation
+            .results
+            .iter()
+            .map(|r| serde_json::to_string(r).map(|l| l + "\n"))
+            .collect::<Result<_, _>>()?;
+        langgrasp::files::write_atomically(path, lines.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
     Ok(())
 }
 

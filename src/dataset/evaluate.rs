@@ -68,6 +68,9 @@ pub enum EvaluateError {
     /// A model could not be loaded.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// The object library could not be read, or lacks an image's object.
+    #[error("{0}")]
+    Library(String),
 }
 
 /// Evaluates `pose` over the first `images` images (all when `None`) of `dir`.

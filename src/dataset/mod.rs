@@ -4,8 +4,10 @@
 //!
 //! - [`render`]: `langgrasp dataset` images (rgb, depth, instances, meta.json);
 //! - [`augment`]: the paper's training crops (expanded boxes, dilated masks, noise, labels);
-//! - [`evaluate`]: NOCS metrics of the learned stage 2 and the crop × segmentation ablation.
+//! - [`evaluate`]: NOCS metrics of the learned stage 2 and the crop × segmentation ablation;
+//! - [`eval_proposals`]: detection metrics of the proposal stage.
 
 pub mod augment;
+pub mod eval_proposals;
 pub mod evaluate;
 pub mod render;

@@ -412,6 +412,17 @@ pub fn load_image(dir: &Path, index: usize) -> Result<LoadedImage, DatasetError>
     })
 }
 
+/// The RGB8 frame of image `index` of the dataset in `dir`.
+pub fn load_rgb(dir: &Path, index: usize) -> Result<Vec<u8>, DatasetError> {
+    let path = image_dir(dir, index).join("rgb.png");
+    crate::imaging::read_rgb_png(&path)
+        .map(|(_, _, v)| v)
+        .map_err(|e| DatasetError::File {
+            path,
+            why: e.to_string(),
+        })
+}
+
 /// How many consecutive images `dir` holds (000000, 000001, …).
 pub fn image_count(dir: &Path) -> usize {
     (0..)

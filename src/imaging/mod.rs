@@ -64,6 +64,37 @@ pub fn read_gray16_png(path: &Path) -> Result<(u32, u32, Vec<u16>), ImageError> 
     Ok((w, h, values))
 }
 
+/// Reads an 8-bit RGB PNG (as `write_rgb_png` writes them): width, height, row-major RGB8.
+pub fn read_rgb_png(path: &Path) -> Result<(u32, u32, Vec<u8>), ImageError> {
+    let fail = |reason: String| ImageError::Read {
+        path: path.display().to_string(),
+        reason,
+    };
+    let file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .map_err(|e| fail(e.to_string()))?;
+    let info = reader.info();
+    if info.color_type != png::ColorType::Rgb || info.bit_depth != png::BitDepth::Eight {
+        return Err(fail(format!(
+            "is {:?} {:?}, expected 8-bit RGB",
+            info.color_type, info.bit_depth
+        )));
+    }
+    let (w, h) = (info.width, info.height);
+    let mut buf = vec![
+        0u8;
+        reader
+            .output_buffer_size()
+            .ok_or_else(|| fail("too large".into()))?
+    ];
+    reader
+        .next_frame(&mut buf)
+        .map_err(|e| fail(e.to_string()))?;
+    buf.truncate((w * h * 3) as usize);
+    Ok((w, h, buf))
+}
+
 /// Writes a row-major RGB8 image.
 pub fn write_rgb_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), ImageError> {
     write_png(

@@ -2,6 +2,7 @@
 //! the symmetry rule and pose errors under it, and the paper's rates L_Auc and G_Suc;
 //! [`pose`]: NOCS's 3D IoU and n° m cm fractions.
 
+pub mod detection;
 pub mod pose;
 
 use crate::geometry::{CameraPose, Intrinsics, PixelRect, Pose, Vector3, backproject, inside_box};

@@ -17,6 +17,31 @@ pub const COLOURS: [(&str, [f64; 3]); 11] = [
     ("brown", [0.45, 0.28, 0.14]),
 ];
 
+/// The colour name of clear glass.
+pub const TRANSPARENT: &str = "transparent";
+
+/// Every colour name an object can have: [`COLOURS`] in order, then [`TRANSPARENT`] (the
+/// classes of a colour prediction).
+pub const COLOUR_NAMES: [&str; 12] = [
+    COLOURS[0].0,
+    COLOURS[1].0,
+    COLOURS[2].0,
+    COLOURS[3].0,
+    COLOURS[4].0,
+    COLOURS[5].0,
+    COLOURS[6].0,
+    COLOURS[7].0,
+    COLOURS[8].0,
+    COLOURS[9].0,
+    COLOURS[10].0,
+    TRANSPARENT,
+];
+
+/// The index of `name` in [`COLOUR_NAMES`].
+pub fn colour_index(name: &str) -> Option<usize> {
+    COLOUR_NAMES.iter().position(|n| *n == name)
+}
+
 /// A named colour.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Colour {

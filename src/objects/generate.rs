@@ -1,7 +1,7 @@
 //! Drawing the library: shapes, appearance and physical properties of every instance, from one
 //! seed, written as meshes, collision pieces and `objects.json`.
 
-use super::appearance::{COLOURS, Colour, Material, Pattern};
+use super::appearance::{COLOURS, Colour, Material, Pattern, TRANSPARENT};
 use super::category::Category;
 use super::collision::{collision_pieces, floor_top};
 use super::library::{
@@ -68,7 +68,7 @@ fn colour(name: &str) -> Colour {
 
 fn glass() -> Colour {
     Colour {
-        name: "transparent".into(),
+        name: TRANSPARENT.into(),
         rgba: [0.82, 0.9, 0.95, 0.28],
     }
 }

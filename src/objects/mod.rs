@@ -10,7 +10,7 @@ pub mod mesh;
 mod shape;
 mod sheet;
 
-pub use appearance::{COLOURS, Colour, Material, Pattern};
+pub use appearance::{COLOUR_NAMES, COLOURS, Colour, Material, Pattern, TRANSPARENT, colour_index};
 pub use category::{Category, Symmetry};
 pub use collision::CollisionPiece;
 pub use generate::{

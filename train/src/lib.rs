@@ -3,6 +3,8 @@
 //! burn-onnx, and a parity check of the exported file through ort.
 
 pub mod nets;
+pub mod proposal_net;
+pub mod proposals;
 
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams};
@@ -242,7 +244,7 @@ pub fn lr_scale(epoch: usize, epochs: usize) -> f64 {
 
 /// The training loop both networks share: shuffled batches, Adam with the cosine-decayed rate,
 /// the mean loss per epoch; `batch_loss` computes a batch's loss from its sample indices.
-fn fit<M: Module>(
+pub(crate) fn fit<M: Module>(
     mut model: M,
     samples: usize,
     config: TrainConfig,
@@ -282,7 +284,7 @@ fn fit<M: Module>(
 
 /// The autodiff CPU device with burn's random source seeded, so that the initial weights, and
 /// with them a whole training run, repeat bit for bit.
-fn seeded_device(seed: u64) -> Device {
+pub(crate) fn seeded_device(seed: u64) -> Device {
     let device = Device::default().autodiff();
     device.seed(seed);
     device

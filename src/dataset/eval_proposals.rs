@@ -1,0 +1,378 @@
+//! The proposal stage scored on rendered images: per category box AP50, mask AP50 and AP75,
+//! recall of the well-visible instances, mask IoU of the matched ones, false positives per
+//! image, and the category and colour accuracy of the matched ones (`langgrasp
+//! eval-proposals`).
+
+use super::evaluate::EvaluateError;
+use super::render::{ImageMeta, LoadedImage, image_count, load_image, load_rgb};
+use crate::geometry::{CameraPose, PixelRect, Pose};
+use crate::metrics::detection::{Matched, average_precision, box_iou, match_detections};
+use crate::metrics::mask_iou;
+use crate::objects::{Category, Library};
+use crate::perception::proposals::{LabelledInstance, Proposal, ProposalStage};
+use crate::perception::stages::Observation;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// An instance must be found (counts toward recall and AP) when at least this much of it is
+/// visible; less visible instances are "ignore" regions (COCO's crowd rule).
+pub const MUST_FIND_VISIBLE: f64 = 0.6;
+/// The IoU of a match for recall, accuracy and false positives.
+pub const MATCH_IOU: f64 = 0.5;
+
+/// The figures of one category, or of all (`"all"`: AP is the mean over categories).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ProposalScores {
+    /// Box AP at IoU 0.5, percent (`null` with nothing to find).
+    pub box_ap50: Option<f64>,
+    /// Mask AP at IoU 0.5, percent.
+    pub mask_ap50: Option<f64>,
+    /// Mask AP at IoU 0.75, percent.
+    pub mask_ap75: Option<f64>,
+    /// Share of the instances to find that a proposal matches at mask IoU 0.5, percent.
+    pub recall50: Option<f64>,
+    /// Mean mask IoU of the matched instances, 0–1.
+    pub mean_mask_iou: Option<f64>,
+    /// Proposals (of this predicted category) matching no instance, per image.
+    pub fp_per_image: f64,
+    /// Matched instances given their true category, percent.
+    pub category_acc: Option<f64>,
+    /// Matched instances given their library colour name, percent.
+    pub colour_acc: Option<f64>,
+    /// Instances to find.
+    pub instances: usize,
+}
+
+/// One instance to find, as a line of `--dump`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct TruthResult {
+    /// Image index.
+    pub image: usize,
+    /// Library id.
+    pub object: String,
+    /// Category.
+    pub category: Category,
+    /// Colour name.
+    pub colour: String,
+    /// Visible fraction.
+    pub visible_fraction: f64,
+    /// Mask IoU of the matching proposal (class-agnostic, ≥ 0.5), `null` if none.
+    pub mask_iou: Option<f64>,
+    /// The matching proposal's category.
+    pub predicted_category: Option<Category>,
+    /// The matching proposal's colour.
+    pub predicted_colour: Option<String>,
+}
+
+/// A whole evaluation.
+#[derive(Clone, Debug)]
+pub struct ProposalEvaluation {
+    /// `"all"` and one entry per category.
+    pub report: BTreeMap<String, ProposalScores>,
+    /// Every instance to find.
+    pub results: Vec<TruthResult>,
+    /// Wall time of each frame's proposals, seconds.
+    pub frame_s: Vec<f64>,
+}
+
+/// Scores `stage` on the first `images` images (all when `None`) of `dir`, calling
+/// `on_image` after each.
+pub fn evaluate_proposals(
+    stage: &mut ProposalStage,
+    dir: &Path,
+    library_dir: &Path,
+    images: Option<usize>,
+    on_image: &dyn Fn(),
+) -> Result<ProposalEvaluation, EvaluateError> {
+    let available = image_count(dir);
+    if available == 0 {
+        return Err(EvaluateError::NoImages(dir.to_path_buf()));
+    }
+    let library = Library::load(library_dir).map_err(|e| EvaluateError::Library(e.to_string()))?;
+    let n = images.unwrap_or(usize::MAX).min(available);
+    let mut frames = Vec::new();
+    let mut frame_s = Vec::new();
+    for index in 0..n {
+        let image = load_image(dir, index)?;
+        let rgb = load_rgb(dir, index)?;
+        let obs = observation(&image.meta, &image, &rgb);
+        let labels = labels_of(&image.meta, &library, library_dir)?;
+        let started = std::time::Instant::now();
+        // A frame the stage finds nothing in scores as one with no proposals.
+        let proposals = stage
+            .propose(&obs, &image.instances, &labels)
+            .unwrap_or_default();
+        frame_s.push(started.elapsed().as_secs_f64());
+        let truths = truths_of(&image, labels);
+        frames.push(Frame {
+            index,
+            truths,
+            proposals,
+        });
+        on_image();
+    }
+    Ok(ProposalEvaluation {
+        report: report(&frames),
+        results: frames.iter().flat_map(truth_results).collect(),
+        frame_s,
+    })
+}
+
+/// The robot's view of a dataset image (no instruction).
+pub fn observation<'a>(meta: &ImageMeta, image: &'a LoadedImage, rgb: &'a [u8]) -> Observation<'a> {
+    Observation {
+        rgb,
+        depth_m: &image.depth_m,
+        intrinsics: meta.intrinsics,
+        camera: CameraPose {
+            world_from_camera: Pose::from(&meta.camera),
+        },
+        instruction: "",
+    }
+}
+
+/// The labels of an image's instances: category, and the colour name from the library.
+pub fn labels_of(
+    meta: &ImageMeta,
+    library: &Library,
+    library_dir: &Path,
+) -> Result<Vec<LabelledInstance>, EvaluateError> {
+    meta.instances
+        .iter()
+        .map(|inst| {
+            let record = library
+                .get(&inst.object, library_dir)
+                .map_err(|e| EvaluateError::Library(e.to_string()))?;
+            Ok(LabelledInstance {
+                index: inst.index,
+                category: inst.category,
+                colour: record.colour.name.clone(),
+            })
+        })
+        .collect()
+}
+
+/// One instance of a frame with its truth.
+struct Truth {
+    object: String,
+    label: LabelledInstance,
+    visible_fraction: f64,
+    mask: Vec<bool>,
+    bbox: PixelRect,
+}
+
+impl Truth {
+    fn ignored(&self) -> bool {
+        self.visible_fraction < MUST_FIND_VISIBLE
+    }
+}
+
+struct Frame {
+    index: usize,
+    truths: Vec<Truth>,
+    proposals: Vec<Proposal>,
+}
+
+fn truths_of(image: &LoadedImage, labels: Vec<LabelledInstance>) -> Vec<Truth> {
+    image
+        .meta
+        .instances
+        .iter()
+        .zip(labels)
+        .filter_map(|(inst, label)| {
+            let [x0, y0, x1, y1] = inst.bbox?;
+            let mask = image.instances.iter().map(|&v| v == inst.index).collect();
+            Some(Truth {
+                object: inst.object.clone(),
+                label,
+                visible_fraction: inst.visible_fraction,
+                mask,
+                bbox: PixelRect { x0, y0, x1, y1 },
+            })
+        })
+        .collect()
+}
+
+/// Proposal indices of `frame`, highest score first (ties in order).
+fn by_score(proposals: &[Proposal], keep: impl Fn(&Proposal) -> bool) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..proposals.len())
+        .filter(|&i| keep(&proposals[i]))
+        .collect();
+    order.sort_by(|&a, &b| proposals[b].score.total_cmp(&proposals[a].score));
+    order
+}
+
+/// Class-agnostic matches at mask IoU [`MATCH_IOU`]: per truth its proposal and IoU.
+fn agnostic_matches(frame: &Frame) -> (Vec<Option<(usize, f64)>>, usize) {
+    let ignored: Vec<bool> = frame.truths.iter().map(Truth::ignored).collect();
+    let order = by_score(&frame.proposals, |_| true);
+    let iou = |d: usize, t: usize| mask_iou(&frame.proposals[d].mask, &frame.truths[t].mask);
+    let matches = match_detections(&order, frame.truths.len(), &ignored, MATCH_IOU, iou);
+    let mut per_truth = vec![None; frame.truths.len()];
+    let mut false_positives = 0;
+    for (d, m) in matches {
+        match m {
+            Matched::Truth(t) => per_truth[t] = Some((d, iou(d, t))),
+            Matched::Ignored => {}
+            Matched::False => false_positives += 1,
+        }
+    }
+    (per_truth, false_positives)
+}
+
+fn truth_results(frame: &Frame) -> Vec<TruthResult> {
+    let (matches, _) = agnostic_matches(frame);
+    frame
+        .truths
+        .iter()
+        .zip(matches)
+        .filter(|(t, _)| !t.ignored())
+        .map(|(t, m)| TruthResult {
+            image: frame.index,
+            object: t.object.clone(),
+            category: t.label.category,
+            colour: t.label.colour.clone(),
+            visible_fraction: t.visible_fraction,
+            mask_iou: m.map(|(_, iou)| iou),
+            predicted_category: m.map(|(d, _)| frame.proposals[d].category),
+            predicted_colour: m.map(|(d, _)| frame.proposals[d].colour().to_string()),
+        })
+        .collect()
+}
+
+/// AP of the proposals called `category` against its instances, with `iou` and `threshold`.
+fn category_ap(
+    frames: &[Frame],
+    category: Category,
+    threshold: f64,
+    iou: impl Fn(&Proposal, &Truth) -> f64,
+) -> Option<f64> {
+    let mut detections = Vec::new();
+    let mut to_find = 0;
+    for f in frames {
+        let truths: Vec<&Truth> = f
+            .truths
+            .iter()
+            .filter(|t| t.label.category == category)
+            .collect();
+        let ignored: Vec<bool> = truths.iter().map(|t| t.ignored()).collect();
+        to_find += ignored.iter().filter(|i| !**i).count();
+        let order = by_score(&f.proposals, |p| p.category == category);
+        let matches = match_detections(&order, truths.len(), &ignored, threshold, |d, t| {
+            iou(&f.proposals[d], truths[t])
+        });
+        for (d, m) in matches {
+            match m {
+                Matched::Truth(_) => detections.push((f.proposals[d].score, true)),
+                Matched::False => detections.push((f.proposals[d].score, false)),
+                Matched::Ignored => {}
+            }
+        }
+    }
+    average_precision(&detections, to_find)
+}
+
+fn percent(hits: usize, of: usize) -> Option<f64> {
+    (of > 0).then(|| 100.0 * hits as f64 / of as f64)
+}
+
+fn mean(v: &[f64]) -> Option<f64> {
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+fn scores_for(frames: &[Frame], category: Option<Category>) -> ProposalScores {
+    let in_scope = |c: Category| category.is_none_or(|k| k == c);
+    let (mut found, mut to_find, mut ious) = (0, 0, Vec::new());
+    let (mut right_category, mut right_colour, mut false_positives) = (0, 0, 0);
+    for f in frames {
+        let (matches, _) = agnostic_matches(f);
+        for (t, m) in f.truths.iter().zip(&matches) {
+            if t.ignored() || !in_scope(t.label.category) {
+                continue;
+            }
+            to_find += 1;
+            if let Some((d, iou)) = m {
+                found += 1;
+                ious.push(*iou);
+                let p = &f.proposals[*d];
+                right_category += usize::from(p.category == t.label.category);
+                right_colour += usize::from(p.colour() == t.label.colour);
+            }
+        }
+        let matched: Vec<usize> = matches.iter().flatten().map(|(d, _)| *d).collect();
+        false_positives += f
+            .proposals
+            .iter()
+            .enumerate()
+            .filter(|(i, p)| in_scope(p.category) && !matched.contains(i))
+            .filter(|(_, p)| {
+                // A proposal on an ignored instance is not false.
+                !f.truths
+                    .iter()
+                    .any(|t| t.ignored() && mask_iou(&p.mask, &t.mask) >= MATCH_IOU)
+            })
+            .count();
+    }
+    let ap = |threshold: f64, masks: bool| -> Option<f64> {
+        let per: Vec<f64> = Category::ALL
+            .into_iter()
+            .filter(|&c| in_scope(c))
+            .filter_map(|c| {
+                category_ap(frames, c, threshold, |p, t| {
+                    if masks {
+                        mask_iou(&p.mask, &t.mask)
+                    } else {
+                        box_iou(&p.bbox, &t.bbox)
+                    }
+                })
+            })
+            .collect();
+        mean(&per)
+    };
+    ProposalScores {
+        box_ap50: ap(0.5, false),
+        mask_ap50: ap(0.5, true),
+        mask_ap75: ap(0.75, true),
+        recall50: percent(found, to_find),
+        mean_mask_iou: mean(&ious),
+        fp_per_image: false_positives as f64 / frames.len().max(1) as f64,
+        category_acc: percent(right_category, found),
+        colour_acc: percent(right_colour, found),
+        instances: to_find,
+    }
+}
+
+fn report(frames: &[Frame]) -> BTreeMap<String, ProposalScores> {
+    let mut out = BTreeMap::new();
+    out.insert("all".to_string(), scores_for(frames, None));
+    for c in Category::ALL {
+        out.insert(c.name().to_string(), scores_for(frames, Some(c)));
+    }
+    out
+}
+
+/// The report as a Markdown table, one row per category and one for all.
+pub fn table(report: &BTreeMap<String, ProposalScores>) -> String {
+    let f = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.1}"));
+    let mut out = String::from(
+        "| category | instances | box AP50 | mask AP50 | mask AP75 | recall50 | mean mask IoU | FP/image | category acc | colour acc |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    let rows = Category::ALL.iter().map(|c| c.name()).chain(["all"]);
+    for name in rows {
+        let Some(s) = report.get(name) else { continue };
+        out += &format!(
+            "| {name} | {} | {} | {} | {} | {} | {} | {:.2} | {} | {} |\n",
+            s.instances,
+            f(s.box_ap50),
+            f(s.mask_ap50),
+            f(s.mask_ap75),
+            f(s.recall50),
+            s.mean_mask_iou
+                .map_or("—".to_string(), |x| format!("{x:.3}")),
+            s.fp_per_image,
+            f(s.category_acc),
+            f(s.colour_acc),
+        );
+    }
+    out
+}

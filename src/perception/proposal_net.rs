@@ -1,0 +1,398 @@
+//! The learned proposal network's contract with the rest of the harness, in one place for the
+//! training crate and the runtime: the input it reads (the RGB-D frame averaged over
+//! [`DOWNSAMPLE`]² pixel blocks) and the meaning of its output channels; and the stage that
+//! runs it through ort and groups its output into objects ([`LearnedProposals`]).
+
+use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session};
+use super::proposals::{Proposal, ProposalSource};
+use super::stages::{Observation, StageError};
+use crate::geometry::{Intrinsics, PixelRect};
+use crate::objects::{COLOUR_NAMES, Category};
+
+/// The frame is read at 1/`DOWNSAMPLE` of its resolution.
+pub const DOWNSAMPLE: usize = 4;
+/// Input channels: R, G, B (0–1), depth (normalised, 0 where none), share of the block with
+/// depth.
+pub const INPUT_CHANNELS: usize = 5;
+/// Depth is fed as (z − `DEPTH_MEAN_M`) / `DEPTH_SPREAD_M`.
+pub const DEPTH_MEAN_M: f32 = 0.9;
+/// See [`DEPTH_MEAN_M`].
+pub const DEPTH_SPREAD_M: f32 = 0.3;
+/// Category logits: background, then `Category::ALL`.
+pub const CATEGORY_CHANNELS: usize = 5;
+/// Feature channels averaged over a proposal's pixels (its visual feature for grounding).
+pub const FEATURE_CHANNELS: usize = 16;
+/// First channel of each head, in output order: categories, centre logit, offset (dx, dy in
+/// input pixels, from the pixel to its object's centre), colour logits, features.
+pub const CENTRE_CHANNEL: usize = CATEGORY_CHANNELS;
+/// See [`CENTRE_CHANNEL`].
+pub const OFFSET_CHANNEL: usize = CENTRE_CHANNEL + 1;
+/// See [`CENTRE_CHANNEL`].
+pub const COLOUR_CHANNEL: usize = OFFSET_CHANNEL + 2;
+/// See [`CENTRE_CHANNEL`].
+pub const FEATURE_CHANNEL: usize = COLOUR_CHANNEL + COLOUR_NAMES.len();
+/// Every output channel.
+pub const OUTPUT_CHANNELS: usize = FEATURE_CHANNEL + FEATURE_CHANNELS;
+/// The centre heatmap's target is a Gaussian of this σ around each object's centre, input
+/// pixels.
+pub const CENTRE_SIGMA_PX: f32 = 2.0;
+/// File name under models/.
+pub const PROPOSALS_FILE: &str = "proposals.onnx";
+
+/// The network's input size for a frame of `k`'s size: (width, height).
+pub fn input_size(k: &Intrinsics) -> (usize, usize) {
+    (
+        k.width as usize / DOWNSAMPLE,
+        k.height as usize / DOWNSAMPLE,
+    )
+}
+
+/// The network's input for a frame, channel-major [`INPUT_CHANNELS`] × h × w: each input pixel
+/// the mean over its block of RGB, of the valid depths, and the share of valid depths.
+pub fn network_input(k: &Intrinsics, rgb: &[u8], depth_m: &[f32]) -> Vec<f32> {
+    let (w, h) = input_size(k);
+    let full_w = k.width as usize;
+    let plane = w * h;
+    let mut out = vec![0.0f32; INPUT_CHANNELS * plane];
+    let block = (DOWNSAMPLE * DOWNSAMPLE) as f32;
+    for y in 0..h {
+        for x in 0..w {
+            let (mut c, mut z, mut valid) = ([0.0f32; 3], 0.0f32, 0.0f32);
+            for dy in 0..DOWNSAMPLE {
+                for dx in 0..DOWNSAMPLE {
+                    let i = (y * DOWNSAMPLE + dy) * full_w + x * DOWNSAMPLE + dx;
+                    for (ch, v) in c.iter_mut().enumerate() {
+                        *v += rgb[3 * i + ch] as f32;
+                    }
+                    let d = depth_m[i];
+                    if d > 0.0 && d.is_finite() {
+                        z += d;
+                        valid += 1.0;
+                    }
+                }
+            }
+            let o = y * w + x;
+            for (ch, v) in c.iter().enumerate() {
+                out[ch * plane + o] = v / (255.0 * block);
+            }
+            if valid > 0.0 {
+                out[3 * plane + o] = (z / valid - DEPTH_MEAN_M) / DEPTH_SPREAD_M;
+            }
+            out[4 * plane + o] = valid / block;
+        }
+    }
+    out
+}
+
+/// A centre is a local maximum of the heatmap over this window (input pixels, odd) …
+pub const PEAK_WINDOW: usize = 5;
+/// … at least this high (after the sigmoid).
+pub const PEAK_MIN: f32 = 0.3;
+/// At most this many objects per frame.
+pub const MAX_PROPOSALS: usize = 24;
+/// Proposals with fewer full-resolution pixels than this are dropped.
+pub const MIN_MASK_PIXELS: usize = 60;
+
+/// The proposal network's ONNX contract for a 640 × 480 frame.
+pub const PROPOSALS_CONTRACT: Contract = Contract {
+    network: "the proposal network",
+    inputs: &[TensorSpec {
+        role: "frame",
+        dtype: Dtype::F32,
+        shape: &[Some(1), Some(INPUT_CHANNELS as i64), Some(120), Some(160)],
+    }],
+    outputs: &[TensorSpec {
+        role: "heads",
+        dtype: Dtype::F32,
+        shape: &[Some(1), Some(OUTPUT_CHANNELS as i64), Some(120), Some(160)],
+    }],
+    fix: "run `make train` to produce models/proposals.onnx, or pass the file of a network with this contract",
+};
+
+/// The learned proposal stage: the network through ort, then the grouping into objects.
+pub struct LearnedProposals {
+    session: ort::session::Session,
+    input: String,
+    path: std::path::PathBuf,
+}
+
+impl LearnedProposals {
+    /// Loads the network at `path`.
+    pub fn load(path: &std::path::Path) -> Result<LearnedProposals, ModelError> {
+        let session = load_session(path, &PROPOSALS_CONTRACT)?;
+        let input = session.inputs()[0].name().to_string();
+        Ok(LearnedProposals {
+            session,
+            input,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// The network's raw output for a frame: [`OUTPUT_CHANNELS`] planes of h × w.
+    pub fn heads(&mut self, obs: &Observation) -> Result<Vec<f32>, StageError> {
+        let path = self.path.clone();
+        let fail = |why: String| StageError {
+            stage: "proposal network",
+            why: format!("{}: {why}", path.display()),
+        };
+        let (w, h) = input_size(&obs.intrinsics);
+        if (w, h) != (160, 120) {
+            return Err(fail(format!(
+                "the network reads 640 × 480 frames, this one is {} × {}",
+                obs.intrinsics.width, obs.intrinsics.height
+            )));
+        }
+        let x = network_input(&obs.intrinsics, obs.rgb, obs.depth_m);
+        let t = ort::value::Tensor::from_array(([1usize, INPUT_CHANNELS, h, w], x))
+            .map_err(|e| fail(e.to_string()))?;
+        let inputs: Vec<(String, ort::session::SessionInputValue)> =
+            vec![(self.input.clone(), t.into())];
+        let outputs = self.session.run(inputs).map_err(|e| fail(e.to_string()))?;
+        let (_, data) = outputs[0]
+            .try_extract_tensor::<f32>()
+            .map_err(|e| fail(e.to_string()))?;
+        if data.iter().any(|v| !v.is_finite()) {
+            return Err(fail("the output holds NaN or infinite values".into()));
+        }
+        Ok(data.to_vec())
+    }
+}
+
+impl ProposalSource for LearnedProposals {
+    fn propose(&mut self, obs: &Observation) -> Result<Vec<Proposal>, StageError> {
+        let heads = self.heads(obs)?;
+        Ok(group(&heads, &obs.intrinsics))
+    }
+}
+
+fn sigmoid(x: f32) -> f32 {
+    1.0 / (1.0 + (-x).exp())
+}
+
+fn softmax(logits: &mut [f32]) {
+    let max = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let mut sum = 0.0;
+    for v in logits.iter_mut() {
+        *v = (*v - max).exp();
+        sum += *v;
+    }
+    for v in logits.iter_mut() {
+        *v /= sum;
+    }
+}
+
+/// The heatmap's local maxima (highest first, at most [`MAX_PROPOSALS`]): (x, y, height).
+fn peaks(heat: &[f32], w: usize, h: usize) -> Vec<(usize, usize, f32)> {
+    let r = PEAK_WINDOW / 2;
+    let mut found = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let v = heat[y * w + x];
+            if v < PEAK_MIN {
+                continue;
+            }
+            let is_max = (y.saturating_sub(r)..(y + r + 1).min(h)).all(|yy| {
+                (x.saturating_sub(r)..(x + r + 1).min(w)).all(|xx| {
+                    let u = heat[yy * w + xx];
+                    // Ties go to the first pixel in raster order.
+                    u < v || (u == v && (yy, xx) >= (y, x))
+                })
+            });
+            if is_max {
+                found.push((x, y, v));
+            }
+        }
+    }
+    found.sort_by(|a, b| b.2.total_cmp(&a.2));
+    found.truncate(MAX_PROPOSALS);
+    found
+}
+
+/// Bilinear sample of plane `p` (w × h) at input-pixel coordinates (x, y), clamped at the edges.
+fn bilinear(p: &[f32], w: usize, h: usize, x: f32, y: f32) -> f32 {
+    let x = x.clamp(0.0, (w - 1) as f32);
+    let y = y.clamp(0.0, (h - 1) as f32);
+    let (x0, y0) = (x.floor() as usize, y.floor() as usize);
+    let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
+    let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+    let top = p[y0 * w + x0] * (1.0 - fx) + p[y0 * w + x1] * fx;
+    let bottom = p[y1 * w + x0] * (1.0 - fx) + p[y1 * w + x1] * fx;
+    top * (1.0 - fy) + bottom * fy
+}
+
+/// Groups the network's heads into objects (Panoptic-DeepLab's rule): centres at the heatmap's
+/// peaks; every object pixel — at full resolution, from the bilinearly sampled foreground
+/// probability and offset — joins the centre nearest to where its offset points; category,
+/// colour and feature are the means over the object's input pixels.
+pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
+    let (w, h) = input_size(k);
+    let plane = w * h;
+    let channel = |c: usize| &heads[c * plane..(c + 1) * plane];
+    let heat: Vec<f32> = channel(CENTRE_CHANNEL)
+        .iter()
+        .map(|&x| sigmoid(x))
+        .collect();
+    let centres = peaks(&heat, w, h);
+    if centres.is_empty() {
+        return Vec::new();
+    }
+    let mut categories = vec![0.0f32; CATEGORY_CHANNELS * plane];
+    for i in 0..plane {
+        let mut l: Vec<f32> = (0..CATEGORY_CHANNELS).map(|c| channel(c)[i]).collect();
+        softmax(&mut l);
+        for c in 0..CATEGORY_CHANNELS {
+            categories[c * plane + i] = l[c];
+        }
+    }
+    let foreground: Vec<f32> = (0..plane).map(|i| 1.0 - categories[i]).collect();
+    let (dx, dy) = (channel(OFFSET_CHANNEL), channel(OFFSET_CHANNEL + 1));
+    let nearest = |x: f32, y: f32| -> usize {
+        let d = |c: &(usize, usize, f32)| (c.0 as f32 - x).powi(2) + (c.1 as f32 - y).powi(2);
+        (0..centres.len())
+            .min_by(|&a, &b| d(&centres[a]).total_cmp(&d(&centres[b])))
+            .expect("there are centres")
+    };
+    // Input pixels first: they carry the category, colour and feature means.
+    let n = centres.len();
+    let mut sums = vec![vec![0.0f32; OUTPUT_CHANNELS]; n];
+    let mut counts = vec![0usize; n];
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            if foreground[i] < 0.5 {
+                continue;
+            }
+            let j = nearest(x as f32 + dx[i], y as f32 + dy[i]);
+            counts[j] += 1;
+            for c in 1..CATEGORY_CHANNELS {
+                sums[j][c] += categories[c * plane + i];
+            }
+            let mut colour: Vec<f32> = (0..COLOUR_NAMES.len())
+                .map(|c| channel(COLOUR_CHANNEL + c)[i])
+                .collect();
+            softmax(&mut colour);
+            for (c, v) in colour.iter().enumerate() {
+                sums[j][COLOUR_CHANNEL + c] += v;
+            }
+            for c in FEATURE_CHANNEL..OUTPUT_CHANNELS {
+                sums[j][c] += channel(c)[i];
+            }
+            sums[j][CENTRE_CHANNEL] += foreground[i];
+        }
+    }
+    let (fw, fh) = (k.width as usize, k.height as usize);
+    let mut masks = vec![vec![false; fw * fh]; n];
+    let scale = DOWNSAMPLE as f32;
+    for v in 0..fh {
+        for u in 0..fw {
+            let x = (u as f32 + 0.5) / scale - 0.5;
+            let y = (v as f32 + 0.5) / scale - 0.5;
+            if bilinear(&foreground, w, h, x, y) < 0.5 {
+                continue;
+            }
+            let j = nearest(x + bilinear(dx, w, h, x, y), y + bilinear(dy, w, h, x, y));
+            masks[j][v * fw + u] = true;
+        }
+    }
+    let mut out = Vec::new();
+    for (j, mask) in masks.into_iter().enumerate() {
+        let pixels = mask.iter().filter(|m| **m).count();
+        if pixels < MIN_MASK_PIXELS || counts[j] == 0 {
+            continue;
+        }
+        let Some(bbox) = PixelRect::of_mask(&mask, k) else {
+            continue;
+        };
+        let m = counts[j] as f32;
+        let mut category_probs = [0.0f32; 4];
+        for (c, p) in category_probs.iter_mut().enumerate() {
+            *p = sums[j][1 + c] / m;
+        }
+        let total: f32 = category_probs.iter().sum::<f32>().max(1e-6);
+        category_probs.iter_mut().for_each(|p| *p /= total);
+        let category = Category::ALL[category_probs
+            .iter()
+            .enumerate()
+            .fold(
+                (0, f32::NEG_INFINITY),
+                |b, (i, &p)| if p > b.1 { (i, p) } else { b },
+            )
+            .0];
+        let mut colour_probs = [0.0f32; COLOUR_NAMES.len()];
+        for (c, p) in colour_probs.iter_mut().enumerate() {
+            *p = sums[j][COLOUR_CHANNEL + c] / m;
+        }
+        out.push(Proposal {
+            bbox,
+            mask,
+            category,
+            category_probs,
+            score: centres[j].2 * (sums[j][CENTRE_CHANNEL] / m),
+            colour_probs,
+            feature: sums[j][FEATURE_CHANNEL..].iter().map(|s| s / m).collect(),
+        });
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Heads for two square objects (input pixels [20, 40)² a mug, [100, 124) × [60, 84) a
+    /// bottle), each with its centre peak and offsets pointing at it.
+    fn two_objects() -> Vec<f32> {
+        let (w, h) = (160, 120);
+        let plane = w * h;
+        let mut heads = vec![0.0f32; OUTPUT_CHANNELS * plane];
+        for i in 0..plane {
+            heads[i] = 10.0; // background
+            heads[CENTRE_CHANNEL * plane + i] = -10.0;
+        }
+        let objects = [((20, 40), (20, 40), 3, 2), ((100, 124), (60, 84), 1, 7)];
+        for ((x0, x1), (y0, y1), category, colour) in objects {
+            let (cx, cy) = ((x0 + x1) as f32 / 2.0, (y0 + y1) as f32 / 2.0);
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    let i = y * w + x;
+                    heads[i] = 0.0;
+                    heads[category * plane + i] = 10.0;
+                    heads[(COLOUR_CHANNEL + colour) * plane + i] = 10.0;
+                    heads[OFFSET_CHANNEL * plane + i] = cx - x as f32;
+                    heads[(OFFSET_CHANNEL + 1) * plane + i] = cy - y as f32;
+                }
+            }
+            let i = (cy as usize) * w + cx as usize;
+            heads[CENTRE_CHANNEL * plane + i] = 10.0;
+        }
+        heads
+    }
+
+    #[test]
+    fn two_blobs_with_their_centres_become_two_full_resolution_proposals() {
+        let k = Intrinsics::D415_640X480;
+        let mut found = group(&two_objects(), &k);
+        found.sort_by_key(|p| p.bbox.x0);
+        assert_eq!(found.len(), 2);
+        assert_eq!(found[0].category, Category::Mug);
+        assert_eq!(found[0].colour(), COLOUR_NAMES[2]);
+        assert_eq!(found[1].category, Category::Bottle);
+        assert_eq!(found[1].colour(), COLOUR_NAMES[7]);
+        // The mug's 20 × 20 input pixels are 80 × 80 full-resolution pixels, give or take the
+        // half pixel the bilinear edge moves.
+        let area = found[0].area() as f64;
+        assert!((area - 6400.0).abs() < 6400.0 * 0.06, "{area}");
+        let b = found[0].bbox;
+        assert!((78..=82).contains(&(b.x1 - b.x0)), "{b:?}");
+        assert!(found[0].score > 0.9);
+    }
+
+    #[test]
+    fn a_frame_without_peaks_has_no_proposals() {
+        let k = Intrinsics::D415_640X480;
+        let mut heads = two_objects();
+        let plane = 160 * 120;
+        heads[CENTRE_CHANNEL * plane..(CENTRE_CHANNEL + 1) * plane].fill(-10.0);
+        assert!(group(&heads, &k).is_empty());
+    }
+}

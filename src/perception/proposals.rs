@@ -1,0 +1,446 @@
+//! Stage 1's first half: every object the camera sees, each with a box, a full-resolution
+//! mask, a category, attributes and a feature vector, for the grounder to choose from.
+//!
+//! Sources: [`truth_proposals`] (the instance image and the library's labels: the oracle
+//! methods and the paper's "ground-truth proposals" setting) and [`DepthProposals`] (model-free:
+//! the table plane found in the depth and removed, the rest split into surfaces that touch in
+//! 3D). A source implements [`ProposalSource`] and sees the [`Observation`] only.
+
+use super::stages::{Observation, StageError};
+use crate::geometry::{PixelRect, Point3, Vector3, backproject_pixel};
+use crate::objects::{COLOUR_NAMES, COLOURS, Category, TRANSPARENT};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Length of a proposal's feature vector from the model-free sources: mean RGB (0–1), its
+/// spread, and the object's height and width above the table (metres).
+pub const PLAIN_FEATURES: usize = 8;
+
+/// One object found in the frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Proposal {
+    /// Tight box of the mask.
+    pub bbox: PixelRect,
+    /// Row-major mask of the whole frame.
+    pub mask: Vec<bool>,
+    /// Most likely category.
+    pub category: Category,
+    /// Probability of each of [`Category::ALL`], in that order.
+    pub category_probs: [f32; 4],
+    /// Confidence that this is an object, 0–1 (ranks proposals for AP).
+    pub score: f32,
+    /// Probability of each of [`COLOUR_NAMES`], in that order.
+    pub colour_probs: [f32; COLOUR_NAMES.len()],
+    /// A visual feature vector for grounding (its length is the source's).
+    pub feature: Vec<f32>,
+}
+
+impl Proposal {
+    /// The most likely colour name.
+    pub fn colour(&self) -> &'static str {
+        COLOUR_NAMES[argmax(&self.colour_probs)]
+    }
+
+    /// The probability that the object is clear glass.
+    pub fn transparent(&self) -> f32 {
+        self.colour_probs[COLOUR_NAMES.len() - 1]
+    }
+
+    /// The probability of the most likely category.
+    pub fn category_prob(&self) -> f32 {
+        self.category_probs[argmax(&self.category_probs)]
+    }
+
+    /// Pixels in the mask.
+    pub fn area(&self) -> usize {
+        self.mask.iter().filter(|m| **m).count()
+    }
+}
+
+fn argmax(v: &[f32]) -> usize {
+    v.iter()
+        .enumerate()
+        .fold((0, f32::NEG_INFINITY), |best, (i, &p)| {
+            if p > best.1 { (i, p) } else { best }
+        })
+        .0
+}
+
+/// A source of proposals that perceives: the frame alone.
+pub trait ProposalSource: Send {
+    /// Every object found in `obs`.
+    fn propose(&mut self, obs: &Observation) -> Result<Vec<Proposal>, StageError>;
+}
+
+/// A method's proposal stage: a source that perceives, or the ground truth.
+pub enum ProposalStage {
+    /// Sees the observation only.
+    Perceives(Box<dyn ProposalSource>),
+    /// The instance image and the labels ([`truth_proposals`]).
+    Truth,
+}
+
+impl ProposalStage {
+    /// Runs the stage; only `Truth` reads `instance` and `labels`.
+    pub fn propose(
+        &mut self,
+        obs: &Observation,
+        instance: &[u16],
+        labels: &[LabelledInstance],
+    ) -> Result<Vec<Proposal>, StageError> {
+        match self {
+            ProposalStage::Perceives(s) => s.propose(obs),
+            ProposalStage::Truth => Ok(truth_proposals(obs, instance, labels)),
+        }
+    }
+}
+
+/// An object as the truth labels it: its value in the instance image, category and colour name.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LabelledInstance {
+    /// Its value in the instance image.
+    pub index: u16,
+    /// Category.
+    pub category: Category,
+    /// Colour name (one of [`COLOUR_NAMES`]).
+    pub colour: String,
+}
+
+/// One proposal per labelled instance with visible pixels, from the instance image: certain
+/// category and colour, score 1.
+pub fn truth_proposals(
+    obs: &Observation,
+    instance: &[u16],
+    labels: &[LabelledInstance],
+) -> Vec<Proposal> {
+    let k = &obs.intrinsics;
+    labels
+        .iter()
+        .filter_map(|l| {
+            let mask: Vec<bool> = instance.iter().map(|&v| v == l.index).collect();
+            let bbox = PixelRect::of_mask(&mask, k)?;
+            let mut category_probs = [0.0; 4];
+            category_probs[category_slot(l.category)] = 1.0;
+            let mut colour_probs = [0.0; COLOUR_NAMES.len()];
+            if let Some(i) = crate::objects::colour_index(&l.colour) {
+                colour_probs[i] = 1.0;
+            }
+            let feature = plain_features(obs, &mask, None);
+            Some(Proposal {
+                bbox,
+                mask,
+                category: l.category,
+                category_probs,
+                score: 1.0,
+                colour_probs,
+                feature,
+            })
+        })
+        .collect()
+}
+
+/// The index of `c` in [`Category::ALL`].
+pub fn category_slot(c: Category) -> usize {
+    Category::ALL
+        .iter()
+        .position(|&x| x == c)
+        .expect("every category is in ALL")
+}
+
+/// Depth pixels are sampled on this grid for the plane fit.
+const PLANE_STRIDE: u32 = 4;
+/// RANSAC tries this many planes (seeded, so a frame always gives the same one).
+const PLANE_TRIES: usize = 200;
+/// A point within this of the plane is the table (the depth model's noise included), metres.
+const PLANE_BAND_M: f64 = 0.008;
+/// Neighbouring pixels whose points are closer than this belong to one surface, metres.
+const JOIN_M: f64 = 0.012;
+/// Surfaces with fewer pixels than this are noise.
+const MIN_PIXELS: usize = 150;
+/// Above this height-to-width ratio an object is called a bottle…
+const BOTTLE_RATIO: f64 = 1.6;
+/// …and below this one a bowl; between them a mug.
+const BOWL_RATIO: f64 = 0.55;
+
+/// The model-free baseline: the table plane fitted to the depth (RANSAC) and removed, the
+/// points above it split into 4-connected surfaces whose neighbouring points lie within
+/// [`JOIN_M`] in 3D; the category from the shape's height-to-width ratio, the colour the
+/// nearest name to the mean RGB. It cannot see what returns no depth (glass).
+#[derive(Clone, Debug, Default)]
+pub struct DepthProposals;
+
+impl ProposalSource for DepthProposals {
+    fn propose(&mut self, obs: &Observation) -> Result<Vec<Proposal>, StageError> {
+        let fail = |why: &str| StageError {
+            stage: "depth proposals",
+            why: why.into(),
+        };
+        let plane = table_plane(obs).ok_or_else(|| fail("no plane in the depth"))?;
+        let k = &obs.intrinsics;
+        let (w, h) = (k.width as usize, k.height as usize);
+        let points: Vec<Option<Point3>> = (0..h * w)
+            .map(|i| {
+                backproject_pixel(k, obs.depth_m, (i % w) as u32, (i / w) as u32)
+                    .filter(|p| plane.height(p) > PLANE_BAND_M)
+            })
+            .collect();
+        let labels = connected_surfaces(&points, w, h);
+        Ok(labels
+            .into_iter()
+            .filter(|m| m.iter().filter(|x| **x).count() >= MIN_PIXELS)
+            .filter_map(|mask| depth_proposal(obs, mask, &points, &plane))
+            .collect())
+    }
+}
+
+/// A plane `normal · p = offset`, `normal` pointing toward the camera.
+#[derive(Clone, Copy, Debug)]
+struct Plane {
+    normal: Vector3,
+    offset: f64,
+}
+
+impl Plane {
+    /// Height of `p` above the plane (toward the camera).
+    fn height(&self, p: &Point3) -> f64 {
+        self.normal.dot(&p.coords) - self.offset
+    }
+}
+
+/// The plane with the most depth points within [`PLANE_BAND_M`] (the table fills most of a
+/// tabletop frame).
+fn table_plane(obs: &Observation) -> Option<Plane> {
+    let k = &obs.intrinsics;
+    let mut pts = Vec::new();
+    for v in (0..k.height).step_by(PLANE_STRIDE as usize) {
+        for u in (0..k.width).step_by(PLANE_STRIDE as usize) {
+            if let Some(p) = backproject_pixel(k, obs.depth_m, u, v) {
+                pts.push(p);
+            }
+        }
+    }
+    if pts.len() < 3 {
+        return None;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(0x7ab1e);
+    let mut best: Option<(usize, Plane)> = None;
+    for _ in 0..PLANE_TRIES {
+        let [a, b, c] = [0, 1, 2].map(|_| pts[rng.random_range(0..pts.len())]);
+        let n = (b - a).cross(&(c - a));
+        if n.norm() < 1e-9 {
+            continue;
+        }
+        let mut n = n.normalize();
+        // Toward the camera (at the origin): a point on the plane has n · p < 0.
+        if n.dot(&a.coords) > 0.0 {
+            n = -n;
+        }
+        let plane = Plane {
+            normal: n,
+            offset: n.dot(&a.coords),
+        };
+        let inliers = pts
+            .iter()
+            .filter(|p| plane.height(p).abs() < PLANE_BAND_M)
+            .count();
+        if best.as_ref().is_none_or(|(count, _)| inliers > *count) {
+            best = Some((inliers, plane));
+        }
+    }
+    best.map(|(_, p)| p)
+}
+
+/// The 4-connected groups of pixels with points whose neighbours lie within [`JOIN_M`], as
+/// masks.
+fn connected_surfaces(points: &[Option<Point3>], w: usize, h: usize) -> Vec<Vec<bool>> {
+    let mut label = vec![usize::MAX; w * h];
+    let mut masks = Vec::new();
+    for start in 0..w * h {
+        if points[start].is_none() || label[start] != usize::MAX {
+            continue;
+        }
+        let id = masks.len();
+        let mut mask = vec![false; w * h];
+        let mut stack = vec![start];
+        label[start] = id;
+        while let Some(i) = stack.pop() {
+            mask[i] = true;
+            let (x, y) = (i % w, i / w);
+            let p = points[i].expect("labelled pixels have points");
+            let neighbours = [
+                (x > 0).then(|| i - 1),
+                (x + 1 < w).then(|| i + 1),
+                (y > 0).then(|| i - w),
+                (y + 1 < h).then(|| i + w),
+            ];
+            for j in neighbours.into_iter().flatten() {
+                if label[j] != usize::MAX {
+                    continue;
+                }
+                if let Some(q) = points[j]
+                    && (q - p).norm() < JOIN_M
+                {
+                    label[j] = id;
+                    stack.push(j);
+                }
+            }
+        }
+        masks.push(mask);
+    }
+    masks
+}
+
+fn depth_proposal(
+    obs: &Observation,
+    mask: Vec<bool>,
+    points: &[Option<Point3>],
+    plane: &Plane,
+) -> Option<Proposal> {
+    let bbox = PixelRect::of_mask(&mask, &obs.intrinsics)?;
+    let feature = plain_features(obs, &mask, Some((points, plane)));
+    let (height, width) = (feature[6] as f64, feature[7] as f64);
+    let ratio = height / width.max(1e-3);
+    let category = if ratio > BOTTLE_RATIO {
+        Category::Bottle
+    } else if ratio < BOWL_RATIO {
+        Category::Bowl
+    } else {
+        Category::Mug
+    };
+    let mut category_probs = [0.0; 4];
+    category_probs[category_slot(category)] = 1.0;
+    let mut colour_probs = [0.0; COLOUR_NAMES.len()];
+    colour_probs[nearest_colour([feature[0], feature[1], feature[2]])] = 1.0;
+    let area = mask.iter().filter(|m| **m).count();
+    Some(Proposal {
+        bbox,
+        mask,
+        category,
+        category_probs,
+        // Larger surfaces are more surely objects.
+        score: (area as f32 / (area as f32 + 2000.0)).min(1.0),
+        colour_probs,
+        feature,
+    })
+}
+
+/// Mean and spread of the mask's RGB (0–1) and, given the back-projected points and the table
+/// plane, the object's height above it and its largest width across the mask's points (else 0).
+fn plain_features(
+    obs: &Observation,
+    mask: &[bool],
+    geometry: Option<(&[Option<Point3>], &Plane)>,
+) -> Vec<f32> {
+    let mut sum = [0.0f64; 3];
+    let mut sq = [0.0f64; 3];
+    let mut n = 0.0;
+    for (i, _) in mask.iter().enumerate().filter(|(_, m)| **m) {
+        for c in 0..3 {
+            let x = obs.rgb[3 * i + c] as f64 / 255.0;
+            sum[c] += x;
+            sq[c] += x * x;
+        }
+        n += 1.0;
+    }
+    let n = f64::max(n, 1.0);
+    let mean = sum.map(|s| s / n);
+    let spread: Vec<f64> = (0..3)
+        .map(|c| (sq[c] / n - mean[c] * mean[c]).max(0.0).sqrt())
+        .collect();
+    let (height, width) =
+        geometry.map_or((0.0, 0.0), |(points, plane)| extent(mask, points, plane));
+    let mut f: Vec<f32> = mean.iter().chain(&spread).map(|&x| x as f32).collect();
+    f.push(height as f32);
+    f.push(width as f32);
+    debug_assert_eq!(f.len(), PLAIN_FEATURES);
+    f
+}
+
+/// The highest point's height above `plane` and the widest horizontal spread (along the plane)
+/// of the mask's points, metres.
+fn extent(mask: &[bool], points: &[Option<Point3>], plane: &Plane) -> (f64, f64) {
+    let pts: Vec<Point3> = mask
+        .iter()
+        .zip(points)
+        .filter(|(m, _)| **m)
+        .filter_map(|(_, p)| *p)
+        .collect();
+    if pts.is_empty() {
+        return (0.0, 0.0);
+    }
+    let n = plane.normal;
+    let a = if n.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let e1 = n.cross(&a).normalize();
+    let e2 = n.cross(&e1);
+    let height = pts.iter().map(|p| plane.height(p)).fold(0.0, f64::max);
+    let span = |e: &Vector3| {
+        let (lo, hi) = pts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                let x = e.dot(&p.coords);
+                (lo.min(x), hi.max(x))
+            });
+        hi - lo
+    };
+    (height, span(&e1).max(span(&e2)))
+}
+
+/// The index in [`COLOUR_NAMES`] of the named colour nearest to `rgb` (0–1 sRGB); never
+/// [`TRANSPARENT`], which has no colour of its own.
+pub fn nearest_colour(rgb: [f32; 3]) -> usize {
+    let d = |c: &[f64; 3]| -> f64 { (0..3).map(|i| (c[i] - rgb[i] as f64).powi(2)).sum() };
+    let best = COLOURS
+        .iter()
+        .enumerate()
+        .min_by(|a, b| d(&a.1.1).total_cmp(&d(&b.1.1)))
+        .map(|(i, _)| i)
+        .unwrap_or(0);
+    debug_assert_ne!(COLOUR_NAMES[best], TRANSPARENT);
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{CameraPose, Intrinsics};
+
+    #[test]
+    fn a_box_on_a_plane_is_one_proposal_and_the_plane_is_none() {
+        let k = Intrinsics::D415_640X480;
+        let (w, h) = (k.width as usize, k.height as usize);
+        // A table 1 m ahead facing the camera; a 10 cm block 5 cm in front of it.
+        let mut depth = vec![1.0f32; w * h];
+        for v in 200..280 {
+            for u in 300..360 {
+                depth[v * w + u] = 0.95;
+            }
+        }
+        let rgb = vec![200u8; w * h * 3];
+        let obs = Observation {
+            rgb: &rgb,
+            depth_m: &depth,
+            intrinsics: k,
+            camera: CameraPose::looking_at(Point3::origin(), Point3::new(0.0, 0.0, 1.0)),
+            instruction: "",
+        };
+        let found = DepthProposals.propose(&obs).unwrap();
+        assert_eq!(found.len(), 1);
+        let p = &found[0];
+        assert_eq!(
+            p.bbox,
+            PixelRect {
+                x0: 300,
+                y0: 200,
+                x1: 360,
+                y1: 280
+            }
+        );
+        assert_eq!(p.area(), 60 * 80);
+        assert_eq!(p.colour(), "white");
+        assert!((p.feature[6] - 0.05).abs() < 0.005, "{:?}", p.feature);
+    }
+}

@@ -174,6 +174,19 @@ struct EvalPoseArgs {
     /// Write one JSON line per evaluated instance here.
     #[arg(long)]
     dump: Option<PathBuf>,
+    /// Where the box and mask crops come from: the ground truth, or the learned proposal that
+    /// matches each instance (models/proposals.onnx; an unmatched instance is a miss).
+    #[arg(long, value_enum, default_value = "truth")]
+    proposals: CropFrom,
+}
+
+/// Where eval-pose's crops come from.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum CropFrom {
+    /// Ground-truth masks and boxes.
+    Truth,
+    /// The learned proposals.
+    Learned,
 }
 
 /// Which proposal stage `eval-proposals` scores.
@@ -799,15 +812,30 @@ fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
         "{:?} proposals, one thread: mean {:.1} ms, p90 {:.1} ms, max {:.1} ms per frame",
         args.proposals, t.mean, t.p90, t.max
     );
-    let json = serde_json::to_string_pretty(&evaluation.report)? + "\n";
-    match &args.out {
+    write_report(
+        &evaluation.report,
+        &evaluation.results,
+        args.out.as_deref(),
+        args.dump.as_deref(),
+    )
+}
+
+/// Writes an evaluation's report as JSON to `out` (else prints it) and one JSON line per result
+/// to `dump`.
+fn write_report<R: serde::Serialize, L: serde::Serialize>(
+    report: &R,
+    results: &[L],
+    out: Option<&std::path::Path>,
+    dump: Option<&std::path::Path>,
+) -> Result<()> {
+    let json = serde_json::to_string_pretty(report)? + "\n";
+    match out {
         Some(path) => langgrasp::files::write_atomically(path, json.as_bytes())
             .with_context(|| format!("writing {}", path.display()))?,
         None => print!("{json}"),
     }
-    if let Some(path) = &args.dump {
-        let lines: String = evaluation
-            .results
+    if let Some(path) = dump {
+        let lines: String = results
             .iter()
             .map(|r| serde_json::to_string(r).map(|l| l + "\n"))
             .collect::<Result<_, _>>()?;
@@ -818,13 +846,23 @@ fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
 }
 
 fn eval_pose(args: EvalPoseArgs) -> Result<()> {
-    use langgrasp::dataset::evaluate::{ablation, ablation_table};
+    use langgrasp::dataset::evaluate::{CropSource, ablation, ablation_table};
     use langgrasp::perception::crops::CropKind;
     use langgrasp::perception::pose_net::PoseModelFiles;
+    use langgrasp::perception::proposal_net::{LearnedProposals, PROPOSALS_FILE};
+    let mut learned;
+    let mut source = match args.proposals {
+        CropFrom::Truth => CropSource::Truth,
+        CropFrom::Learned => {
+            learned = LearnedProposals::load(&args.models.join(PROPOSALS_FILE))?;
+            CropSource::Proposals(&mut learned)
+        }
+    };
     let rows = ablation(
         &PoseModelFiles::in_dir(&args.models),
         &args.data,
         args.images,
+        &mut source,
     )?;
     print!("{}", ablation_table(&rows));
     let crop = match args.crop {
@@ -847,20 +885,10 @@ fn eval_pose(args: EvalPoseArgs) -> Result<()> {
         t.p90,
         t.max
     );
-    let json = serde_json::to_string_pretty(&evaluation.report)? + "\n";
-    match &args.out {
-        Some(path) => langgrasp::files::write_atomically(path, json.as_bytes())
-            .with_context(|| format!("writing {}", path.display()))?,
-        None => print!("{json}"),
-    }
-    if let Some(path) = &args.dump {
-        let lines: String = evaluation
-            .results
-            .iter()
-            .map(|r| serde_json::to_string(r).map(|l| l + "\n"))
-            .collect::<Result<_, _>>()?;
-        langgrasp::files::write_atomically(path, lines.as_bytes())
-            .with_context(|| format!("writing {}", path.display()))?;
-    }
-    Ok(())
+    write_report(
+        &evaluation.report,
+        &evaluation.results,
+        args.out.as_deref(),
+        args.dump.as_deref(),
+    )
 }

@@ -112,6 +112,34 @@ fn eval_pose_on_a_folder_without_images_names_it() {
 }
 
 #[test]
+fn eval_proposals_on_a_folder_without_images_names_it() {
+    let dir = scratch("noprops").join("nowhere");
+    let (code, stderr) = langgrasp(&[
+        "eval-proposals",
+        "--data",
+        dir.to_str().unwrap(),
+        "--proposals",
+        "depth",
+    ]);
+    assert_eq!(code, 1);
+    assert_one_line_naming(&stderr, &[dir.to_str().unwrap(), "langgrasp dataset"]);
+}
+
+#[test]
+fn eval_proposals_with_a_missing_model_names_the_file_and_the_fix() {
+    let model = scratch("nomodel").join("proposals.onnx");
+    let (code, stderr) = langgrasp(&[
+        "eval-proposals",
+        "--data",
+        "out/eval-data",
+        "--model",
+        model.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    assert_one_line_naming(&stderr, &[model.to_str().unwrap(), "make train"]);
+}
+
+#[test]
 fn a_bad_composition_names_the_key() {
     let (code, stderr) = langgrasp(&[
         "bench",

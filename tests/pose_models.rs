@@ -1,7 +1,7 @@
 //! The committed stage-2 models (models/*.onnx) load through ort and score on a small fixed set
 //! of rendered benchmark images, so that a broken model cannot land.
 
-use langgrasp::dataset::evaluate::evaluate;
+use langgrasp::dataset::evaluate::{CropSource, evaluate};
 use langgrasp::dataset::render::render_image;
 use langgrasp::objects::{Library, Split};
 use langgrasp::perception::crops::CropKind;
@@ -24,7 +24,7 @@ fn committed_models_score_on_a_fixed_benchmark_set() {
         render_image(&library, &lib_dir, Split::Benchmark, SEED, i, &dir).unwrap();
     }
     let mut pose = LearnedPose::load(&committed(), CropKind::Mask, true).unwrap();
-    let evaluation = evaluate(&mut pose, &dir, None).unwrap();
+    let evaluation = evaluate(&mut pose, &dir, None, &mut CropSource::Truth).unwrap();
     let (report, results) = (&evaluation.report, &evaluation.results);
     let all = &report["all"];
     eprintln!("fixed-set scores: {all:?}");
@@ -40,7 +40,10 @@ fn committed_models_score_on_a_fixed_benchmark_set() {
     // at least 20 points, and box + segmentation comes within 10 points of mask + segmentation.
     let box_score = |segment| {
         let mut pose = LearnedPose::load(&committed(), CropKind::Bbox, segment).unwrap();
-        evaluate(&mut pose, &dir, None).unwrap().report["all"].clone()
+        evaluate(&mut pose, &dir, None, &mut CropSource::Truth)
+            .unwrap()
+            .report["all"]
+            .clone()
     };
     let (bare, segmented) = (box_score(false), box_score(true));
     eprintln!("box crop: without segmentation {bare:?}, with {segmented:?}");

@@ -2,14 +2,18 @@
 //! instances: crops from the ground-truth masks or boxes, with or without segmentation, and
 //! the paper's Table II ablation over both.
 
-use super::render::{DatasetError, image_count, load_image};
+use super::eval_proposals::{MATCH_IOU, observation};
+use super::render::{DatasetError, image_count, load_image, load_rgb};
 use crate::geometry::{Pose, PoseRecord};
+use crate::metrics::mask_iou;
 use crate::metrics::pose::{Box3, PoseScore, PoseSummary, score, summarise};
 use crate::metrics::symmetry_of;
 use crate::objects::Category;
 use crate::perception::crops::{CropKind, crop_points};
 use crate::perception::onnx::ModelError;
 use crate::perception::pose_net::{LearnedPose, PoseModelFiles};
+use crate::perception::proposals::{Proposal, ProposalSource};
+use crate::perception::stages::StageError;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -73,11 +77,22 @@ pub enum EvaluateError {
     Library(String),
 }
 
-/// Evaluates `pose` over the first `images` images (all when `None`) of `dir`.
+/// Where the 2D input of stage 2 comes from.
+pub enum CropSource<'a> {
+    /// The ground-truth mask and box of each instance.
+    Truth,
+    /// The proposal that matches the instance best (mask IoU ≥ [`MATCH_IOU`]), with its
+    /// predicted category; an instance no proposal matches is a miss.
+    Proposals(&'a mut dyn ProposalSource),
+}
+
+/// Evaluates `pose` over the first `images` images (all when `None`) of `dir`, cutting crops
+/// from `source`.
 pub fn evaluate(
     pose: &mut LearnedPose,
     dir: &Path,
     images: Option<usize>,
+    source: &mut CropSource,
 ) -> Result<Evaluation, EvaluateError> {
     let available = image_count(dir);
     if available == 0 {
@@ -89,14 +104,35 @@ pub fn evaluate(
     for index in 0..n {
         let image = load_image(dir, index)?;
         let k = image.meta.intrinsics;
+        let proposals = match source {
+            CropSource::Truth => None,
+            CropSource::Proposals(p) => {
+                let rgb = load_rgb(dir, index)?;
+                let obs = observation(&image.meta, &image, &rgb);
+                Some(p.propose(&obs).unwrap_or_default())
+            }
+        };
         for (inst, mask, rect) in image.croppable() {
+            let (mask, rect, category) = match &proposals {
+                None => (mask, rect, Some(inst.category)),
+                Some(found) => match best_match(found, &mask) {
+                    Some(p) => (p.mask.clone(), p.bbox, Some(p.category)),
+                    None => (mask, rect, None),
+                },
+            };
             let mask = match pose.crop {
                 CropKind::Mask => Some(mask.as_slice()),
                 CropKind::Bbox => None,
             };
             let points = crop_points(&k, &image.depth_m, rect, mask);
             let started = std::time::Instant::now();
-            let estimate = pose.estimate_in_camera(&points, inst.category);
+            let estimate = match category {
+                Some(c) => pose.estimate_in_camera(&points, c),
+                None => Err(StageError {
+                    stage: "proposals",
+                    why: format!("no proposal matches at mask IoU {MATCH_IOU}"),
+                }),
+            };
             inference_s.push(started.elapsed().as_secs_f64());
             let truth = Box3 {
                 pose: Pose::from(&inst.pose_in_camera),
@@ -133,6 +169,16 @@ pub fn evaluate(
     })
 }
 
+/// The proposal overlapping `truth` most, if by at least [`MATCH_IOU`].
+fn best_match<'p>(proposals: &'p [Proposal], truth: &[bool]) -> Option<&'p Proposal> {
+    proposals
+        .iter()
+        .map(|p| (p, mask_iou(&p.mask, truth)))
+        .filter(|(_, iou)| *iou >= MATCH_IOU)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(p, _)| p)
+}
+
 /// The per-category and overall summaries of `results`.
 pub fn report(results: &[InstanceResult]) -> Report {
     let mut out = Report::new();
@@ -165,11 +211,12 @@ pub struct AblationRow {
 }
 
 /// The paper's Table II ablation: box and mask crops, each without and with segmentation, on
-/// the first `images` images of `dir`.
+/// the first `images` images of `dir`, the crops cut from `source`.
 pub fn ablation(
     files: &PoseModelFiles,
     dir: &Path,
     images: Option<usize>,
+    source: &mut CropSource,
 ) -> Result<Vec<AblationRow>, EvaluateError> {
     let mut rows = Vec::new();
     for crop in [CropKind::Bbox, CropKind::Mask] {
@@ -178,7 +225,7 @@ pub fn ablation(
             rows.push(AblationRow {
                 crop,
                 segment,
-                evaluation: evaluate(&mut pose, dir, images)?,
+                evaluation: evaluate(&mut pose, dir, images, source)?,
             });
         }
     }

@@ -31,32 +31,8 @@ pub enum ImageError {
 
 /// Reads a 16-bit grey PNG (as `write_gray16_png` writes them): width, height, values.
 pub fn read_gray16_png(path: &Path) -> Result<(u32, u32, Vec<u16>), ImageError> {
-    let fail = |reason: String| ImageError::Read {
-        path: path.display().to_string(),
-        reason,
-    };
-    let file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
-    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
-        .read_info()
-        .map_err(|e| fail(e.to_string()))?;
-    let info = reader.info();
-    if info.color_type != png::ColorType::Grayscale || info.bit_depth != png::BitDepth::Sixteen {
-        return Err(fail(format!(
-            "is {:?} {:?}, expected 16-bit greyscale",
-            info.color_type, info.bit_depth
-        )));
-    }
-    let (w, h) = (info.width, info.height);
-    let mut buf = vec![
-        0u8;
-        reader
-            .output_buffer_size()
-            .ok_or_else(|| fail("too large".into()))?
-    ];
-    reader
-        .next_frame(&mut buf)
-        .map_err(|e| fail(e.to_string()))?;
-    let values = buf
+    let (w, h, bytes) = read_png(path, png::ColorType::Grayscale, png::BitDepth::Sixteen)?;
+    let values = bytes
         .chunks_exact(2)
         .take((w * h) as usize)
         .map(|c| u16::from_be_bytes([c[0], c[1]]))
@@ -66,6 +42,17 @@ pub fn read_gray16_png(path: &Path) -> Result<(u32, u32, Vec<u16>), ImageError> 
 
 /// Reads an 8-bit RGB PNG (as `write_rgb_png` writes them): width, height, row-major RGB8.
 pub fn read_rgb_png(path: &Path) -> Result<(u32, u32, Vec<u8>), ImageError> {
+    let (w, h, mut bytes) = read_png(path, png::ColorType::Rgb, png::BitDepth::Eight)?;
+    bytes.truncate((w * h * 3) as usize);
+    Ok((w, h, bytes))
+}
+
+/// Reads a PNG that must be of `colour` and `depth`: width, height and its raw bytes.
+fn read_png(
+    path: &Path,
+    colour: png::ColorType,
+    depth: png::BitDepth,
+) -> Result<(u32, u32, Vec<u8>), ImageError> {
     let fail = |reason: String| ImageError::Read {
         path: path.display().to_string(),
         reason,
@@ -75,9 +62,9 @@ pub fn read_rgb_png(path: &Path) -> Result<(u32, u32, Vec<u8>), ImageError> {
         .read_info()
         .map_err(|e| fail(e.to_string()))?;
     let info = reader.info();
-    if info.color_type != png::ColorType::Rgb || info.bit_depth != png::BitDepth::Eight {
+    if info.color_type != colour || info.bit_depth != depth {
         return Err(fail(format!(
-            "is {:?} {:?}, expected 8-bit RGB",
+            "is {:?} {:?}, expected {depth:?} {colour:?}",
             info.color_type, info.bit_depth
         )));
     }
@@ -91,7 +78,6 @@ pub fn read_rgb_png(path: &Path) -> Result<(u32, u32, Vec<u8>), ImageError> {
     reader
         .next_frame(&mut buf)
         .map_err(|e| fail(e.to_string()))?;
-    buf.truncate((w * h * 3) as usize);
     Ok((w, h, buf))
 }
 

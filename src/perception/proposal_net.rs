@@ -233,9 +233,6 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
         .map(|&x| sigmoid(x))
         .collect();
     let centres = peaks(&heat, w, h);
-    if centres.is_empty() {
-        return Vec::new();
-    }
     let mut categories = vec![0.0f32; CATEGORY_CHANNELS * plane];
     for i in 0..plane {
         let mut l: Vec<f32> = (0..CATEGORY_CHANNELS).map(|c| channel(c)[i]).collect();
@@ -256,6 +253,7 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
     let n = centres.len();
     let mut sums = vec![vec![0.0f32; OUTPUT_CHANNELS]; n];
     let mut counts = vec![0usize; n];
+    let mut sure = vec![0.0f32; n];
     for y in 0..h {
         for x in 0..w {
             let i = y * w + x;
@@ -274,10 +272,10 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
             for (c, v) in colour.iter().enumerate() {
                 sums[j][COLOUR_CHANNEL + c] += v;
             }
-            for c in FEATURE_CHANNEL..OUTPUT_CHANNELS {
-                sums[j][c] += channel(c)[i];
+            for (c, sum) in sums[j].iter_mut().enumerate().skip(FEATURE_CHANNEL) {
+                *sum += channel(c)[i];
             }
-            sums[j][CENTRE_CHANNEL] += foreground[i];
+            sure[j] += foreground[i];
         }
     }
     let (fw, fh) = (k.width as usize, k.height as usize);
@@ -327,7 +325,7 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
             mask,
             category,
             category_probs,
-            score: centres[j].2 * (sums[j][CENTRE_CHANNEL] / m),
+            score: centres[j].2 * (sure[j] / m),
             colour_probs,
             feature: sums[j][FEATURE_CHANNEL..].iter().map(|s| s / m).collect(),
         });

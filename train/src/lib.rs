@@ -356,12 +356,16 @@ pub fn export<M: Module>(
     let onnx = burn_onnx::export::OnnxExporter::new()
         .export(model, sample, forward)
         .map_err(|e| anyhow::anyhow!("exporting {}: {e}", path.display()))?;
+    save_onnx(&onnx, path)
+}
+
+/// Writes an exported network to `path`, making its folder.
+pub(crate) fn save_onnx(onnx: &burn_onnx::export::OnnxModel, path: &Path) -> anyhow::Result<()> {
     if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent)?;
     }
     onnx.save(path)
-        .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
-    Ok(())
+        .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))
 }
 
 /// Runs a burn network on one normalised input (for parity checks against ort).

@@ -36,8 +36,9 @@ impl ConvBlock {
     }
 }
 
-/// Widths of the encoder's three levels.
-const WIDTHS: [usize; 3] = [16, 32, 48];
+/// Widths of the encoder's four levels (the last at an eighth of the input, so that a pixel at
+/// the rim of the largest bowl still sees its centre).
+const WIDTHS: [usize; 4] = [16, 32, 48, 64];
 /// Width of the decoder's last level (the heads read it).
 const HEAD_WIDTH: usize = 24;
 
@@ -49,6 +50,9 @@ pub struct ProposalNet {
     enc2b: ConvBlock,
     enc3a: ConvBlock,
     enc3b: ConvBlock,
+    enc4a: ConvBlock,
+    enc4b: ConvBlock,
+    dec3: ConvBlock,
     dec2: ConvBlock,
     dec1: ConvBlock,
     heads: Conv2d,
@@ -59,13 +63,16 @@ pub struct ProposalNet {
 impl ProposalNet {
     /// A fresh network.
     pub fn new(device: &Device) -> ProposalNet {
-        let [a, b, c] = WIDTHS;
+        let [a, b, c, d] = WIDTHS;
         ProposalNet {
             enc1: ConvBlock::new(INPUT_CHANNELS, a, device),
             enc2a: ConvBlock::new(a, b, device),
             enc2b: ConvBlock::new(b, b, device),
             enc3a: ConvBlock::new(b, c, device),
             enc3b: ConvBlock::new(c, c, device),
+            enc4a: ConvBlock::new(c, d, device),
+            enc4b: ConvBlock::new(d, d, device),
+            dec3: ConvBlock::new(d + c, c, device),
             dec2: ConvBlock::new(c + b, b, device),
             dec1: ConvBlock::new(b + a, HEAD_WIDTH, device),
             heads: Conv2dConfig::new([HEAD_WIDTH, OUTPUT_CHANNELS], [1, 1]).init(device),

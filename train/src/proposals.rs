@@ -4,7 +4,7 @@
 //! colour jitter and horizontal flips; the losses; training and ONNX export.
 
 use crate::proposal_net::ProposalNet;
-use crate::{TrainConfig, fit, seeded_device};
+use crate::{TrainConfig, fit, save_onnx, seeded_device};
 use burn::tensor::activation::log_softmax;
 use burn::tensor::{Device, Tensor, TensorData};
 use langgrasp::dataset::eval_proposals::labels_of;
@@ -206,19 +206,29 @@ fn batch(samples: &[FrameSample], device: &Device) -> Batch {
     }
 }
 
-/// The loss of one batch: cross-entropy of the categories over every pixel, binary
-/// cross-entropy of the centre heatmap, L1 of the offsets and cross-entropy of the colours over
-/// the object pixels.
+/// Object pixels weigh this much more than background in the category loss (they are a
+/// twentieth of a frame).
+const FOREGROUND_WEIGHT: f32 = 5.0;
+/// Heatmap pixels near a centre weigh up to this much more (the peaks are a few pixels).
+const PEAK_WEIGHT: f32 = 20.0;
+
+/// The loss of one batch: cross-entropy of the categories (object pixels weighted up), binary
+/// cross-entropy of the centre heatmap (weighted up near the centres), L1 of the offsets and
+/// cross-entropy of the colours over the object pixels.
 fn loss(model: &ProposalNet, b: Batch) -> Tensor<1> {
     let out = model.forward(b.input);
     let [n, _, h, w] = out.dims();
     let pixels = (n * h * w) as f32;
     let slice = |from: usize, len: usize| out.clone().narrow(1, from, len);
-    let category = -(log_softmax(slice(0, CATEGORY_CHANNELS), 1) * b.class).sum() / pixels;
+    let pixel_weight = b.foreground.clone() * (FOREGROUND_WEIGHT - 1.0) + 1.0;
+    let category =
+        -(log_softmax(slice(0, CATEGORY_CHANNELS), 1) * b.class * pixel_weight).sum() / pixels;
     let x = slice(CENTRE_CHANNEL, 1);
     let softplus = (x.clone().abs().neg().exp() + 1.0).log();
-    let centre = (burn::tensor::activation::relu(x.clone()) - x * b.centre + softplus).sum()
-        * (4.0 / pixels);
+    let heat_weight = b.centre.clone() * PEAK_WEIGHT + 1.0;
+    let centre =
+        ((burn::tensor::activation::relu(x.clone()) - x * b.centre + softplus) * heat_weight).sum()
+            / pixels;
     let offset = ((slice(OFFSET_CHANNEL, 2) - b.offset).abs() * b.foreground.clone()).sum()
         * (0.1 / b.foreground_pixels);
     let colour =
@@ -260,12 +270,7 @@ pub fn export_proposals(model: &ProposalNet, path: &Path) -> anyhow::Result<()> 
     let onnx = burn_onnx::export::OnnxExporter::new()
         .export(model, sample, |m, x| m.forward(x))
         .map_err(|e| anyhow::anyhow!("exporting {}: {e}", path.display()))?;
-    if let Some(parent) = path.parent() {
-        std::fs::create_dir_all(parent)?;
-    }
-    onnx.save(path)
-        .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
-    Ok(())
+    save_onnx(&onnx, path)
 }
 
 /// burn's output for one network input (channel-major 5 × 120 × 160).

@@ -4,9 +4,13 @@
 //! cores, so CI's `make test` leaves these out; `make train` runs the same parity check on every
 //! export).
 
+use langgrasp::geometry::{CameraPose, Intrinsics, Point3};
 use langgrasp::objects::Category;
 use langgrasp::perception::crops::{POSE_POINTS, SEG_POINTS};
 use langgrasp::perception::pose_net::category_code;
+use langgrasp::perception::proposal_net::{LearnedProposals, input_size, network_input};
+use langgrasp::perception::stages::Observation;
+use langgrasp_train::proposals::{FrameSample, export_proposals, proposals_burn, train_proposals};
 use langgrasp_train::{
     PoseSample, SegSample, TrainConfig, export, ort_gap, run_burn, train_pose, train_segmenter,
 };
@@ -134,4 +138,87 @@ fn the_same_seed_trains_the_same_network_bit_for_bit() {
     let (a, b, other) = (run(11), run(11), run(12));
     assert_eq!(a, b);
     assert_ne!(a.0, other.0, "another seed trains another network");
+}
+
+/// A 640 × 480 frame: a grey table 1 m away with one red 80 × 80-pixel block 5 cm proud of it,
+/// and its training sample (the block a mug).
+fn synthetic_frame() -> (Vec<u8>, Vec<f32>, FrameSample) {
+    let k = Intrinsics::D415_640X480;
+    let (w, h) = (k.width as usize, k.height as usize);
+    let mut rgb = vec![128u8; w * h * 3];
+    let mut depth = vec![1.0f32; w * h];
+    let mut instances = vec![0u16; w * h];
+    for v in 160..240 {
+        for u in 240..320 {
+            let i = v * w + u;
+            rgb[3 * i..3 * i + 3].copy_from_slice(&[200, 30, 25]);
+            depth[i] = 0.95;
+            instances[i] = 1;
+        }
+    }
+    let (sw, sh) = input_size(&k);
+    let input = network_input(&k, &rgb, &depth);
+    let at = |x: usize, y: usize| instances[(y * 4 + 2) * w + x * 4 + 2];
+    let mut class = vec![0u8; sw * sh];
+    let mut centre = vec![0.0f32; sw * sh];
+    let mut offset = vec![0.0f32; 2 * sw * sh];
+    for y in 0..sh {
+        for x in 0..sw {
+            let i = y * sw + x;
+            let (dx, dy) = (70.0 - x as f32, 50.0 - y as f32);
+            centre[i] = (-(dx * dx + dy * dy) / 8.0).exp();
+            if at(x, y) == 1 {
+                class[i] = 3;
+                offset[i] = dx;
+                offset[sw * sh + i] = dy;
+            }
+        }
+    }
+    let sample = FrameSample {
+        size: (sw, sh),
+        input,
+        class,
+        centre,
+        offset,
+        colour: vec![0u8; sw * sh],
+    };
+    (rgb, depth, sample)
+}
+
+#[test]
+fn a_tiny_proposal_run_lowers_the_loss_and_exports_faithfully() {
+    let (rgb, depth, sample) = synthetic_frame();
+    let samples = vec![sample.clone(), sample];
+    let config = TrainConfig {
+        epochs: 6,
+        batch: 2,
+        learning_rate: 3e-3,
+        seed: 5,
+    };
+    let (model, losses) = {
+        let _turn = TRAINING.lock().unwrap();
+        train_proposals(&samples, config, |_, _| {})
+    };
+    assert!(
+        losses.last().unwrap() < &(losses[0] * 0.9),
+        "losses {losses:?}"
+    );
+    let path = std::env::temp_dir().join(format!("langgrasp-props-{}.onnx", std::process::id()));
+    export_proposals(&model, &path).unwrap();
+    let obs = Observation {
+        rgb: &rgb,
+        depth_m: &depth,
+        intrinsics: Intrinsics::D415_640X480,
+        camera: CameraPose::looking_at(Point3::origin(), Point3::new(0.0, 0.0, 1.0)),
+        instruction: "",
+    };
+    let theirs = LearnedProposals::load(&path).unwrap().heads(&obs).unwrap();
+    let ours = proposals_burn(&model, &samples[0].input);
+    assert_eq!(ours.len(), theirs.len());
+    let gap = ours
+        .iter()
+        .zip(&theirs)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(gap <= 1e-3, "ONNX differs from burn by {gap}");
 }

@@ -31,13 +31,13 @@ struct Args {
     #[arg(long)]
     images: Option<usize>,
     /// Passes over the images.
-    #[arg(long, default_value_t = 12)]
+    #[arg(long, default_value_t = 14)]
     epochs: usize,
     /// Images per step.
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = 4)]
     batch: usize,
     /// Adam learning rate.
-    #[arg(long, default_value_t = 2e-3)]
+    #[arg(long, default_value_t = 1e-3)]
     learning_rate: f64,
     /// Seed of the augmentation, the initial weights and the shuffling.
     #[arg(long, default_value_t = 7)]

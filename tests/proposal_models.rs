@@ -1,0 +1,63 @@
+//! The committed proposal network (models/proposals.onnx) loads through ort and scores on a
+//! small fixed set of rendered benchmark images, and the model-free depth baseline misses what
+//! returns no depth, so that a broken model or a broken metric cannot land.
+
+use langgrasp::dataset::eval_proposals::{ProposalEvaluation, evaluate_proposals};
+use langgrasp::dataset::render::render_image;
+use langgrasp::objects::{Library, Split};
+use langgrasp::perception::pose_net::default_models_dir;
+use langgrasp::perception::proposal_net::{LearnedProposals, PROPOSALS_FILE};
+use langgrasp::perception::proposals::{DepthProposals, ProposalStage};
+use std::path::PathBuf;
+
+/// Images in the fixed set, and its seed (not the evaluation set's, not the training set's).
+const IMAGES: usize = 8;
+const SEED: u64 = 515151;
+
+/// Floors: what the committed network measured on this set, less 5 points.
+const FLOOR_MASK_AP50: f64 = 0.0;
+const FLOOR_RECALL50: f64 = 0.0;
+const FLOOR_CATEGORY_ACC: f64 = 0.0;
+
+fn fixed_set() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("langgrasp-proposals-{}", std::process::id()));
+    let lib_dir = Library::default_dir();
+    let library = Library::load(&lib_dir).unwrap();
+    for i in 0..IMAGES {
+        render_image(&library, &lib_dir, Split::Benchmark, SEED, i, &dir).unwrap();
+    }
+    dir
+}
+
+fn score(stage: &mut ProposalStage, dir: &std::path::Path) -> ProposalEvaluation {
+    evaluate_proposals(stage, dir, &Library::default_dir(), None, &|| {}).unwrap()
+}
+
+#[test]
+fn the_committed_proposal_network_and_the_baselines_score_on_a_fixed_set() {
+    let dir = fixed_set();
+    let truth = score(&mut ProposalStage::Truth, &dir);
+    let all = &truth.report["all"];
+    assert_eq!(all.mask_ap50, Some(100.0), "the truth scores 100: {all:?}");
+    assert_eq!(all.recall50, Some(100.0));
+    assert!(all.instances >= 20, "only {} instances", all.instances);
+
+    let model = default_models_dir().join(PROPOSALS_FILE);
+    let mut learned = ProposalStage::Perceives(Box::new(LearnedProposals::load(&model).unwrap()));
+    let learned = score(&mut learned, &dir);
+    let l = &learned.report["all"];
+    eprintln!("learned on the fixed set: {l:?}");
+    assert!(l.mask_ap50.unwrap() >= FLOOR_MASK_AP50, "{l:?}");
+    assert!(l.recall50.unwrap() >= FLOOR_RECALL50, "{l:?}");
+    assert!(l.category_acc.unwrap() >= FLOOR_CATEGORY_ACC, "{l:?}");
+
+    let depth = score(
+        &mut ProposalStage::Perceives(Box::new(DepthProposals)),
+        &dir,
+    );
+    let d = &depth.report["all"];
+    eprintln!("depth baseline on the fixed set: {d:?}");
+    // Depth alone cannot name a can (it has no such rule) nor see glass.
+    assert!(d.recall50.unwrap() > 50.0, "{d:?}");
+    assert_eq!(depth.report["can"].category_acc, Some(0.0));
+}

@@ -233,6 +233,9 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
         .map(|&x| sigmoid(x))
         .collect();
     let centres = peaks(&heat, w, h);
+    if centres.is_empty() {
+        return Vec::new();
+    }
     let mut categories = vec![0.0f32; CATEGORY_CHANNELS * plane];
     for i in 0..plane {
         let mut l: Vec<f32> = (0..CATEGORY_CHANNELS).map(|c| channel(c)[i]).collect();

@@ -14,10 +14,12 @@ use std::path::PathBuf;
 const IMAGES: usize = 8;
 const SEED: u64 = 515151;
 
-/// Floors: what the committed network measured on this set, less 5 points.
-const FLOOR_MASK_AP50: f64 = 0.0;
-const FLOOR_RECALL50: f64 = 0.0;
-const FLOOR_CATEGORY_ACC: f64 = 0.0;
+/// Floors: what the committed network measured on this set (mask AP50 55.2, recall50 93.8,
+/// category accuracy 70.0), less 5 points. They guard the committed model, not the issue's
+/// targets, which it does not reach yet.
+const FLOOR_MASK_AP50: f64 = 50.0;
+const FLOOR_RECALL50: f64 = 88.0;
+const FLOOR_CATEGORY_ACC: f64 = 65.0;
 
 fn fixed_set() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("langgrasp-proposals-{}", std::process::id()));

@@ -73,6 +73,8 @@ pub struct ProposalEvaluation {
     pub results: Vec<TruthResult>,
     /// Wall time of each frame's proposals, seconds.
     pub frame_s: Vec<f64>,
+    /// Frames the stage failed on (image index, why); they score as frames with no proposals.
+    pub failed: Vec<(usize, String)>,
 }
 
 /// Scores `stage` on the first `images` images (all when `None`) of `dir`, calling
@@ -92,16 +94,19 @@ pub fn evaluate_proposals(
     let n = images.unwrap_or(usize::MAX).min(available);
     let mut frames = Vec::new();
     let mut frame_s = Vec::new();
+    let mut failed = Vec::new();
     for index in 0..n {
         let image = load_image(dir, index)?;
         let rgb = load_rgb(dir, index)?;
         let obs = observation(&image.meta, &image, &rgb);
         let labels = labels_of(&image.meta, &library, library_dir)?;
         let started = std::time::Instant::now();
-        // A frame the stage finds nothing in scores as one with no proposals.
         let proposals = stage
             .propose(&obs, &image.instances, &labels)
-            .unwrap_or_default();
+            .unwrap_or_else(|e| {
+                failed.push((index, e.to_string()));
+                Vec::new()
+            });
         frame_s.push(started.elapsed().as_secs_f64());
         let truths = truths_of(&image, labels);
         frames.push(Frame {
@@ -115,6 +120,7 @@ pub fn evaluate_proposals(
         report: report(&frames),
         results: frames.iter().flat_map(truth_results).collect(),
         frame_s,
+        failed,
     })
 }
 

@@ -84,10 +84,12 @@ pub fn network_input(k: &Intrinsics, rgb: &[u8], depth_m: &[f32]) -> Vec<f32> {
     out
 }
 
-/// A centre is a local maximum of the heatmap over this window (input pixels, odd) …
-pub const PEAK_WINDOW: usize = 5;
-/// … at least this high (after the sigmoid).
-pub const PEAK_MIN: f32 = 0.3;
+/// A centre is a local maximum of the heatmap over this window (input pixels, odd; about the
+/// largest bowl's width, so that one object does not give two peaks) …
+pub const PEAK_WINDOW: usize = 13;
+/// … at least this high (after the sigmoid). Window and height were chosen on 30 benchmark
+/// images of seed 2 (`out/tune-data`), not on the evaluation set.
+pub const PEAK_MIN: f32 = 0.2;
 /// At most this many objects per frame.
 pub const MAX_PROPOSALS: usize = 24;
 /// Proposals with fewer full-resolution pixels than this are dropped.

@@ -96,8 +96,12 @@ pub fn first_feasible(
 ) -> Result<GraspPlan, PlanError> {
     let mut reasons = Vec::new();
     let mut unreachable = true;
+    // The raised-home waypoint depends only on the arm: solved once per arm, when first needed.
+    let mut over = [None, None];
     for c in candidates {
-        match checked_plan(solver, c, obstacles) {
+        let slot = usize::from(c.arm == Arm::Right);
+        let over_home = *over[slot].get_or_insert_with(|| raised_home(solver, c.arm));
+        match checked_plan(solver, c, obstacles, over_home) {
             Ok(plan) => return Ok(plan),
             Err(rejection) => {
                 unreachable &= matches!(rejection, Rejection::Unreachable(_));
@@ -146,6 +150,7 @@ fn checked_plan(
     solver: &dyn IkSolver,
     c: &Candidate,
     obstacles: &Obstacles,
+    over_home: Option<ArmJoints>,
 ) -> Result<GraspPlan, Rejection> {
     let pre = backed_off(&c.grasp, PRE_GRASP_M);
     let near = &obstacles.others;
@@ -166,7 +171,7 @@ fn checked_plan(
     let mut plan = plan_motion(solver, c)?;
     let chain = ArmChain::baxter(c.arm);
     let mut first_block = None;
-    for route in transit_routes(solver, &chain, &plan.transit) {
+    for route in transit_routes(over_home, &plan.transit) {
         let motion: Vec<ArmJoints> = std::iter::once(home(c.arm))
             .chain(route.iter().copied())
             .chain(plan.descent.iter().copied())
@@ -192,30 +197,27 @@ pub fn raised(pose: &Pose) -> Pose {
     p
 }
 
-/// The ways from home to above the pre-grasp (the last of `direct`, which is the plain joint
-/// path), most preferred first: over the top — the hand first rises straight above its home
-/// place to [`OVER_HOME_HEIGHT_M`] — and then direct. The depth camera does not see glass, so
-/// the route that keeps the arm high is tried first even when the direct one looks clear.
-fn transit_routes(
-    solver: &dyn IkSolver,
-    chain: &ArmChain,
-    direct: &[ArmJoints],
-) -> Vec<Vec<ArmJoints>> {
-    let start = home(chain.arm());
+/// The joints with the hand straight above its home place at [`OVER_HOME_HEIGHT_M`] over the
+/// table, if home is lower and IK reaches it.
+fn raised_home(solver: &dyn IkSolver, arm: Arm) -> Option<ArmJoints> {
+    let chain = ArmChain::baxter(arm);
+    let start = home(arm);
     let mut over = chain.fk(&start, ArmFrame::Grip);
-    let mut routes = Vec::new();
-    if over.translation.vector.z < TABLE.top_z + OVER_HOME_HEIGHT_M {
-        over.translation.vector.z = TABLE.top_z + OVER_HOME_HEIGHT_M;
-        if let Ok(q_over) = solver.solve(chain, &over, &start) {
-            routes.push(
-                std::iter::once(q_over)
-                    .chain(direct.iter().copied())
-                    .collect(),
-            );
-        }
+    if over.translation.vector.z >= TABLE.top_z + OVER_HOME_HEIGHT_M {
+        return None;
     }
-    routes.push(direct.to_vec());
-    routes
+    over.translation.vector.z = TABLE.top_z + OVER_HOME_HEIGHT_M;
+    solver.solve(&chain, &over, &start).ok()
+}
+
+/// The ways from home to above the pre-grasp (the last of `direct`, which is the plain joint
+/// path), most preferred first: over the top — through `over_home`, the hand raised straight
+/// above its home place ([`raised_home`]) — and then direct. The depth camera does not see
+/// glass, so the route that keeps the arm high is tried first even when the direct one looks
+/// clear.
+fn transit_routes(over_home: Option<ArmJoints>, direct: &[ArmJoints]) -> Vec<Vec<ArmJoints>> {
+    let over = over_home.map(|q| std::iter::once(q).chain(direct.iter().copied()).collect());
+    over.into_iter().chain([direct.to_vec()]).collect()
 }
 
 fn leg<E: std::fmt::Display>(leg: &'static str) -> impl Fn(E) -> MotionError {

@@ -30,16 +30,18 @@ profile: build
 	./target/release/langgrasp robot ik-bench
 
 # Reproduces models/: the train split's meshes, rendered training images, burn training and
-# ONNX export (langgrasp-train: stage 2, then the proposal network), then the evaluations on
+# ONNX export (langgrasp-train: stage 2, then the proposal network and its head), then the evaluations on
 # rendered benchmark images.
 train: build
 	./target/release/langgrasp objects generate --no-sheet
 	./target/release/langgrasp dataset --split train --images $(TRAIN_IMAGES) --out out/train-data
 	$(CARGO) run --release --locked -p langgrasp-train -- --data out/train-data --out models
 	$(CARGO) run --release --locked -p langgrasp-train --bin train-proposals -- --data out/train-data --out models
+	$(CARGO) run --release --locked -p langgrasp-train --bin train-proposal-head -- --data out/train-data --models models
 	./target/release/langgrasp dataset --split benchmark --images $(EVAL_IMAGES) --out out/eval-data
 	./target/release/langgrasp eval-pose --data out/eval-data --models models --out models/eval.json --dump out/eval-dump.jsonl
 	./target/release/langgrasp eval-proposals --data out/eval-data --out models/eval_proposals.json --dump out/eval-proposals-dump.jsonl
+	./target/release/langgrasp eval-proposals --data out/eval-data --proposals first-stage --out models/eval_proposals_first_stage.json
 	./target/release/langgrasp eval-proposals --data out/eval-data --proposals depth --out models/eval_proposals_depth.json
 	./target/release/langgrasp eval-pose --data out/eval-data --models models --proposals learned --out models/eval_learned_crops.json
 

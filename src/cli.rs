@@ -185,15 +185,18 @@ struct EvalPoseArgs {
 enum CropFrom {
     /// Ground-truth masks and boxes.
     Truth,
-    /// The learned proposals.
+    /// The learned proposals (both stages).
     Learned,
 }
 
 /// Which proposal stage `eval-proposals` scores.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 enum ProposalsArg {
-    /// The proposal network (models/proposals.onnx, or --model).
+    /// The proposal network and its head (models/proposals.onnx and
+    /// models/proposal_head.onnx, or --model and --head).
     Learned,
+    /// The proposal network's first stage alone (--model).
+    FirstStage,
     /// Model-free: table plane removed, the rest split into surfaces that touch in 3D.
     Depth,
     /// The instance image and the library's labels (a check of the metric: scores 100).
@@ -208,9 +211,12 @@ struct EvalProposalsArgs {
     /// The proposal stage.
     #[arg(long, value_enum, default_value = "learned")]
     proposals: ProposalsArg,
-    /// The proposal network's ONNX file (with `--proposals learned`).
+    /// The proposal network's ONNX file (with `--proposals learned` or `first-stage`).
     #[arg(long, default_value = "models/proposals.onnx")]
     model: PathBuf,
+    /// The proposal head's ONNX file (with `--proposals learned`).
+    #[arg(long, default_value = "models/proposal_head.onnx")]
+    head: PathBuf,
     /// Object library folder (the colour names come from it).
     #[arg(long, default_value = "objects")]
     objects: PathBuf,
@@ -223,6 +229,10 @@ struct EvalProposalsArgs {
     /// Write one JSON line per instance to find here (its match, IoU, predicted labels).
     #[arg(long)]
     dump: Option<PathBuf>,
+    /// Draw every frame's proposals (tinted masks, labelled boxes, false ones marked FP) and
+    /// its missed instances (red) as overlay_NNNNNN.png in this folder.
+    #[arg(long)]
+    overlays: Option<PathBuf>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -781,6 +791,7 @@ fn dataset(args: DatasetArgs) -> Result<()> {
 
 fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
     use langgrasp::dataset::eval_proposals::{ProposalEvaluation, evaluate_proposals};
+    use langgrasp::perception::proposal_head::TwoStageProposals;
     use langgrasp::perception::proposal_net::LearnedProposals;
     use langgrasp::perception::proposals::{DepthProposals, ProposalStage};
     let count = langgrasp::dataset::render::image_count(&args.data);
@@ -789,6 +800,9 @@ fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
     let on_image = || bar.inc(1);
     let mut stage = match args.proposals {
         ProposalsArg::Learned => {
+            ProposalStage::Perceives(Box::new(TwoStageProposals::load(&args.model, &args.head)?))
+        }
+        ProposalsArg::FirstStage => {
             ProposalStage::Perceives(Box::new(LearnedProposals::load(&args.model)?))
         }
         ProposalsArg::Depth => ProposalStage::Perceives(Box::new(DepthProposals)),
@@ -799,6 +813,7 @@ fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
         &args.data,
         &args.objects,
         args.images,
+        args.overlays.as_deref(),
         &on_image,
     )?;
     bar.finish_and_clear();
@@ -849,12 +864,12 @@ fn eval_pose(args: EvalPoseArgs) -> Result<()> {
     use langgrasp::dataset::evaluate::{CropSource, ablation, ablation_table};
     use langgrasp::perception::crops::CropKind;
     use langgrasp::perception::pose_net::PoseModelFiles;
-    use langgrasp::perception::proposal_net::{LearnedProposals, PROPOSALS_FILE};
+    use langgrasp::perception::proposal_head::TwoStageProposals;
     let mut learned;
     let mut source = match args.proposals {
         CropFrom::Truth => CropSource::Truth,
         CropFrom::Learned => {
-            learned = LearnedProposals::load(&args.models.join(PROPOSALS_FILE))?;
+            learned = TwoStageProposals::in_dir(&args.models)?;
             CropSource::Proposals(&mut learned)
         }
     };

@@ -140,6 +140,20 @@ fn eval_proposals_with_a_missing_model_names_the_file_and_the_fix() {
 }
 
 #[test]
+fn eval_proposals_with_a_missing_head_names_the_file_and_the_fix() {
+    let head = scratch("nohead").join("proposal_head.onnx");
+    let (code, stderr) = langgrasp(&[
+        "eval-proposals",
+        "--data",
+        "out/eval-data",
+        "--head",
+        head.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    assert_one_line_naming(&stderr, &[head.to_str().unwrap(), "make train"]);
+}
+
+#[test]
 fn a_bad_composition_names_the_key() {
     let (code, stderr) = langgrasp(&[
         "bench",

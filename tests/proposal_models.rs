@@ -32,7 +32,7 @@ fn fixed_set() -> PathBuf {
 }
 
 fn score(stage: &mut ProposalStage, dir: &std::path::Path) -> ProposalEvaluation {
-    evaluate_proposals(stage, dir, &Library::default_dir(), None, &|| {}).unwrap()
+    evaluate_proposals(stage, dir, &Library::default_dir(), None, None, &|| {}).unwrap()
 }
 
 #[test]

@@ -78,12 +78,14 @@ pub struct ProposalEvaluation {
 }
 
 /// Scores `stage` on the first `images` images (all when `None`) of `dir`, calling
-/// `on_image` after each.
+/// `on_image` after each; with `overlays`, draws each frame's proposals and misses there
+/// ([`overlay`], `overlay_NNNNNN.png`).
 pub fn evaluate_proposals(
     stage: &mut ProposalStage,
     dir: &Path,
     library_dir: &Path,
     images: Option<usize>,
+    overlays: Option<&Path>,
     on_image: &dyn Fn(),
 ) -> Result<ProposalEvaluation, EvaluateError> {
     let available = image_count(dir);
@@ -109,11 +111,15 @@ pub fn evaluate_proposals(
             });
         frame_s.push(started.elapsed().as_secs_f64());
         let truths = truths_of(&image, labels);
-        frames.push(Frame {
+        let frame = Frame {
             index,
             truths,
             proposals,
-        });
+        };
+        if let Some(folder) = overlays {
+            write_overlay(folder, &frame, &obs)?;
+        }
+        frames.push(frame);
         on_image();
     }
     Ok(ProposalEvaluation {
@@ -122,6 +128,76 @@ pub fn evaluate_proposals(
         frame_s,
         failed,
     })
+}
+
+/// Palette of the proposals' tints, in turn.
+const TINTS: [[u8; 3]; 6] = [
+    [0, 200, 255],
+    [255, 200, 0],
+    [120, 255, 80],
+    [255, 90, 220],
+    [160, 120, 255],
+    [255, 150, 80],
+];
+/// Missed instances are outlined in this colour.
+const MISSED: [u8; 3] = [255, 30, 30];
+
+/// A frame with its proposals drawn for a person: each mask tinted, its box outlined and
+/// labelled (category, colour, score; "FP" where it matches nothing), and every instance to find
+/// that no proposal matched outlined in red with "MISSED".
+pub fn overlay(frame: &Frame, obs: &Observation) -> crate::imaging::Canvas {
+    let k = &obs.intrinsics;
+    let mut c = crate::imaging::Canvas {
+        width: k.width,
+        height: k.height,
+        rgb: obs.rgb.iter().map(|&v| v / 2 + 20).collect(),
+    };
+    let (matches, _) = agnostic_matches(frame);
+    let matched: Vec<usize> = matches.iter().flatten().map(|(d, _)| *d).collect();
+    for (i, p) in frame.proposals.iter().enumerate() {
+        let tint = TINTS[i % TINTS.len()];
+        for (px, _) in p.mask.iter().enumerate().filter(|(_, m)| **m) {
+            let o = &mut c.rgb[3 * px..3 * px + 3];
+            for ch in 0..3 {
+                o[ch] = ((o[ch] as u16 + tint[ch] as u16) / 2) as u8;
+            }
+        }
+        let b = p.bbox;
+        c.outline(
+            (b.x0 as f64, b.y0 as f64),
+            (b.x1 as f64, b.y1 as f64),
+            1,
+            tint,
+        );
+        let fp = if matched.contains(&i) { "" } else { " FP" };
+        let label = format!("{} {} {:.2}{fp}", p.category.name(), p.colour(), p.score);
+        c.text(b.x0, b.y0.saturating_sub(9), 1, &label, tint);
+    }
+    for (t, m) in frame.truths.iter().zip(&matches) {
+        if m.is_none() && !t.ignored() {
+            let b = t.bbox;
+            c.outline(
+                (b.x0 as f64, b.y0 as f64),
+                (b.x1 as f64, b.y1 as f64),
+                2,
+                MISSED,
+            );
+            let label = format!("MISSED {}", t.label.category.name());
+            c.text(b.x0, (b.y1 + 2).min(k.height - 8), 1, &label, MISSED);
+        }
+    }
+    c
+}
+
+fn write_overlay(folder: &Path, frame: &Frame, obs: &Observation) -> Result<(), EvaluateError> {
+    let path = folder.join(format!("overlay_{:06}.png", frame.index));
+    let fail = |why: String| EvaluateError::Write {
+        path: path.clone(),
+        why,
+    };
+    std::fs::create_dir_all(folder).map_err(|e| fail(e.to_string()))?;
+    let c = overlay(frame, obs);
+    crate::imaging::write_rgb_png(&path, c.width, c.height, &c.rgb).map_err(|e| fail(e.to_string()))
 }
 
 /// The robot's view of a dataset image (no instruction).
@@ -173,7 +249,8 @@ impl Truth {
     }
 }
 
-struct Frame {
+/// One evaluated frame: its instances and the stage's proposals.
+pub struct Frame {
     index: usize,
     truths: Vec<Truth>,
     proposals: Vec<Proposal>,

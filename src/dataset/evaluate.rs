@@ -75,6 +75,14 @@ pub enum EvaluateError {
     /// The object library could not be read, or lacks an image's object.
     #[error("{0}")]
     Library(String),
+    /// An output file could not be written.
+    #[error("writing {path}: {why} (check that the folder is writable)")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        why: String,
+    },
 }
 
 /// Where the 2D input of stage 2 comes from.

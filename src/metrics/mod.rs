@@ -25,6 +25,44 @@ pub fn mask_iou(a: &[bool], b: &[bool]) -> f64 {
     }
 }
 
+/// [`mask_iou`] of two masks of an image `width` pixels wide whose pixels lie inside the boxes
+/// `box_a` and `box_b` (tight or not): the same number, counting only inside the boxes.
+pub fn mask_iou_in_boxes(
+    (a, box_a): (&[bool], &PixelRect),
+    (b, box_b): (&[bool], &PixelRect),
+    width: usize,
+) -> f64 {
+    let count = |m: &[bool], r: &PixelRect| -> usize {
+        (r.y0 as usize..r.y1 as usize)
+            .map(|y| {
+                m[y * width + r.x0 as usize..y * width + r.x1 as usize]
+                    .iter()
+                    .filter(|v| **v)
+                    .count()
+            })
+            .sum()
+    };
+    let (x0, y0) = (box_a.x0.max(box_b.x0), box_a.y0.max(box_b.y0));
+    let (x1, y1) = (box_a.x1.min(box_b.x1), box_a.y1.min(box_b.y1));
+    let inter = if x0 < x1 && y0 < y1 {
+        (y0 as usize..y1 as usize)
+            .map(|y| {
+                (x0 as usize..x1 as usize)
+                    .filter(|&x| a[y * width + x] && b[y * width + x])
+                    .count()
+            })
+            .sum()
+    } else {
+        0
+    };
+    let union = count(a, box_a) + count(b, box_b) - inter;
+    if union == 0 {
+        0.0
+    } else {
+        inter as f64 / union as f64
+    }
+}
+
 /// Localized (counts toward L_Auc): a grounding hit, and the method's 3D point for the target
 /// (its estimated box centre, or a 2D method's back-projected box centre) inside the target's
 /// true box.
@@ -110,6 +148,29 @@ mod tests {
         assert!(
             (rotation_error_deg(Symmetry::None, &turned, &truth) - 1f64.to_degrees()).abs() < 1e-9
         );
+    }
+
+    #[test]
+    fn the_iou_counted_in_boxes_is_the_whole_masks_iou() {
+        let width = 20;
+        let rect = |x0, y0, x1, y1| PixelRect { x0, y0, x1, y1 };
+        let fill = |r: PixelRect| -> Vec<bool> {
+            (0..width * 10)
+                .map(|i| {
+                    let (x, y) = ((i % width) as u32, (i / width) as u32);
+                    (r.x0..r.x1).contains(&x) && (r.y0..r.y1).contains(&y)
+                })
+                .collect()
+        };
+        let (ra, rb, rc) = (rect(2, 1, 9, 6), rect(5, 3, 15, 9), rect(16, 0, 20, 2));
+        let (a, b, c) = (fill(ra), fill(rb), fill(rc));
+        // Loose boxes give the same number as tight ones.
+        let loose = rect(0, 0, 12, 8);
+        let whole = mask_iou(&a, &b);
+        assert!(whole > 0.0);
+        assert_eq!(mask_iou_in_boxes((&a, &ra), (&b, &rb), width), whole);
+        assert_eq!(mask_iou_in_boxes((&a, &loose), (&b, &rb), width), whole);
+        assert_eq!(mask_iou_in_boxes((&a, &ra), (&c, &rc), width), 0.0);
     }
 
     #[test]

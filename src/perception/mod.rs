@@ -6,6 +6,7 @@
 //! - [`oracle`]: the ground-truth stages;
 //! - [`crops`]: stage 2's crops, point draws, normalisation and output decoding;
 //! - [`pose_net`]: the learned stage 2 (point segmenter + pose/size estimator) through ort;
+//! - [`proposal_net`], [`proposal_head`]: the learned proposals, first and second stage;
 //! - [`proposals`]: every object in the frame (box, mask, category, colour, feature);
 //! - [`onnx`]: loading a network and checking it against its stage's contract;
 //! - [`language`]: the sentence encoder (tokenizers + MiniLM through ort).
@@ -15,6 +16,7 @@ pub mod language;
 pub mod onnx;
 pub mod oracle;
 pub mod pose_net;
+pub mod proposal_head;
 pub mod proposal_net;
 pub mod proposals;
 pub mod stages;

@@ -210,6 +210,20 @@ fn peaks(heat: &[f32], w: usize, h: usize) -> Vec<(usize, usize, f32)> {
     found
 }
 
+/// The four values of plane `p` (w × h) that [`bilinear`] mixes at (x, y).
+fn corners(p: &[f32], w: usize, h: usize, x: f32, y: f32) -> [f32; 4] {
+    let x = x.clamp(0.0, (w - 1) as f32);
+    let y = y.clamp(0.0, (h - 1) as f32);
+    let (x0, y0) = (x as usize, y as usize);
+    let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
+    [
+        p[y0 * w + x0],
+        p[y0 * w + x1],
+        p[y1 * w + x0],
+        p[y1 * w + x1],
+    ]
+}
+
 /// Bilinear sample of plane `p` (w × h) at input-pixel coordinates (x, y), clamped at the edges.
 fn bilinear(p: &[f32], w: usize, h: usize, x: f32, y: f32) -> f32 {
     let x = x.clamp(0.0, (w - 1) as f32);
@@ -290,7 +304,11 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
         for u in 0..fw {
             let x = (u as f32 + 0.5) / scale - 0.5;
             let y = (v as f32 + 0.5) / scale - 0.5;
-            if bilinear(&foreground, w, h, x, y) < 0.5 {
+            // Most of a frame is table: where all four input pixels around are background, so
+            // is the bilinear mix of them.
+            if corners(&foreground, w, h, x, y).iter().all(|&f| f < 0.5)
+                || bilinear(&foreground, w, h, x, y) < 0.5
+            {
                 continue;
             }
             let j = nearest(x + bilinear(dx, w, h, x, y), y + bilinear(dy, w, h, x, y));

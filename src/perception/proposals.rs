@@ -187,7 +187,6 @@ impl ProposalSource for DepthProposals {
         let labels = connected_surfaces(&points, w, h);
         Ok(labels
             .into_iter()
-            .filter(|m| m.iter().filter(|x| **x).count() >= MIN_PIXELS)
             .filter_map(|mask| depth_proposal(obs, mask, &points, &plane))
             .collect())
     }
@@ -250,21 +249,22 @@ fn table_plane(obs: &Observation) -> Option<Plane> {
     best.map(|(_, p)| p)
 }
 
-/// The 4-connected groups of pixels with points whose neighbours lie within [`JOIN_M`], as
-/// masks.
+/// The 4-connected groups of at least [`MIN_PIXELS`] pixels with points whose neighbours lie
+/// within [`JOIN_M`], as masks. (Groups are gathered as pixel lists first: the depth noise
+/// leaves hundreds of specks, and a frame-sized mask for each cost a frame's time.)
 fn connected_surfaces(points: &[Option<Point3>], w: usize, h: usize) -> Vec<Vec<bool>> {
-    let mut label = vec![usize::MAX; w * h];
+    let mut labelled = vec![false; w * h];
     let mut masks = Vec::new();
+    let mut stack = Vec::new();
     for start in 0..w * h {
-        if points[start].is_none() || label[start] != usize::MAX {
+        if points[start].is_none() || labelled[start] {
             continue;
         }
-        let id = masks.len();
-        let mut mask = vec![false; w * h];
-        let mut stack = vec![start];
-        label[start] = id;
+        let mut group = Vec::new();
+        stack.push(start);
+        labelled[start] = true;
         while let Some(i) = stack.pop() {
-            mask[i] = true;
+            group.push(i);
             let (x, y) = (i % w, i / w);
             let p = points[i].expect("labelled pixels have points");
             let neighbours = [
@@ -274,18 +274,22 @@ fn connected_surfaces(points: &[Option<Point3>], w: usize, h: usize) -> Vec<Vec<
                 (y + 1 < h).then(|| i + w),
             ];
             for j in neighbours.into_iter().flatten() {
-                if label[j] != usize::MAX {
+                if labelled[j] {
                     continue;
                 }
                 if let Some(q) = points[j]
                     && (q - p).norm() < JOIN_M
                 {
-                    label[j] = id;
+                    labelled[j] = true;
                     stack.push(j);
                 }
             }
         }
-        masks.push(mask);
+        if group.len() >= MIN_PIXELS {
+            let mut mask = vec![false; w * h];
+            group.into_iter().for_each(|i| mask[i] = true);
+            masks.push(mask);
+        }
     }
     masks
 }

@@ -8,8 +8,10 @@ use langgrasp::geometry::{CameraPose, Intrinsics, Point3};
 use langgrasp::objects::Category;
 use langgrasp::perception::crops::{POSE_POINTS, SEG_POINTS};
 use langgrasp::perception::pose_net::category_code;
+use langgrasp::perception::proposal_head::{HEAD_CHANNELS, HEAD_SIZE, ProposalHead};
 use langgrasp::perception::proposal_net::{LearnedProposals, input_size, network_input};
 use langgrasp::perception::stages::Observation;
+use langgrasp_train::head::{HeadSample, export_head, head_burn, train_head};
 use langgrasp_train::proposals::{FrameSample, export_proposals, proposals_burn, train_proposals};
 use langgrasp_train::{
     PoseSample, SegSample, TrainConfig, export, ort_gap, run_burn, train_pose, train_segmenter,
@@ -214,6 +216,67 @@ fn a_tiny_proposal_run_lowers_the_loss_and_exports_faithfully() {
     };
     let theirs = LearnedProposals::load(&path).unwrap().heads(&obs).unwrap();
     let ours = proposals_burn(&model, &samples[0].input);
+    assert_eq!(ours.len(), theirs.len());
+    let gap = ours
+        .iter()
+        .zip(&theirs)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(gap <= 1e-3, "ONNX differs from burn by {gap}");
+}
+
+/// Crops of a bright square on a dark ground (an object, its mask the square) and of the dark
+/// ground alone (background).
+fn synthetic_head_samples() -> Vec<HeadSample> {
+    let n = HEAD_SIZE;
+    let plane = n * n;
+    let crop = |object: bool| {
+        let mut input = vec![0.1f32; HEAD_CHANNELS * plane];
+        let mut mask = vec![0.0f32; plane];
+        if object {
+            for y in 12..36 {
+                for x in 16..32 {
+                    let i = y * n + x;
+                    input[i] = 0.9;
+                    input[5 * plane + i] = 1.0;
+                    mask[i] = 1.0;
+                }
+            }
+        }
+        HeadSample {
+            input,
+            class: if object { 3 } else { 0 },
+            colour: 2,
+            mask,
+        }
+    };
+    vec![crop(true), crop(false), crop(true), crop(false)]
+}
+
+#[test]
+fn a_tiny_head_run_lowers_the_loss_and_exports_faithfully() {
+    let samples = synthetic_head_samples();
+    let config = TrainConfig {
+        epochs: 8,
+        batch: 4,
+        learning_rate: 3e-3,
+        seed: 5,
+    };
+    let (model, losses) = {
+        let _turn = TRAINING.lock().unwrap();
+        train_head(&samples, config, |_, _| {})
+    };
+    assert!(
+        losses.last().unwrap() < &(losses[0] * 0.9),
+        "losses {losses:?}"
+    );
+    let path = std::env::temp_dir().join(format!("langgrasp-head-{}.onnx", std::process::id()));
+    export_head(&model, &path).unwrap();
+    let theirs = ProposalHead::load(&path)
+        .unwrap()
+        .run(samples[0].input.clone())
+        .unwrap();
+    let ours = head_burn(&model, &samples[0].input);
     assert_eq!(ours.len(), theirs.len());
     let gap = ours
         .iter()

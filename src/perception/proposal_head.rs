@@ -1,0 +1,536 @@
+//! The proposal network's second stage (Mask R-CNN's box head and mask head, done on a crop):
+//! each first-stage proposal is cut from the full-resolution frame as a square window,
+//! [`HEAD_SIZE`]² pixels, and a small network decides object or background, the category and
+//! the colour, and redraws the mask at the crop's resolution. The crop's preparation and the
+//! meaning of the output live here, for the training crate and the runtime alike.
+
+use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session};
+use super::proposal_net::{CATEGORY_CHANNELS, LearnedProposals};
+use super::proposals::{DepthProposals, Proposal, ProposalSource};
+use super::stages::{Observation, StageError};
+use crate::geometry::{Intrinsics, PixelRect};
+use crate::metrics::mask_iou_in_boxes;
+use crate::objects::{COLOUR_NAMES, Category};
+
+/// The crop's side, pixels.
+pub const HEAD_SIZE: usize = 48;
+/// Input channels: R, G, B (0–1); depth relative to the proposal's median depth
+/// (÷ [`RELATIVE_DEPTH_M`], 0 where none); depth valid (0/1); the first-stage mask (0/1); the
+/// window's width in metres at the median depth (÷ [`WINDOW_SCALE_M`], the same in every pixel:
+/// the crop is rescaled, so the object's real size must be given).
+pub const HEAD_CHANNELS: usize = 7;
+/// See [`HEAD_CHANNELS`].
+pub const RELATIVE_DEPTH_M: f32 = 0.1;
+/// See [`HEAD_CHANNELS`].
+pub const WINDOW_SCALE_M: f32 = 0.3;
+/// Feature outputs (the proposal's visual feature for grounding).
+pub const HEAD_FEATURES: usize = 16;
+/// Output layout, in order: class logits (background, then `Category::ALL`), colour logits
+/// ([`COLOUR_NAMES`]), features, then the mask's logits row-major over the crop.
+pub const HEAD_COLOUR: usize = CATEGORY_CHANNELS;
+/// See [`HEAD_COLOUR`].
+pub const HEAD_FEATURE: usize = HEAD_COLOUR + COLOUR_NAMES.len();
+/// See [`HEAD_COLOUR`].
+pub const HEAD_MASK: usize = HEAD_FEATURE + HEAD_FEATURES;
+/// Every output.
+pub const HEAD_OUTPUTS: usize = HEAD_MASK + HEAD_SIZE * HEAD_SIZE;
+/// The window is the proposal's box's longer side times this, plus [`WINDOW_MARGIN_PX`]: the
+/// first-stage mask can be short of the object by a few of its coarse pixels.
+pub const WINDOW_GROWTH: f32 = 1.25;
+/// See [`WINDOW_GROWTH`].
+pub const WINDOW_MARGIN_PX: f32 = 8.0;
+/// File name under models/.
+pub const HEAD_FILE: &str = "proposal_head.onnx";
+/// The head runs again on a window around its own mask while the mask reaches the window's
+/// edge (a fragment of a larger object), at most this many times in all.
+pub const REFINE_PASSES: usize = 3;
+/// A mask "reaches the edge" with a pixel this close to it, crop pixels.
+const EDGE_PX: f32 = 1.0;
+/// A refined proposal whose background probability is above this is dropped …
+pub const BACKGROUND_MAX: f32 = 0.5;
+/// … and of two whose masks overlap more than this (IoU), the lower-scored one.
+pub const DUPLICATE_IOU: f64 = 0.5;
+/// Candidates of different sources whose masks overlap more than this are one object, and the
+/// head runs on one of them only.
+pub const SAME_CANDIDATE_IOU: f64 = 0.5;
+
+/// The head's ONNX contract.
+pub const HEAD_CONTRACT: Contract = Contract {
+    network: "the proposal head",
+    inputs: &[TensorSpec {
+        role: "crop",
+        dtype: Dtype::F32,
+        shape: &[
+            Some(1),
+            Some(HEAD_CHANNELS as i64),
+            Some(HEAD_SIZE as i64),
+            Some(HEAD_SIZE as i64),
+        ],
+    }],
+    outputs: &[TensorSpec {
+        role: "outputs",
+        dtype: Dtype::F32,
+        shape: &[Some(1), Some(HEAD_OUTPUTS as i64)],
+    }],
+    fix: "run `make train` to produce models/proposal_head.onnx, or pass the file of a network with this contract",
+};
+
+/// A square crop window in full-resolution pixel coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Window {
+    /// Left edge.
+    pub x0: f32,
+    /// Top edge.
+    pub y0: f32,
+    /// Side.
+    pub side: f32,
+}
+
+impl Window {
+    /// The window the runtime cuts around a box.
+    pub fn around(b: &PixelRect) -> Window {
+        let (w, h) = ((b.x1 - b.x0) as f32, (b.y1 - b.y0) as f32);
+        let side = w.max(h) * WINDOW_GROWTH + WINDOW_MARGIN_PX;
+        let (cx, cy) = ((b.x0 + b.x1) as f32 / 2.0, (b.y0 + b.y1) as f32 / 2.0);
+        Window {
+            x0: cx - side / 2.0,
+            y0: cy - side / 2.0,
+            side,
+        }
+    }
+
+    /// The full-resolution pixel under crop pixel (i, j), if it is in the frame.
+    fn source(&self, k: &Intrinsics, i: usize, j: usize) -> Option<usize> {
+        let step = self.side / HEAD_SIZE as f32;
+        let u = (self.x0 + (i as f32 + 0.5) * step).floor();
+        let v = (self.y0 + (j as f32 + 0.5) * step).floor();
+        let inside = u >= 0.0 && v >= 0.0 && u < k.width as f32 && v < k.height as f32;
+        inside.then(|| v as usize * k.width as usize + u as usize)
+    }
+
+    /// The crop pixels (i, j) row-major, each with its frame pixel if it is in the frame.
+    pub fn sources(&self, k: &Intrinsics) -> Vec<Option<usize>> {
+        (0..HEAD_SIZE)
+            .flat_map(|j| (0..HEAD_SIZE).map(move |i| (i, j)))
+            .map(|(i, j)| self.source(k, i, j))
+            .collect()
+    }
+}
+
+/// The median of the valid depths among `pixels`, if any.
+fn median_depth(depth_m: &[f32], pixels: impl Iterator<Item = usize>) -> Option<f32> {
+    let mut z: Vec<f32> = pixels
+        .map(|i| depth_m[i])
+        .filter(|d| *d > 0.0 && d.is_finite())
+        .collect();
+    if z.is_empty() {
+        return None;
+    }
+    z.sort_by(f32::total_cmp);
+    Some(z[z.len() / 2])
+}
+
+/// The head's input for a first-stage `mask` in `window`, channel-major [`HEAD_CHANNELS`] ×
+/// [`HEAD_SIZE`]².
+pub fn head_input(obs: &Observation, mask: &[bool], window: &Window) -> Vec<f32> {
+    let k = &obs.intrinsics;
+    let sources = window.sources(k);
+    let in_window = || sources.iter().flatten().copied();
+    // Glass returns little depth: fall back to the window's, then to the table's distance.
+    let z_ref = median_depth(obs.depth_m, in_window().filter(|&i| mask[i]))
+        .or_else(|| median_depth(obs.depth_m, in_window()))
+        .unwrap_or(0.9);
+    let width_m = window.side * z_ref / k.fx as f32;
+    let plane = HEAD_SIZE * HEAD_SIZE;
+    let mut out = vec![0.0f32; HEAD_CHANNELS * plane];
+    for (o, s) in sources.iter().enumerate() {
+        out[6 * plane + o] = width_m / WINDOW_SCALE_M;
+        let Some(i) = *s else { continue };
+        for c in 0..3 {
+            out[c * plane + o] = obs.rgb[3 * i + c] as f32 / 255.0;
+        }
+        let d = obs.depth_m[i];
+        if d > 0.0 && d.is_finite() {
+            out[3 * plane + o] = ((d - z_ref) / RELATIVE_DEPTH_M).clamp(-3.0, 3.0);
+            out[4 * plane + o] = 1.0;
+        }
+        out[5 * plane + o] = f32::from(u8::from(mask[i]));
+    }
+    out
+}
+
+/// The frame mask the head's mask logits (over `window`) mean: a pixel is in where the
+/// bilinearly sampled logit is positive.
+pub fn paste_mask(k: &Intrinsics, logits: &[f32], window: &Window) -> Vec<bool> {
+    let (fw, fh) = (k.width as usize, k.height as usize);
+    let mut mask = vec![false; fw * fh];
+    let scale = HEAD_SIZE as f32 / window.side;
+    let u0 = window.x0.floor().max(0.0) as usize;
+    let v0 = window.y0.floor().max(0.0) as usize;
+    let u1 = ((window.x0 + window.side).ceil().max(0.0) as usize).min(fw);
+    let v1 = ((window.y0 + window.side).ceil().max(0.0) as usize).min(fh);
+    let n = HEAD_SIZE as f32;
+    for v in v0..v1 {
+        for u in u0..u1 {
+            let x = (u as f32 + 0.5 - window.x0) * scale - 0.5;
+            let y = (v as f32 + 0.5 - window.y0) * scale - 0.5;
+            if x < -0.5 || y < -0.5 || x > n - 0.5 || y > n - 0.5 {
+                continue;
+            }
+            if bilinear(logits, x, y) > 0.0 {
+                mask[v * fw + u] = true;
+            }
+        }
+    }
+    mask
+}
+
+/// Bilinear sample of a [`HEAD_SIZE`]² plane at (x, y), clamped at the edges.
+fn bilinear(p: &[f32], x: f32, y: f32) -> f32 {
+    let last = (HEAD_SIZE - 1) as f32;
+    let (x, y) = (x.clamp(0.0, last), y.clamp(0.0, last));
+    let (x0, y0) = (x.floor() as usize, y.floor() as usize);
+    let (x1, y1) = ((x0 + 1).min(HEAD_SIZE - 1), (y0 + 1).min(HEAD_SIZE - 1));
+    let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+    let at = |xx: usize, yy: usize| p[yy * HEAD_SIZE + xx];
+    let top = at(x0, y0) * (1.0 - fx) + at(x1, y0) * fx;
+    let bottom = at(x0, y1) * (1.0 - fx) + at(x1, y1) * fx;
+    top * (1.0 - fy) + bottom * fy
+}
+
+fn softmax(logits: &[f32]) -> Vec<f32> {
+    let max = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let e: Vec<f32> = logits.iter().map(|v| (v - max).exp()).collect();
+    let sum: f32 = e.iter().sum();
+    e.into_iter().map(|v| v / sum).collect()
+}
+
+/// The proposal the head's `out` means for the crop `window` (None: background, or an empty
+/// mask).
+pub fn refined(k: &Intrinsics, out: &[f32], window: &Window) -> Option<Proposal> {
+    let classes = softmax(&out[..CATEGORY_CHANNELS]);
+    if classes[0] > BACKGROUND_MAX {
+        return None;
+    }
+    let mask = paste_mask(k, &out[HEAD_MASK..], window);
+    let bbox = PixelRect::of_mask(&mask, k)?;
+    let object = 1.0 - classes[0];
+    let mut category_probs = [0.0f32; 4];
+    for (c, p) in category_probs.iter_mut().enumerate() {
+        *p = classes[1 + c] / object.max(1e-6);
+    }
+    let best = (0..4)
+        .max_by(|&a, &b| category_probs[a].total_cmp(&category_probs[b]))
+        .expect("four categories");
+    let colours = softmax(&out[HEAD_COLOUR..HEAD_FEATURE]);
+    let mut colour_probs = [0.0f32; COLOUR_NAMES.len()];
+    colour_probs.copy_from_slice(&colours);
+    Some(Proposal {
+        bbox,
+        mask,
+        category: Category::ALL[best],
+        category_probs,
+        score: object,
+        colour_probs,
+        feature: out[HEAD_FEATURE..HEAD_MASK].to_vec(),
+    })
+}
+
+/// Of proposals of a frame `width` pixels wide whose masks overlap more than
+/// [`DUPLICATE_IOU`], the highest-scored one.
+pub fn without_duplicates(mut proposals: Vec<Proposal>, width: usize) -> Vec<Proposal> {
+    proposals.sort_by(|a, b| b.score.total_cmp(&a.score));
+    let mut kept: Vec<Proposal> = Vec::new();
+    for p in proposals {
+        let iou = |q: &Proposal| mask_iou_in_boxes((&q.mask, &q.bbox), (&p.mask, &p.bbox), width);
+        if kept.iter().all(|q| iou(q) <= DUPLICATE_IOU) {
+            kept.push(p);
+        }
+    }
+    kept
+}
+
+/// The head network through ort.
+pub struct ProposalHead {
+    session: ort::session::Session,
+    input: String,
+    path: std::path::PathBuf,
+}
+
+impl ProposalHead {
+    /// Loads the head at `path`.
+    pub fn load(path: &std::path::Path) -> Result<ProposalHead, ModelError> {
+        let session = load_session(path, &HEAD_CONTRACT)?;
+        let input = session.inputs()[0].name().to_string();
+        Ok(ProposalHead {
+            session,
+            input,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// The head's raw output for one crop input ([`head_input`]).
+    pub fn run(&mut self, input: Vec<f32>) -> Result<Vec<f32>, StageError> {
+        let path = self.path.clone();
+        let fail = |why: String| StageError {
+            stage: "proposal head",
+            why: format!("{}: {why}", path.display()),
+        };
+        let t =
+            ort::value::Tensor::from_array(([1usize, HEAD_CHANNELS, HEAD_SIZE, HEAD_SIZE], input))
+                .map_err(|e| fail(e.to_string()))?;
+        let inputs: Vec<(String, ort::session::SessionInputValue)> =
+            vec![(self.input.clone(), t.into())];
+        let outputs = self.session.run(inputs).map_err(|e| fail(e.to_string()))?;
+        let (_, data) = outputs[0]
+            .try_extract_tensor::<f32>()
+            .map_err(|e| fail(e.to_string()))?;
+        if data.iter().any(|v| !v.is_finite()) {
+            return Err(fail("the output holds NaN or infinite values".into()));
+        }
+        Ok(data.to_vec())
+    }
+}
+
+/// The two-stage learned proposals: candidates from the first stages — the proposal network,
+/// and the model-free depth surfaces, which draw opaque objects' outlines sharply but miss glass
+/// — each refined by the head; background and duplicates dropped.
+pub struct TwoStageProposals {
+    /// The candidates' sources.
+    pub candidates: Vec<Box<dyn ProposalSource>>,
+    /// The head.
+    pub head: ProposalHead,
+}
+
+/// The first stages [`TwoStageProposals`] uses: the proposal network at `first` and the depth
+/// surfaces.
+pub fn candidate_sources(
+    first: &std::path::Path,
+) -> Result<Vec<Box<dyn ProposalSource>>, ModelError> {
+    Ok(vec![
+        Box::new(LearnedProposals::load(first)?),
+        Box::new(DepthProposals),
+    ])
+}
+
+/// Every candidate of `sources` for `obs`, in source order.
+pub fn candidates_of(
+    sources: &mut [Box<dyn ProposalSource>],
+    obs: &Observation,
+) -> Result<Vec<Proposal>, StageError> {
+    let mut all = Vec::new();
+    for s in sources {
+        all.extend(s.propose(obs)?);
+    }
+    Ok(all)
+}
+
+impl TwoStageProposals {
+    /// Loads the proposal network from `first` and the head from `head`.
+    pub fn load(
+        first: &std::path::Path,
+        head: &std::path::Path,
+    ) -> Result<TwoStageProposals, ModelError> {
+        Ok(TwoStageProposals {
+            candidates: candidate_sources(first)?,
+            head: ProposalHead::load(head)?,
+        })
+    }
+
+    /// Loads both stages from their files in `models`.
+    pub fn in_dir(models: &std::path::Path) -> Result<TwoStageProposals, ModelError> {
+        TwoStageProposals::load(
+            &models.join(super::proposal_net::PROPOSALS_FILE),
+            &models.join(HEAD_FILE),
+        )
+    }
+}
+
+impl TwoStageProposals {
+    /// `first` refined by the head: again on a window around the head's own mask while that
+    /// mask reaches the window's edge (up to [`REFINE_PASSES`]); None if the head calls it
+    /// background.
+    pub fn refine(
+        &mut self,
+        obs: &Observation,
+        first: &Proposal,
+    ) -> Result<Option<Proposal>, StageError> {
+        let mut window = Window::around(&first.bbox);
+        let mut mask = first.mask.clone();
+        let mut best = None;
+        for _ in 0..REFINE_PASSES {
+            let raw = self.head.run(head_input(obs, &mask, &window))?;
+            let Some(p) = refined(&obs.intrinsics, &raw, &window) else {
+                return Ok(best);
+            };
+            let grows = reaches_edge(&p.bbox, &window, &obs.intrinsics);
+            window = Window::around(&p.bbox);
+            mask = p.mask.clone();
+            best = Some(p);
+            if !grows {
+                break;
+            }
+        }
+        Ok(best)
+    }
+}
+
+/// The candidates less those that repeat an earlier one of the later sources (mask IoU above
+/// [`SAME_CANDIDATE_IOU`]): the depth surfaces come last and outline opaque objects sharpest, so
+/// they are kept first.
+fn distinct(candidates: Vec<Proposal>, width: usize) -> Vec<Proposal> {
+    let mut kept: Vec<Proposal> = Vec::new();
+    for p in candidates.into_iter().rev() {
+        let iou = |q: &Proposal| mask_iou_in_boxes((&q.mask, &q.bbox), (&p.mask, &p.bbox), width);
+        if kept.iter().all(|q| iou(q) <= SAME_CANDIDATE_IOU) {
+            kept.push(p);
+        }
+    }
+    kept
+}
+
+/// Whether box `b` comes within [`EDGE_PX`] crop pixels of an edge of `window` that lies inside
+/// the frame (the frame's own edges cut objects for good).
+fn reaches_edge(b: &PixelRect, window: &Window, k: &Intrinsics) -> bool {
+    let margin = EDGE_PX * window.side / HEAD_SIZE as f32 + 1.0;
+    let (x1, y1) = (window.x0 + window.side, window.y0 + window.side);
+    let near = |edge: f32, at: f32, frame_edge: f32| {
+        (edge - at).abs() <= margin && (edge - frame_edge).abs() > margin
+    };
+    near(window.x0, b.x0 as f32, 0.0)
+        || near(window.y0, b.y0 as f32, 0.0)
+        || near(x1, b.x1 as f32, k.width as f32)
+        || near(y1, b.y1 as f32, k.height as f32)
+}
+
+impl ProposalSource for TwoStageProposals {
+    fn propose(&mut self, obs: &Observation) -> Result<Vec<Proposal>, StageError> {
+        let width = obs.intrinsics.width as usize;
+        let mut out = Vec::new();
+        for p in distinct(candidates_of(&mut self.candidates, obs)?, width) {
+            out.extend(self.refine(obs, &p)?);
+        }
+        Ok(without_duplicates(out, obs.intrinsics.width as usize))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_window_around_a_box_is_square_centred_and_grown() {
+        let w = Window::around(&PixelRect {
+            x0: 100,
+            y0: 200,
+            x1: 140,
+            y1: 280,
+        });
+        assert_eq!(w.side, 80.0 * WINDOW_GROWTH + WINDOW_MARGIN_PX);
+        assert!((w.x0 + w.side / 2.0 - 120.0).abs() < 1e-4);
+        assert!((w.y0 + w.side / 2.0 - 240.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn a_mask_cut_into_a_crop_and_pasted_back_is_nearly_the_same() {
+        let k = Intrinsics::D415_640X480;
+        let (fw, fh) = (k.width as usize, k.height as usize);
+        let mut mask = vec![false; fw * fh];
+        for v in 150..250 {
+            for u in 300..360 {
+                mask[v * fw + u] = true;
+            }
+        }
+        let window = Window::around(&PixelRect::of_mask(&mask, &k).unwrap());
+        let logits: Vec<f32> = window
+            .sources(&k)
+            .iter()
+            .map(|s| {
+                if s.is_some_and(|i| mask[i]) {
+                    5.0
+                } else {
+                    -5.0
+                }
+            })
+            .collect();
+        let back = paste_mask(&k, &logits, &window);
+        let iou = crate::metrics::mask_iou(&mask, &back);
+        assert!(iou > 0.93, "{iou}");
+    }
+
+    #[test]
+    fn background_is_dropped_and_an_object_keeps_its_class_and_colour() {
+        let k = Intrinsics::D415_640X480;
+        let window = Window {
+            x0: 100.0,
+            y0: 100.0,
+            side: 96.0,
+        };
+        let mut out = vec![0.0f32; HEAD_OUTPUTS];
+        out[0] = 4.0;
+        assert!(refined(&k, &out, &window).is_none());
+        out[0] = -4.0;
+        out[1 + 2] = 4.0; // Category::ALL[2]
+        out[HEAD_COLOUR + 5] = 6.0;
+        for j in 10..30 {
+            for i in 12..36 {
+                out[HEAD_MASK + j * HEAD_SIZE + i] = 3.0;
+            }
+        }
+        for v in out[HEAD_MASK..].iter_mut().filter(|v| **v == 0.0) {
+            *v = -3.0;
+        }
+        let p = refined(&k, &out, &window).unwrap();
+        assert_eq!(p.category, Category::ALL[2]);
+        assert_eq!(p.colour(), COLOUR_NAMES[5]);
+        assert!(p.score > 0.9);
+        // 24 × 20 crop pixels of 2 × 2 frame pixels.
+        assert!(
+            (p.area() as f64 - 1920.0).abs() < 1920.0 * 0.1,
+            "{}",
+            p.area()
+        );
+    }
+
+    #[test]
+    fn a_mask_at_the_window_edge_grows_the_window_unless_the_frame_ends_there() {
+        let k = Intrinsics::D415_640X480;
+        let window = Window {
+            x0: 100.0,
+            y0: 100.0,
+            side: 96.0,
+        };
+        let b = |x0, y0, x1, y1| PixelRect { x0, y0, x1, y1 };
+        assert!(!reaches_edge(&b(120, 120, 170, 180), &window, &k));
+        assert!(reaches_edge(&b(120, 100, 170, 180), &window, &k));
+        assert!(reaches_edge(&b(120, 120, 196, 180), &window, &k));
+        let at_frame = Window {
+            x0: 0.0,
+            y0: 100.0,
+            side: 96.0,
+        };
+        assert!(!reaches_edge(&b(0, 120, 50, 180), &at_frame, &k));
+    }
+
+    #[test]
+    fn of_two_overlapping_proposals_the_better_one_stays() {
+        let k = Intrinsics::D415_640X480;
+        let window = Window {
+            x0: 100.0,
+            y0: 100.0,
+            side: 96.0,
+        };
+        let mut out = vec![-3.0f32; HEAD_OUTPUTS];
+        out[1] = 3.0;
+        for v in out[HEAD_MASK..].iter_mut() {
+            *v = 2.0;
+        }
+        let mut strong = refined(&k, &out, &window).unwrap();
+        let mut weak = strong.clone();
+        strong.score = 0.9;
+        weak.score = 0.6;
+        let kept = without_duplicates(vec![weak, strong], k.width as usize);
+        assert_eq!(kept.len(), 1);
+        assert_eq!(kept[0].score, 0.9);
+    }
+}

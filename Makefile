@@ -3,7 +3,7 @@ SHELL := /bin/bash
 CARGO ?= cargo
 OUT ?= results/render
 
-.PHONY: deps build bench test test-train lint fmt clippy profile clean-deps train
+.PHONY: deps build bench test test-train lint fmt clippy profile clean-deps train train-stage2 train-proposals
 
 TRAIN_IMAGES ?= 800
 EVAL_IMAGES ?= 60
@@ -35,8 +35,8 @@ profile: build
 train: build
 	./target/release/langgrasp objects generate --no-sheet
 	./target/release/langgrasp dataset --split train --images $(TRAIN_IMAGES) --out out/train-data
-	$(CARGO) run --release --locked -p langgrasp-train -- --data out/train-data --out models
-	$(CARGO) run --release --locked -p langgrasp-train --bin train-proposals -- --data out/train-data --out models
+	$(CARGO) build --release --locked -p langgrasp-train --bins
+	$(MAKE) -j2 train-stage2 train-proposals
 	$(CARGO) run --release --locked -p langgrasp-train --bin train-proposal-head -- --data out/train-data --models models
 	./target/release/langgrasp dataset --split benchmark --images $(EVAL_IMAGES) --out out/eval-data
 	./target/release/langgrasp eval-pose --data out/eval-data --models models --out models/eval.json --dump out/eval-dump.jsonl
@@ -44,6 +44,14 @@ train: build
 	./target/release/langgrasp eval-proposals --data out/eval-data --proposals first-stage --out models/eval_proposals_first_stage.json
 	./target/release/langgrasp eval-proposals --data out/eval-data --proposals depth --out models/eval_proposals_depth.json
 	./target/release/langgrasp eval-pose --data out/eval-data --models models --proposals learned --out models/eval_learned_crops.json
+
+# Stage 2 and the proposal network train on one core each, side by side; the proposal head
+# learns from the proposal network's output, so it comes after.
+train-stage2:
+	$(CARGO) run --release --locked -p langgrasp-train -- --data out/train-data --out models
+
+train-proposals:
+	$(CARGO) run --release --locked -p langgrasp-train --bin train-proposals -- --data out/train-data --out models
 
 fmt:
 	$(CARGO) fmt --check

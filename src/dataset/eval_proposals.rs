@@ -145,7 +145,7 @@ const MISSED: [u8; 3] = [255, 30, 30];
 /// A frame with its proposals drawn for a person: each mask tinted, its box outlined and
 /// labelled (category, colour, score; "FP" where it matches nothing), and every instance to find
 /// that no proposal matched outlined in red with "MISSED".
-pub fn overlay(frame: &Frame, obs: &Observation) -> crate::imaging::Canvas {
+fn overlay(frame: &Frame, obs: &Observation) -> crate::imaging::Canvas {
     let k = &obs.intrinsics;
     let mut c = crate::imaging::Canvas {
         width: k.width,
@@ -250,7 +250,7 @@ impl Truth {
 }
 
 /// One evaluated frame: its instances and the stage's proposals.
-pub struct Frame {
+struct Frame {
     index: usize,
     truths: Vec<Truth>,
     proposals: Vec<Proposal>,
@@ -458,4 +458,77 @@ pub fn table(report: &BTreeMap<String, ProposalScores>) -> String {
         );
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{CameraPose, Intrinsics, Point3};
+
+    fn square(k: &Intrinsics, r: PixelRect) -> Vec<bool> {
+        (0..(k.width * k.height) as usize)
+            .map(|i| r.contains(i as u32 % k.width, i as u32 / k.width))
+            .collect()
+    }
+
+    #[test]
+    fn an_overlay_tints_a_found_object_and_outlines_a_missed_one_in_red() {
+        let k = Intrinsics::D415_640X480;
+        let found = PixelRect {
+            x0: 100,
+            y0: 100,
+            x1: 160,
+            y1: 180,
+        };
+        let missed = PixelRect {
+            x0: 400,
+            y0: 200,
+            x1: 460,
+            y1: 260,
+        };
+        let truth = |r: PixelRect, index| Truth {
+            object: "mug_bench_01".into(),
+            label: LabelledInstance {
+                index,
+                category: Category::Mug,
+                colour: "red".into(),
+            },
+            visible_fraction: 1.0,
+            mask: square(&k, r),
+            bbox: r,
+        };
+        let proposal = Proposal {
+            bbox: found,
+            mask: square(&k, found),
+            category: Category::Mug,
+            category_probs: [0.0, 0.0, 1.0, 0.0],
+            score: 0.9,
+            colour_probs: [0.0; crate::objects::COLOUR_NAMES.len()],
+            feature: Vec::new(),
+        };
+        let frame = Frame {
+            index: 0,
+            truths: vec![truth(found, 1), truth(missed, 2)],
+            proposals: vec![proposal],
+        };
+        let rgb = vec![100u8; (3 * k.width * k.height) as usize];
+        let obs = Observation {
+            rgb: &rgb,
+            depth_m: &[],
+            intrinsics: k,
+            camera: CameraPose::looking_at(Point3::origin(), Point3::new(0.0, 0.0, 1.0)),
+            instruction: "",
+        };
+        let c = overlay(&frame, &obs);
+        let at = |u: u32, v: u32| {
+            let i = 3 * (v * k.width + u) as usize;
+            [c.rgb[i], c.rgb[i + 1], c.rgb[i + 2]]
+        };
+        // Inside the found mask: the dimmed grey mixed with the first tint.
+        assert_eq!(at(130, 150), [35, 135, 162]);
+        // Outside everything: dimmed only.
+        assert_eq!(at(300, 400), [70, 70, 70]);
+        // The missed instance's outline.
+        assert_eq!(at(430, 200), MISSED);
+    }
 }

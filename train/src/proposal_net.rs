@@ -36,8 +36,12 @@ impl ConvBlock {
     }
 }
 
-/// Widths of the encoder's four levels (the last at an eighth of the input, so that a pixel at
-/// the rim of the largest bowl still sees its centre).
+/// Widths of the encoder's four levels. `forward` uses the first three only: the eighth-scale
+/// level (`enc4a`, `enc4b`, `dec3`) is declared, initialised and never run, and stays so because
+/// the weights are drawn in declaration order, so that removing it would change every later
+/// layer's initial weights and with them the committed network. Its receptive field (about 33
+/// input pixels) is too small for a lying bottle, which the proposal head's growing window
+/// makes up for.
 const WIDTHS: [usize; 4] = [16, 32, 48, 64];
 /// Width of the decoder's last level (the heads read it).
 const HEAD_WIDTH: usize = 24;

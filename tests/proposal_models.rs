@@ -21,13 +21,15 @@ const SEED: u64 = 515151;
 const FLOOR_MASK_AP50: f64 = 50.0;
 const FLOOR_RECALL50: f64 = 88.0;
 const FLOOR_CATEGORY_ACC: f64 = 65.0;
-/// Floors of both stages: what they measured on this set (TWO_STAGE_MEASURED), less 3 points.
+/// Floors of both stages: what they measured on this set (mask AP50 and AP75 92.8, recall50
+/// 96.9, category accuracy 96.8, colour accuracy 90.3 — one of the 32 instances is 3 points),
+/// less about 5 points.
 const TWO_STAGE_FLOORS: Floors = Floors {
-    mask_ap50: 0.0,
-    mask_ap75: 0.0,
-    recall50: 0.0,
-    category_acc: 0.0,
-    colour_acc: 0.0,
+    mask_ap50: 87.0,
+    mask_ap75: 87.0,
+    recall50: 90.0,
+    category_acc: 90.0,
+    colour_acc: 85.0,
 };
 
 struct Floors {

@@ -25,13 +25,13 @@ pub fn mask_iou(a: &[bool], b: &[bool]) -> f64 {
     }
 }
 
-/// [`mask_iou`] of two masks of an image `width` pixels wide whose pixels lie inside the boxes
-/// `box_a` and `box_b` (tight or not): the same number, counting only inside the boxes.
-pub fn mask_iou_in_boxes(
+/// Pixels of two masks of an image `width` pixels wide whose pixels lie inside the boxes `box_a`
+/// and `box_b` (tight or not), counted inside the boxes only: (in both, in `a`, in `b`).
+pub fn mask_overlap_in_boxes(
     (a, box_a): (&[bool], &PixelRect),
     (b, box_b): (&[bool], &PixelRect),
     width: usize,
-) -> f64 {
+) -> (usize, usize, usize) {
     let count = |m: &[bool], r: &PixelRect| -> usize {
         (r.y0 as usize..r.y1 as usize)
             .map(|y| {
@@ -55,7 +55,14 @@ pub fn mask_iou_in_boxes(
     } else {
         0
     };
-    let union = count(a, box_a) + count(b, box_b) - inter;
+    (inter, count(a, box_a), count(b, box_b))
+}
+
+/// [`mask_iou`] of two masks of an image `width` pixels wide whose pixels lie inside the boxes
+/// `box_a` and `box_b`: the same number, counting only inside the boxes.
+pub fn mask_iou_in_boxes(a: (&[bool], &PixelRect), b: (&[bool], &PixelRect), width: usize) -> f64 {
+    let (inter, in_a, in_b) = mask_overlap_in_boxes(a, b, width);
+    let union = in_a + in_b - inter;
     if union == 0 {
         0.0
     } else {

@@ -1,15 +1,16 @@
-//! The proposal network's second stage (Mask R-CNN's box head and mask head, done on a crop):
-//! each first-stage proposal is cut from the full-resolution frame as a square window,
-//! [`HEAD_SIZE`]² pixels, and a small network decides object or background, the category and
-//! the colour, and redraws the mask at the crop's resolution. The crop's preparation and the
-//! meaning of the output live here, for the training crate and the runtime alike.
+//! The proposals' second stage (Mask R-CNN's box and mask heads, done on a crop): each
+//! candidate of the first stages — the proposal network's objects and the depth surfaces — is
+//! cut from the full-resolution frame as a square window, [`HEAD_SIZE`]² pixels, and a small
+//! network decides object or background, the category and the colour, and redraws the mask at
+//! the crop's resolution. The crop's preparation and the meaning of the output live here, for
+//! the training crate and the runtime alike.
 
 use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session};
 use super::proposal_net::{CATEGORY_CHANNELS, LearnedProposals};
 use super::proposals::{DepthProposals, Proposal, ProposalSource};
 use super::stages::{Observation, StageError};
 use crate::geometry::{Intrinsics, PixelRect};
-use crate::metrics::mask_iou_in_boxes;
+use crate::metrics::{mask_iou_in_boxes, mask_overlap_in_boxes};
 use crate::objects::{COLOUR_NAMES, Category};
 
 /// The crop's side, pixels.
@@ -41,15 +42,12 @@ pub const WINDOW_GROWTH: f32 = 1.25;
 pub const WINDOW_MARGIN_PX: f32 = 8.0;
 /// File name under models/.
 pub const HEAD_FILE: &str = "proposal_head.onnx";
-/// The head runs again on a window around its own mask while the mask reaches the window's
-/// edge (a fragment of a larger object), at most this many times in all.
-pub const REFINE_PASSES: usize = 3;
-/// A mask "reaches the edge" with a pixel this close to it, crop pixels.
-const EDGE_PX: f32 = 1.0;
 /// A refined proposal whose background probability is above this is dropped …
 pub const BACKGROUND_MAX: f32 = 0.5;
 /// … and of two whose masks overlap more than this (IoU), the lower-scored one.
 pub const DUPLICATE_IOU: f64 = 0.5;
+/// … or that lies with more than this share of its mask inside the better one.
+pub const CONTAINED_SHARE: f64 = 0.7;
 /// Candidates of different sources whose masks overlap more than this are one object, and the
 /// head runs on one of them only.
 pub const SAME_CANDIDATE_IOU: f64 = 0.5;
@@ -236,18 +234,35 @@ pub fn refined(k: &Intrinsics, out: &[f32], window: &Window) -> Option<Proposal>
     })
 }
 
-/// Of proposals of a frame `width` pixels wide whose masks overlap more than
-/// [`DUPLICATE_IOU`], the highest-scored one.
+/// The proposals of a frame `width` pixels wide, best first (by score, then the larger), less
+/// those that repeat a better one: masks overlapping by more than [`DUPLICATE_IOU`], or lying
+/// mostly ([`CONTAINED_SHARE`]) inside it (a fragment of it).
 pub fn without_duplicates(mut proposals: Vec<Proposal>, width: usize) -> Vec<Proposal> {
-    proposals.sort_by(|a, b| b.score.total_cmp(&a.score));
-    let mut kept: Vec<Proposal> = Vec::new();
-    for p in proposals {
-        let iou = |q: &Proposal| mask_iou_in_boxes((&q.mask, &q.bbox), (&p.mask, &p.bbox), width);
-        if kept.iter().all(|q| iou(q) <= DUPLICATE_IOU) {
-            kept.push(p);
+    let areas: Vec<usize> = proposals.iter().map(Proposal::area).collect();
+    let mut order: Vec<usize> = (0..proposals.len()).collect();
+    order.sort_by(|&a, &b| {
+        (proposals[b].score.total_cmp(&proposals[a].score)).then(areas[b].cmp(&areas[a]))
+    });
+    let mut kept: Vec<usize> = Vec::new();
+    for i in order {
+        let p = &proposals[i];
+        let repeats = |q: &Proposal| {
+            let (inter, in_q, in_p) =
+                mask_overlap_in_boxes((&q.mask, &q.bbox), (&p.mask, &p.bbox), width);
+            let union = (in_q + in_p - inter).max(1);
+            inter as f64 / union as f64 > DUPLICATE_IOU
+                || inter as f64 > CONTAINED_SHARE * in_p.max(1) as f64
+        };
+        if kept.iter().all(|&q| !repeats(&proposals[q])) {
+            kept.push(i);
         }
     }
-    kept
+    kept.sort_unstable();
+    let mut keep = vec![false; proposals.len()];
+    kept.into_iter().for_each(|i| keep[i] = true);
+    let mut flags = keep.into_iter();
+    proposals.retain(|_| flags.next().expect("one flag per proposal"));
+    proposals
 }
 
 /// The head network through ort.
@@ -347,31 +362,15 @@ impl TwoStageProposals {
 }
 
 impl TwoStageProposals {
-    /// `first` refined by the head: again on a window around the head's own mask while that
-    /// mask reaches the window's edge (up to [`REFINE_PASSES`]); None if the head calls it
-    /// background.
+    /// `candidate` refined by the head; None if the head calls it background.
     pub fn refine(
         &mut self,
         obs: &Observation,
-        first: &Proposal,
+        candidate: &Proposal,
     ) -> Result<Option<Proposal>, StageError> {
-        let mut window = Window::around(&first.bbox);
-        let mut mask = first.mask.clone();
-        let mut best = None;
-        for _ in 0..REFINE_PASSES {
-            let raw = self.head.run(head_input(obs, &mask, &window))?;
-            let Some(p) = refined(&obs.intrinsics, &raw, &window) else {
-                return Ok(best);
-            };
-            let grows = reaches_edge(&p.bbox, &window, &obs.intrinsics);
-            window = Window::around(&p.bbox);
-            mask = p.mask.clone();
-            best = Some(p);
-            if !grows {
-                break;
-            }
-        }
-        Ok(best)
+        let window = Window::around(&candidate.bbox);
+        let raw = self.head.run(head_input(obs, &candidate.mask, &window))?;
+        Ok(refined(&obs.intrinsics, &raw, &window))
     }
 }
 
@@ -387,20 +386,6 @@ fn distinct(candidates: Vec<Proposal>, width: usize) -> Vec<Proposal> {
         }
     }
     kept
-}
-
-/// Whether box `b` comes within [`EDGE_PX`] crop pixels of an edge of `window` that lies inside
-/// the frame (the frame's own edges cut objects for good).
-fn reaches_edge(b: &PixelRect, window: &Window, k: &Intrinsics) -> bool {
-    let margin = EDGE_PX * window.side / HEAD_SIZE as f32 + 1.0;
-    let (x1, y1) = (window.x0 + window.side, window.y0 + window.side);
-    let near = |edge: f32, at: f32, frame_edge: f32| {
-        (edge - at).abs() <= margin && (edge - frame_edge).abs() > margin
-    };
-    near(window.x0, b.x0 as f32, 0.0)
-        || near(window.y0, b.y0 as f32, 0.0)
-        || near(x1, b.x1 as f32, k.width as f32)
-        || near(y1, b.y1 as f32, k.height as f32)
 }
 
 impl ProposalSource for TwoStageProposals {
@@ -490,26 +475,6 @@ mod tests {
             "{}",
             p.area()
         );
-    }
-
-    #[test]
-    fn a_mask_at_the_window_edge_grows_the_window_unless_the_frame_ends_there() {
-        let k = Intrinsics::D415_640X480;
-        let window = Window {
-            x0: 100.0,
-            y0: 100.0,
-            side: 96.0,
-        };
-        let b = |x0, y0, x1, y1| PixelRect { x0, y0, x1, y1 };
-        assert!(!reaches_edge(&b(120, 120, 170, 180), &window, &k));
-        assert!(reaches_edge(&b(120, 100, 170, 180), &window, &k));
-        assert!(reaches_edge(&b(120, 120, 196, 180), &window, &k));
-        let at_frame = Window {
-            x0: 0.0,
-            y0: 100.0,
-            side: 96.0,
-        };
-        assert!(!reaches_edge(&b(0, 120, 50, 180), &at_frame, &k));
     }
 
     #[test]

@@ -157,11 +157,16 @@ pub fn head_input(obs: &Observation, mask: &[bool], window: &Window) -> Vec<f32>
     out
 }
 
-/// The frame mask the head's mask logits (over `window`) mean: a pixel is in where the
-/// bilinearly sampled logit is positive.
-pub fn paste_mask(k: &Intrinsics, logits: &[f32], window: &Window) -> Vec<bool> {
+/// The frame mask the head's mask logits (over `window`) mean, a pixel in where the bilinearly
+/// sampled logit is positive, and its tight box (None: empty).
+pub fn paste_mask(
+    k: &Intrinsics,
+    logits: &[f32],
+    window: &Window,
+) -> (Vec<bool>, Option<PixelRect>) {
     let (fw, fh) = (k.width as usize, k.height as usize);
     let mut mask = vec![false; fw * fh];
+    let mut bbox: Option<PixelRect> = None;
     let scale = HEAD_SIZE as f32 / window.side;
     let u0 = window.x0.floor().max(0.0) as usize;
     let v0 = window.y0.floor().max(0.0) as usize;
@@ -177,10 +182,19 @@ pub fn paste_mask(k: &Intrinsics, logits: &[f32], window: &Window) -> Vec<bool> 
             }
             if bilinear(logits, x, y) > 0.0 {
                 mask[v * fw + u] = true;
+                let b = bbox.get_or_insert(PixelRect {
+                    x0: u as u32,
+                    y0: v as u32,
+                    x1: u as u32 + 1,
+                    y1: v as u32 + 1,
+                });
+                b.x0 = b.x0.min(u as u32);
+                b.x1 = b.x1.max(u as u32 + 1);
+                b.y1 = v as u32 + 1;
             }
         }
     }
-    mask
+    (mask, bbox)
 }
 
 /// Bilinear sample of a [`HEAD_SIZE`]² plane at (x, y), clamped at the edges.
@@ -210,8 +224,8 @@ pub fn refined(k: &Intrinsics, out: &[f32], window: &Window) -> Option<Proposal>
     if classes[0] > BACKGROUND_MAX {
         return None;
     }
-    let mask = paste_mask(k, &out[HEAD_MASK..], window);
-    let bbox = PixelRect::of_mask(&mask, k)?;
+    let (mask, bbox) = paste_mask(k, &out[HEAD_MASK..], window);
+    let bbox = bbox?;
     let object = 1.0 - classes[0];
     let mut category_probs = [0.0f32; 4];
     for (c, p) in category_probs.iter_mut().enumerate() {
@@ -438,7 +452,8 @@ mod tests {
                 }
             })
             .collect();
-        let back = paste_mask(&k, &logits, &window);
+        let (back, bbox) = paste_mask(&k, &logits, &window);
+        assert_eq!(bbox, PixelRect::of_mask(&back, &k));
         let iou = crate::metrics::mask_iou(&mask, &back);
         assert!(iou > 0.93, "{iou}");
     }

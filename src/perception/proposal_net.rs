@@ -299,6 +299,9 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
     }
     let (fw, fh) = (k.width as usize, k.height as usize);
     let mut masks = vec![vec![false; fw * fh]; n];
+    // Each mask's pixel count and tight box, kept while it is drawn.
+    let mut pixels = vec![0usize; n];
+    let mut boxes = vec![(usize::MAX, usize::MAX, 0usize, 0usize); n];
     let scale = DOWNSAMPLE as f32;
     for v in 0..fh {
         for u in 0..fw {
@@ -313,16 +316,22 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
             }
             let j = nearest(x + bilinear(dx, w, h, x, y), y + bilinear(dy, w, h, x, y));
             masks[j][v * fw + u] = true;
+            pixels[j] += 1;
+            let b = &mut boxes[j];
+            *b = (b.0.min(u), b.1.min(v), b.2.max(u + 1), b.3.max(v + 1));
         }
     }
     let mut out = Vec::new();
     for (j, mask) in masks.into_iter().enumerate() {
-        let pixels = mask.iter().filter(|m| **m).count();
-        if pixels < MIN_MASK_PIXELS || counts[j] == 0 {
+        if pixels[j] < MIN_MASK_PIXELS || counts[j] == 0 {
             continue;
         }
-        let Some(bbox) = PixelRect::of_mask(&mask, k) else {
-            continue;
+        let (x0, y0, x1, y1) = boxes[j];
+        let bbox = PixelRect {
+            x0: x0 as u32,
+            y0: y0 as u32,
+            x1: x1 as u32,
+            y1: y1 as u32,
         };
         let m = counts[j] as f32;
         let mut category_probs = [0.0f32; 4];

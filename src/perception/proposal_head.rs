@@ -248,9 +248,9 @@ pub fn refined(k: &Intrinsics, out: &[f32], window: &Window) -> Option<Proposal>
     })
 }
 
-/// The proposals of a frame `width` pixels wide, best first (by score, then the larger), less
-/// those that repeat a better one: masks overlapping by more than [`DUPLICATE_IOU`], or lying
-/// mostly ([`CONTAINED_SHARE`]) inside it (a fragment of it).
+/// The proposals of a frame `width` pixels wide, in their order, less those that repeat a better
+/// one (better: a higher score, then the larger): masks overlapping by more than
+/// [`DUPLICATE_IOU`], or lying mostly ([`CONTAINED_SHARE`]) inside it (a fragment of it).
 pub fn without_duplicates(mut proposals: Vec<Proposal>, width: usize) -> Vec<Proposal> {
     let areas: Vec<usize> = proposals.iter().map(Proposal::area).collect();
     let mut order: Vec<usize> = (0..proposals.len()).collect();
@@ -512,5 +512,33 @@ mod tests {
         let kept = without_duplicates(vec![weak, strong], k.width as usize);
         assert_eq!(kept.len(), 1);
         assert_eq!(kept[0].score, 0.9);
+    }
+
+    #[test]
+    fn a_fragment_inside_an_equally_sure_proposal_is_dropped_and_a_neighbour_is_not() {
+        let k = Intrinsics::D415_640X480;
+        let w = k.width as usize;
+        let proposal = |x0: u32, y0: u32, x1: u32, y1: u32| {
+            let mask = (0..w * k.height as usize)
+                .map(|i| {
+                    let (u, v) = ((i % w) as u32, (i / w) as u32);
+                    (x0..x1).contains(&u) && (y0..y1).contains(&v)
+                })
+                .collect();
+            Proposal {
+                bbox: PixelRect { x0, y0, x1, y1 },
+                mask,
+                category: Category::Bottle,
+                category_probs: [1.0, 0.0, 0.0, 0.0],
+                score: 1.0,
+                colour_probs: [0.0; COLOUR_NAMES.len()],
+                feature: Vec::new(),
+            }
+        };
+        let whole = proposal(100, 100, 140, 300);
+        let neck = proposal(105, 100, 135, 150);
+        let neighbour = proposal(150, 100, 190, 300);
+        let kept = without_duplicates(vec![neck, whole.clone(), neighbour.clone()], w);
+        assert_eq!(kept, vec![whole, neighbour]);
     }
 }

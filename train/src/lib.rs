@@ -416,11 +416,15 @@ pub fn ort_gap(
             ours.len()
         );
     }
-    Ok(ours
-        .iter()
-        .zip(&theirs)
+    Ok(max_abs_difference(&ours, &theirs))
+}
+
+/// The largest absolute difference between two outputs of the same length.
+pub fn max_abs_difference(ours: &[f32], theirs: &[f32]) -> f32 {
+    ours.iter()
+        .zip(theirs)
         .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f32::max))
+        .fold(0.0, f32::max)
 }
 
 /// The meta of image `index` (re-exported for the binary).

@@ -14,7 +14,8 @@ use langgrasp::perception::stages::Observation;
 use langgrasp_train::head::{HeadSample, export_head, head_burn, train_head};
 use langgrasp_train::proposals::{FrameSample, export_proposals, proposals_burn, train_proposals};
 use langgrasp_train::{
-    PoseSample, SegSample, TrainConfig, export, ort_gap, run_burn, train_pose, train_segmenter,
+    PoseSample, SegSample, TrainConfig, export, max_abs_difference, ort_gap, run_burn, train_pose,
+    train_segmenter,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -217,11 +218,7 @@ fn a_tiny_proposal_run_lowers_the_loss_and_exports_faithfully() {
     let theirs = LearnedProposals::load(&path).unwrap().heads(&obs).unwrap();
     let ours = proposals_burn(&model, &samples[0].input);
     assert_eq!(ours.len(), theirs.len());
-    let gap = ours
-        .iter()
-        .zip(&theirs)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0f32, f32::max);
+    let gap = max_abs_difference(&ours, &theirs);
     assert!(gap <= 1e-3, "ONNX differs from burn by {gap}");
 }
 
@@ -278,10 +275,6 @@ fn a_tiny_head_run_lowers_the_loss_and_exports_faithfully() {
         .unwrap();
     let ours = head_burn(&model, &samples[0].input);
     assert_eq!(ours.len(), theirs.len());
-    let gap = ours
-        .iter()
-        .zip(&theirs)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0f32, f32::max);
+    let gap = max_abs_difference(&ours, &theirs);
     assert!(gap <= 1e-3, "ONNX differs from burn by {gap}");
 }

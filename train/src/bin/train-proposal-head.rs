@@ -8,8 +8,8 @@ use clap::Parser;
 use langgrasp::dataset::render::image_count;
 use langgrasp::perception::proposal_head::{HEAD_FILE, ProposalHead, candidate_sources};
 use langgrasp::perception::proposal_net::PROPOSALS_FILE;
-use langgrasp_train::TrainConfig;
 use langgrasp_train::head::{export_head, head_burn, head_samples, train_head};
+use langgrasp_train::{TrainConfig, max_abs_difference};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -93,11 +93,7 @@ fn run(args: Args) -> Result<()> {
     // The exported file must compute what burn computes, on a real crop.
     let theirs = ProposalHead::load(&path)?.run(samples[0].input.clone())?;
     let ours = head_burn(&model, &samples[0].input);
-    let gap = ours
-        .iter()
-        .zip(&theirs)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0f32, f32::max);
+    let gap = max_abs_difference(&ours, &theirs);
     if ours.len() != theirs.len() || gap > 1e-3 {
         anyhow::bail!(
             "{} differs from burn (max {gap}, {} against {} values)",

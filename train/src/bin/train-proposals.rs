@@ -7,10 +7,10 @@ use clap::Parser;
 use langgrasp::dataset::eval_proposals::observation;
 use langgrasp::dataset::render::{image_count, load_image, load_rgb};
 use langgrasp::perception::proposal_net::{LearnedProposals, PROPOSALS_FILE};
-use langgrasp_train::TrainConfig;
 use langgrasp_train::proposals::{
     export_proposals, frame_samples, proposals_burn, train_proposals,
 };
+use langgrasp_train::{TrainConfig, max_abs_difference};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -86,11 +86,7 @@ fn run(args: Args) -> Result<()> {
     let obs = observation(&image.meta, &image, &rgb);
     let theirs = LearnedProposals::load(&path)?.heads(&obs)?;
     let ours = proposals_burn(&model, &samples[0].input);
-    let gap = ours
-        .iter()
-        .zip(&theirs)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0f32, f32::max);
+    let gap = max_abs_difference(&ours, &theirs);
     if ours.len() != theirs.len() || gap > 1e-3 {
         anyhow::bail!(
             "{} differs from burn (max {gap}, {} against {} values)",

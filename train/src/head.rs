@@ -1,11 +1,14 @@
-//! Training the proposal head, much as Mask R-CNN trains its second stage: crops around the
-//! first stage's own proposals on the training images (an object where most of a proposal's
-//! mask lies on one instance — a fragment too, so that the head learns to draw the whole object
-//! and the window can grow to it — and background where it lies on none), crops around every
-//! instance with its mask coarsened the way the first stage draws it and its window jittered,
-//! crops around fragments of instances, and random crops of the background; the targets are the
-//! instance's category, colour and full-resolution mask in the crop. Flips and colour jitter;
-//! the losses; export.
+//! Training the proposal head, much as Mask R-CNN trains its second stage. The crops:
+//! - around the first stages' own candidates on the training images: an object where most of
+//!   a candidate's mask lies on one instance (a fragment too, so that the head learns to draw
+//!   the whole object), background where it lies on none;
+//! - around every instance, with its mask coarsened the way the first stage draws it and its
+//!   window jittered;
+//! - around fragments of instances;
+//! - random crops of the background.
+//!
+//! The targets are the instance's category, colour and full-resolution mask in the crop. Also
+//! here: flips and colour jitter, the losses, and the export.
 
 use crate::head_net::HeadNet;
 use crate::{TrainConfig, fit, save_onnx, seeded_device};
@@ -327,4 +330,44 @@ pub fn head_burn(model: &HeadNet, input: &[f32]) -> Vec<f32> {
         .into_data()
         .try_to_vec::<f32>()
         .expect("f32 output")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_coarsened_mask_takes_each_block_centre_and_a_fragment_is_a_band_of_the_mask() {
+        let width = 16;
+        // A 6 × 12 rectangle at (3, 2).
+        let mask: Vec<bool> = (0..width * 16)
+            .map(|i| (3..9).contains(&(i % width)) && (2..14).contains(&(i / width)))
+            .collect();
+        let coarse = coarsened(&mask, width);
+        // Block (0..4, 0..4) looks at pixel (2, 2): outside; block (4..8, 4..8) at (6, 6): inside.
+        assert!(!coarse[width + 1]);
+        assert!(coarse[5 * width + 5]);
+        let b = PixelRect::of_mask(
+            &mask,
+            &langgrasp::geometry::Intrinsics {
+                width: width as u32,
+                height: 16,
+                ..langgrasp::geometry::Intrinsics::D415_640X480
+            },
+        )
+        .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..20 {
+            let part = fragment(&mask, &b, width, &mut rng);
+            let rows: Vec<usize> = (0..16)
+                .filter(|y| (0..width).any(|x| part[y * width + x]))
+                .collect();
+            // A band of whole rows of the tall mask, 35–70% of its 12 rows, inside it.
+            assert!((4..=8).contains(&rows.len()), "{rows:?}");
+            assert!(rows.windows(2).all(|r| r[1] == r[0] + 1));
+            assert!(part.iter().zip(&mask).all(|(p, m)| !p || *m));
+            let y = rows[0];
+            assert_eq!((0..width).filter(|x| part[y * width + x]).count(), 6);
+        }
+    }
 }

@@ -1,7 +1,7 @@
 //! The command line: parses arguments, calls the library, prints what it did. Nothing else.
 
 use anyhow::{Context, Result};
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use langgrasp::geometry::{Pose, PoseRecord};
 use langgrasp::imaging;
 use langgrasp::objects::{self, Split};
@@ -195,7 +195,7 @@ enum ProposalsArg {
     /// The proposal network and its head (models/proposals.onnx and
     /// models/proposal_head.onnx, or --model and --head).
     Learned,
-    /// The proposal network's first stage alone (--model).
+    /// The proposal network alone, without the head (--model).
     FirstStage,
     /// Model-free: table plane removed, the rest split into surfaces that touch in 3D.
     Depth,
@@ -824,8 +824,13 @@ fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
     let ms: Vec<f64> = evaluation.frame_s.iter().map(|s| s * 1e3).collect();
     let t = langgrasp::timing::Spread::of(&ms);
     eprintln!(
-        "{:?} proposals, one thread: mean {:.1} ms, p90 {:.1} ms, max {:.1} ms per frame",
-        args.proposals, t.mean, t.p90, t.max
+        "{} proposals, one thread: mean {:.1} ms, p90 {:.1} ms, max {:.1} ms per frame",
+        args.proposals
+            .to_possible_value()
+            .map_or_else(String::new, |v| v.get_name().to_string()),
+        t.mean,
+        t.p90,
+        t.max
     );
     write_report(
         &evaluation.report,

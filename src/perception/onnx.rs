@@ -119,6 +119,26 @@ pub fn load_session(path: &Path, contract: &Contract) -> Result<Session, ModelEr
     Ok(session)
 }
 
+/// Runs a session of one float input (`name`, `shape`) and returns its first output, flattened;
+/// the error says why (ort's message, or that the output holds NaN or infinite values).
+pub fn run_one_f32(
+    session: &mut Session,
+    name: &str,
+    shape: [usize; 4],
+    input: Vec<f32>,
+) -> Result<Vec<f32>, String> {
+    let t = ort::value::Tensor::from_array((shape, input)).map_err(|e| e.to_string())?;
+    let inputs: Vec<(String, ort::session::SessionInputValue)> = vec![(name.to_string(), t.into())];
+    let outputs = session.run(inputs).map_err(|e| e.to_string())?;
+    let (_, data) = outputs[0]
+        .try_extract_tensor::<f32>()
+        .map_err(|e| e.to_string())?;
+    if data.iter().any(|v| !v.is_finite()) {
+        return Err("the output holds NaN or infinite values".into());
+    }
+    Ok(data.to_vec())
+}
+
 fn check_contract(session: &Session, path: &Path, contract: &Contract) -> Result<(), ModelError> {
     let fail = |what: String, mismatch: String| ModelError::Contract {
         network: contract.network,

@@ -5,8 +5,8 @@
 //! the crop's resolution. The crop's preparation and the meaning of the output live here, for
 //! the training crate and the runtime alike.
 
-use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session};
-use super::proposal_net::{CATEGORY_CHANNELS, LearnedProposals};
+use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session, run_one_f32};
+use super::proposal_net::{CATEGORY_CHANNELS, LearnedProposals, bilinear};
 use super::proposals::{DepthProposals, Proposal, ProposalSource};
 use super::stages::{Observation, StageError};
 use crate::geometry::{Intrinsics, PixelRect};
@@ -180,7 +180,7 @@ pub fn paste_mask(
             if x < -0.5 || y < -0.5 || x > n - 0.5 || y > n - 0.5 {
                 continue;
             }
-            if bilinear(logits, x, y) > 0.0 {
+            if bilinear(logits, HEAD_SIZE, HEAD_SIZE, x, y) > 0.0 {
                 mask[v * fw + u] = true;
                 let b = bbox.get_or_insert(PixelRect {
                     x0: u as u32,
@@ -197,24 +197,10 @@ pub fn paste_mask(
     (mask, bbox)
 }
 
-/// Bilinear sample of a [`HEAD_SIZE`]² plane at (x, y), clamped at the edges.
-fn bilinear(p: &[f32], x: f32, y: f32) -> f32 {
-    let last = (HEAD_SIZE - 1) as f32;
-    let (x, y) = (x.clamp(0.0, last), y.clamp(0.0, last));
-    let (x0, y0) = (x.floor() as usize, y.floor() as usize);
-    let (x1, y1) = ((x0 + 1).min(HEAD_SIZE - 1), (y0 + 1).min(HEAD_SIZE - 1));
-    let (fx, fy) = (x - x0 as f32, y - y0 as f32);
-    let at = |xx: usize, yy: usize| p[yy * HEAD_SIZE + xx];
-    let top = at(x0, y0) * (1.0 - fx) + at(x1, y0) * fx;
-    let bottom = at(x0, y1) * (1.0 - fx) + at(x1, y1) * fx;
-    top * (1.0 - fy) + bottom * fy
-}
-
 fn softmax(logits: &[f32]) -> Vec<f32> {
-    let max = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    let e: Vec<f32> = logits.iter().map(|v| (v - max).exp()).collect();
-    let sum: f32 = e.iter().sum();
-    e.into_iter().map(|v| v / sum).collect()
+    let mut p = logits.to_vec();
+    super::proposal_net::softmax(&mut p);
+    p
 }
 
 /// The proposal the head's `out` means for the crop `window` (None: background, or an empty
@@ -305,19 +291,8 @@ impl ProposalHead {
             stage: "proposal head",
             why: format!("{}: {why}", path.display()),
         };
-        let t =
-            ort::value::Tensor::from_array(([1usize, HEAD_CHANNELS, HEAD_SIZE, HEAD_SIZE], input))
-                .map_err(|e| fail(e.to_string()))?;
-        let inputs: Vec<(String, ort::session::SessionInputValue)> =
-            vec![(self.input.clone(), t.into())];
-        let outputs = self.session.run(inputs).map_err(|e| fail(e.to_string()))?;
-        let (_, data) = outputs[0]
-            .try_extract_tensor::<f32>()
-            .map_err(|e| fail(e.to_string()))?;
-        if data.iter().any(|v| !v.is_finite()) {
-            return Err(fail("the output holds NaN or infinite values".into()));
-        }
-        Ok(data.to_vec())
+        let shape = [1, HEAD_CHANNELS, HEAD_SIZE, HEAD_SIZE];
+        run_one_f32(&mut self.session, &self.input, shape, input).map_err(fail)
     }
 }
 

@@ -3,7 +3,7 @@
 //! [`DOWNSAMPLE`]² pixel blocks) and the meaning of its output channels; and the stage that
 //! runs it through ort and groups its output into objects ([`LearnedProposals`]).
 
-use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session};
+use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session, run_one_f32};
 use super::proposals::{Proposal, ProposalSource};
 use super::stages::{Observation, StageError};
 use crate::geometry::{Intrinsics, PixelRect};
@@ -145,18 +145,7 @@ impl LearnedProposals {
             )));
         }
         let x = network_input(&obs.intrinsics, obs.rgb, obs.depth_m);
-        let t = ort::value::Tensor::from_array(([1usize, INPUT_CHANNELS, h, w], x))
-            .map_err(|e| fail(e.to_string()))?;
-        let inputs: Vec<(String, ort::session::SessionInputValue)> =
-            vec![(self.input.clone(), t.into())];
-        let outputs = self.session.run(inputs).map_err(|e| fail(e.to_string()))?;
-        let (_, data) = outputs[0]
-            .try_extract_tensor::<f32>()
-            .map_err(|e| fail(e.to_string()))?;
-        if data.iter().any(|v| !v.is_finite()) {
-            return Err(fail("the output holds NaN or infinite values".into()));
-        }
-        Ok(data.to_vec())
+        run_one_f32(&mut self.session, &self.input, [1, INPUT_CHANNELS, h, w], x).map_err(fail)
     }
 }
 
@@ -171,7 +160,8 @@ fn sigmoid(x: f32) -> f32 {
     1.0 / (1.0 + (-x).exp())
 }
 
-fn softmax(logits: &mut [f32]) {
+/// `logits` turned into probabilities, in place.
+pub(crate) fn softmax(logits: &mut [f32]) {
     let max = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max);
     let mut sum = 0.0;
     for v in logits.iter_mut() {
@@ -225,7 +215,7 @@ fn corners(p: &[f32], w: usize, h: usize, x: f32, y: f32) -> [f32; 4] {
 }
 
 /// Bilinear sample of plane `p` (w × h) at input-pixel coordinates (x, y), clamped at the edges.
-fn bilinear(p: &[f32], w: usize, h: usize, x: f32, y: f32) -> f32 {
+pub(crate) fn bilinear(p: &[f32], w: usize, h: usize, x: f32, y: f32) -> f32 {
     let x = x.clamp(0.0, (w - 1) as f32);
     let y = y.clamp(0.0, (h - 1) as f32);
     let (x0, y0) = (x.floor() as usize, y.floor() as usize);

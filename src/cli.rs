@@ -47,6 +47,10 @@ enum Command {
     /// benchmark-split images: per category box AP50, mask AP50/AP75, recall, mask IoU, false
     /// positives per image, category and colour accuracy, time per frame.
     EvalProposals(EvalProposalsArgs),
+    /// Evaluate stage 1 (proposals + grounding) on the benchmark scenes: grounding accuracy
+    /// (the chosen mask's IoU with the target's ≥ 0.5) overall, per description type, per
+    /// category and per prefix, and on the scenes' hand-written paraphrases.
+    EvalGrounding(EvalGroundingArgs),
     /// The benchmark scenes: generate them from seeds, or draw one with its instructions.
     #[command(subcommand)]
     Scenes(ScenesCommand),
@@ -201,6 +205,55 @@ enum ProposalsArg {
     Depth,
     /// The instance image and the library's labels (a check of the metric: scores 100).
     Truth,
+}
+
+/// A grounder for `eval-grounding`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum GrounderArg {
+    /// The INGRESS-style caption matcher (MiniLM similarity; not trained on instructions).
+    Ingress,
+    /// The proposal that covers the target best (measures the proposals alone).
+    Truth,
+}
+
+/// Proposals for `eval-grounding`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum GroundingProposalsArg {
+    /// The learned two-stage proposals (models/proposals.onnx + models/proposal_head.onnx).
+    Learned,
+    /// The instance image and the labels (the paper's Table I setting).
+    Truth,
+    /// Model-free depth surfaces.
+    Depth,
+}
+
+#[derive(Args, Debug)]
+struct EvalGroundingArgs {
+    /// Folder of scene_*.json files.
+    #[arg(long, default_value = "scenes")]
+    scenes: PathBuf,
+    /// The grounder.
+    #[arg(long, value_enum, default_value = "ingress")]
+    grounder: GrounderArg,
+    /// Where the proposals come from.
+    #[arg(long, value_enum, default_value = "learned")]
+    proposals: GroundingProposalsArg,
+    /// Hand-written paraphrases of the scenes' instructions, reported separately (default:
+    /// SCENES/paraphrases.json when it exists).
+    #[arg(long)]
+    paraphrases: Option<PathBuf>,
+    /// Object library folder.
+    #[arg(long, default_value = "objects")]
+    objects: PathBuf,
+    /// Learned models folder.
+    #[arg(long, default_value = "models")]
+    models: PathBuf,
+    /// Write the report JSON here (`{"all": {...}, "by_type": {...}, ...}`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write one JSON line per instruction here (its text, type, category, hit).
+    #[arg(long)]
+    dump: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -430,6 +483,7 @@ impl Cli {
             Command::Dataset(args) => dataset(args),
             Command::EvalPose(args) => eval_pose(args),
             Command::EvalProposals(args) => eval_proposals(args),
+            Command::EvalGrounding(args) => eval_grounding(args),
             Command::Scenes(ScenesCommand::Generate(args)) => generate_scenes(args),
             Command::Scenes(ScenesCommand::Show(args)) => show_scene(args),
             Command::Robot(RobotCommand::Fk(args)) => robot_fk(args),
@@ -835,6 +889,43 @@ fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
     write_report(
         &evaluation.report,
         &evaluation.results,
+        args.out.as_deref(),
+        args.dump.as_deref(),
+    )
+}
+
+fn eval_grounding(args: EvalGroundingArgs) -> Result<()> {
+    use langgrasp::bench::grounding::{default_paraphrases, evaluate_grounding, table};
+    let grounding = match args.grounder {
+        GrounderArg::Ingress => "ingress",
+        GrounderArg::Truth => "oracle",
+    };
+    let proposals = args
+        .proposals
+        .to_possible_value()
+        .map_or_else(String::new, |v| v.get_name().to_string());
+    let composition = langgrasp::method::parse_composition(&format!(
+        "proposals={proposals},grounding={grounding},pose=none"
+    ))?;
+    let paraphrases = args
+        .paraphrases
+        .clone()
+        .or_else(|| Some(default_paraphrases(&args.scenes)).filter(|p| p.is_file()));
+    let scenes = langgrasp::scene::scene_files(&args.scenes)?.len();
+    let bar = indicatif::ProgressBar::new(scenes as u64).with_message("grounding");
+    let (evaluation, grounded) = evaluate_grounding(
+        &composition,
+        &args.scenes,
+        &args.objects,
+        &args.models,
+        paraphrases.as_deref(),
+        &|| bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    print!("{}", table(&evaluation));
+    write_report(
+        &evaluation,
+        &grounded,
         args.out.as_deref(),
         args.dump.as_deref(),
     )

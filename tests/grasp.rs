@@ -48,6 +48,7 @@ fn alone_on_table(
         mask: Some(mask),
         category: record.category,
         score: 1.0,
+        note: None,
     };
     (sw, observed, record, grounding)
 }

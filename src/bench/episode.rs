@@ -7,6 +7,7 @@ use crate::method::stages::StageFailure;
 use crate::method::{StageOutputs, Stages};
 use crate::metrics;
 use crate::objects::Category;
+use crate::perception::proposals::LabelledInstance;
 use crate::perception::stages::{Observation, TargetTruth, Truth, box_centre_point};
 use crate::robot::Arm;
 use crate::scene::{Instruction, InstructionType, SceneFile, SceneWorld};
@@ -22,6 +23,8 @@ pub struct SceneRun<'a> {
     pub scene: &'a SceneFile,
     /// The truth of each object at the start state, in scene order.
     pub truths: Vec<TargetTruth>,
+    /// Each object as the instance image labels it, in scene order (ground-truth proposals).
+    pub labels: Vec<LabelledInstance>,
     /// The scene's world.
     pub scene_world: SceneWorld,
     /// The state every episode starts from.
@@ -101,6 +104,7 @@ impl SceneRun<'_> {
             target: &self.truths[target],
             instance: &self.observed.truth.instance,
             camera_actual: self.observed.truth.camera_actual,
+            labels: &self.labels,
         }
     }
 

@@ -11,6 +11,7 @@ use crate::method::{Method, Stages};
 use crate::metrics::handle_visible;
 use crate::objects::Library;
 use crate::perception::onnx::ModelError;
+use crate::perception::proposals::LabelledInstance;
 use crate::perception::stages::TargetTruth;
 use crate::scene::{SceneError, SceneFile, scene_files, scene_world};
 use crate::sim::{Camera, DepthSensor, RenderQuality};
@@ -95,6 +96,14 @@ pub enum BenchError {
     /// Scenes could not be generated.
     #[error("generating scenes: {0}")]
     Generate(String),
+    /// A paraphrase file is unreadable or does not fit the scenes.
+    #[error("{path}: {why}")]
+    Paraphrases {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, naming the entry.
+        why: String,
+    },
     /// A worker thread died.
     #[error("a benchmark worker stopped unexpectedly: {0}")]
     Worker(String),
@@ -274,7 +283,7 @@ fn panic_message(e: &Box<dyn std::any::Any + Send>) -> String {
 }
 
 /// A scene's world at its start state and the camera's look at it.
-fn prepare_scene<'a>(
+pub(crate) fn prepare_scene<'a>(
     library: &Library,
     objects_dir: &Path,
     name: &str,
@@ -305,6 +314,15 @@ fn prepare_scene<'a>(
             size: r.size,
         })
         .collect();
+    let labels = records
+        .iter()
+        .zip(&truths)
+        .map(|(r, t)| LabelledInstance {
+            index: t.body as u16,
+            category: r.category,
+            colour: r.colour.name.clone(),
+        })
+        .collect();
     let handle_visible = records
         .iter()
         .zip(&truths)
@@ -330,6 +348,7 @@ fn prepare_scene<'a>(
             name: name.to_string(),
             scene,
             truths,
+            labels,
             scene_world,
             start,
             observed,

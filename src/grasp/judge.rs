@@ -16,6 +16,8 @@ pub const HELD_RISE_M: f64 = 0.03;
 pub enum Failure {
     /// Grounding chose another object.
     WrongObject,
+    /// Grounding found nothing in view that the instruction describes.
+    NoMatch,
     /// The estimate was too far off to grasp.
     PoseOff,
     /// No grasp could be reached (IK).
@@ -39,6 +41,7 @@ impl Failure {
     pub fn name(self) -> &'static str {
         match self {
             Failure::WrongObject => "wrong_object",
+            Failure::NoMatch => "no_match",
             Failure::PoseOff => "pose_off",
             Failure::Unreachable => "unreachable",
             Failure::CollisionOnApproach => "collision_on_approach",

@@ -9,8 +9,32 @@ use std::path::PathBuf;
 /// How stage 1 finds the target.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum GroundingChoice {
-    /// The target's true visible mask and box.
+    /// The target's true visible mask and box; with proposals, the proposal that covers it best.
     Oracle,
+    /// The INGRESS-style caption matcher.
+    Ingress,
+}
+
+/// Where stage 1's proposals come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ProposalsChoice {
+    /// The instance image and the labels (the paper's "ground-truth proposals" setting).
+    Truth,
+    /// The learned two-stage proposals (network + depth candidates → head).
+    Learned,
+    /// The model-free depth surfaces.
+    Depth,
+}
+
+impl ProposalsChoice {
+    /// The name in the `--compose` syntax.
+    pub fn name(self) -> &'static str {
+        match self {
+            ProposalsChoice::Truth => "truth",
+            ProposalsChoice::Learned => "learned",
+            ProposalsChoice::Depth => "depth",
+        }
+    }
 }
 
 /// How stage 2 estimates the target's pose and size.
@@ -38,7 +62,9 @@ pub enum PlannerChoice {
 /// A method's stages: one choice each (DESIGN.md's method matrix).
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct Composition {
-    /// Stage 1.
+    /// Stage 1's proposals (`None`: the oracle grounds without any).
+    pub proposals: Option<ProposalsChoice>,
+    /// Stage 1's choice of the target.
     pub grounding: GroundingChoice,
     /// What stage 2 cuts its points by: the grounding's box or its mask.
     pub crop: CropKind,
@@ -81,9 +107,10 @@ pub enum ComposeError {
     Conflict(String),
 }
 
-const KEYS: &str = "grounding, crop, seg, pose, planner, segmenter, estimator";
+const KEYS: &str = "proposals, grounding, crop, seg, pose, planner, segmenter, estimator";
 
-/// Parses `key=value,...`; keys left out take their defaults (grounding=oracle, crop=mask,
+/// Parses `key=value,...`; keys left out take their defaults (grounding=oracle, proposals none
+/// for the oracle and learned for a grounder that reads the instruction, crop=mask,
 /// pose=learned, seg=on with a learned pose and off otherwise, planner=six-dof with a pose stage
 /// and ingress without), and the result is checked.
 pub fn parse_composition(spec: &str) -> Result<Composition, ComposeError> {
@@ -109,7 +136,15 @@ pub fn parse_composition(spec: &str) -> Result<Composition, ComposeError> {
     };
     let grounding = match value("grounding").unwrap_or("oracle") {
         "oracle" => GroundingChoice::Oracle,
-        v => return Err(unknown("grounding", v, "oracle")),
+        "ingress" => GroundingChoice::Ingress,
+        v => return Err(unknown("grounding", v, "oracle or ingress")),
+    };
+    let proposals = match value("proposals") {
+        None if grounding == GroundingChoice::Oracle => None,
+        None | Some("learned") => Some(ProposalsChoice::Learned),
+        Some("truth") => Some(ProposalsChoice::Truth),
+        Some("depth") => Some(ProposalsChoice::Depth),
+        Some(v) => return Err(unknown("proposals", v, "learned, truth or depth")),
     };
     let crop = match value("crop").unwrap_or("mask") {
         "mask" => CropKind::Mask,
@@ -136,6 +171,7 @@ pub fn parse_composition(spec: &str) -> Result<Composition, ComposeError> {
         Some(v) => return Err(unknown("planner", v, "six-dof, ingress or box-centre")),
     };
     let composition = Composition {
+        proposals,
         grounding,
         crop,
         segment,
@@ -177,7 +213,11 @@ impl fmt::Display for Composition {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let grounding = match self.grounding {
             GroundingChoice::Oracle => "oracle",
+            GroundingChoice::Ingress => "ingress",
         };
+        if let Some(p) = self.proposals {
+            write!(f, "proposals={},", p.name())?;
+        }
         let pose = match self.pose {
             PoseChoice::None => "none",
             PoseChoice::Oracle => "oracle",
@@ -213,6 +253,13 @@ mod tests {
         let c = parse_composition("crop=bbox,seg=off,pose=learned,estimator=my.onnx").unwrap();
         assert_eq!(parse_composition(&c.to_string()).unwrap(), c);
         assert_eq!(c.planner, PlannerChoice::SixDof);
+        assert_eq!(c.proposals, None);
+        let g = parse_composition("grounding=ingress,pose=none").unwrap();
+        assert_eq!(g.proposals, Some(ProposalsChoice::Learned));
+        assert_eq!(parse_composition(&g.to_string()).unwrap(), g);
+        let t = parse_composition("proposals=depth,grounding=oracle").unwrap();
+        assert_eq!(t.proposals, Some(ProposalsChoice::Depth));
+        assert_eq!(parse_composition(&t.to_string()).unwrap(), t);
         let two_d = parse_composition("pose=none").unwrap();
         assert_eq!(
             (two_d.planner, two_d.segment),
@@ -223,7 +270,8 @@ mod tests {
     #[test]
     fn bad_compositions_name_the_key_or_the_conflict() {
         let err = |s: &str| parse_composition(s).unwrap_err().to_string();
-        assert!(err("grounding=magic").contains("`grounding=magic`: choose oracle"));
+        assert!(err("grounding=magic").contains("`grounding=magic`: choose oracle or ingress"));
+        assert!(err("proposals=magic").contains("choose learned, truth or depth"));
         assert!(err("colour=red").contains("unknown key `colour`"));
         assert!(err("pose").contains("not key=value"));
         assert!(err("pose=none,planner=six-dof").contains("needs a pose stage"));

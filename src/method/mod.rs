@@ -11,7 +11,8 @@ pub mod composition;
 pub mod stages;
 
 pub use composition::{
-    ComposeError, Composition, GroundingChoice, PlannerChoice, PoseChoice, parse_composition,
+    ComposeError, Composition, GroundingChoice, PlannerChoice, PoseChoice, ProposalsChoice,
+    parse_composition,
 };
 pub use stages::{StageOutputs, Stages};
 
@@ -27,7 +28,12 @@ pub struct Method {
 }
 
 /// The named methods, in table order: name, composition (the `--compose` syntax), summary.
-pub const NAMED_METHODS: [(&str, &str, &str); 4] = [
+pub const NAMED_METHODS: [(&str, &str, &str); 5] = [
+    (
+        "ingress",
+        "proposals=learned,grounding=ingress,crop=bbox,pose=none,planner=ingress",
+        "learned proposals → INGRESS-style caption grounding → 2D box → the INGRESS-style planner",
+    ),
     (
         "oracle",
         "grounding=oracle,crop=mask,pose=oracle,planner=six-dof",

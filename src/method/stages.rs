@@ -1,16 +1,21 @@
 //! A composition built into stage objects (once per worker: models load here, not per scene),
 //! and the straight line an episode runs them in: stage 1 → stage 2 → grasp plan.
 
-use super::composition::{Composition, GroundingChoice, PlannerChoice, PoseChoice};
+use super::composition::{
+    Composition, GroundingChoice, PlannerChoice, PoseChoice, ProposalsChoice,
+};
 use crate::grasp::{
     BoxCentrePlanner, Failure, GraspPlan, GraspPlanner, IngressPlanner, PlanError, PlanInput,
     SixDofPlanner,
 };
+use crate::perception::grounding::IngressGrounder;
 use crate::perception::onnx::ModelError;
 use crate::perception::oracle::{TruthGrounder, TruthPose};
 use crate::perception::pose_net::{LearnedPose, PoseModelFiles};
+use crate::perception::proposal_head::TwoStageProposals;
+use crate::perception::proposals::{DepthProposals, ProposalStage};
 use crate::perception::stages::{
-    Estimate, Grounding, GroundingStage, Observation, PoseStage, StageError, Truth,
+    Chooser, Estimate, Grounding, GroundingFailure, GroundingStage, Observation, PoseStage, Truth,
 };
 use std::path::Path;
 
@@ -48,9 +53,7 @@ impl Stages {
     /// Builds the stages of `composition`; learned stages load their networks from `models_dir`
     /// unless the composition names its own files.
     pub fn build(composition: &Composition, models_dir: &Path) -> Result<Stages, ModelError> {
-        let grounding = match composition.grounding {
-            GroundingChoice::Oracle => GroundingStage::Oracle(Box::new(TruthGrounder)),
-        };
+        let grounding = build_grounding(composition, models_dir)?;
         let pose = match composition.pose {
             PoseChoice::None => PoseStage::None,
             PoseChoice::Oracle => PoseStage::Oracle(Box::new(TruthPose)),
@@ -84,22 +87,25 @@ impl Stages {
     /// Stage 1, stage 2 and the plan for one episode; `truth` reaches the oracle stages only.
     pub fn run(&mut self, obs: &Observation, truth: &Truth) -> StageOutputs {
         let three_d = !matches!(self.pose, PoseStage::None);
-        let stopped = |grounding: Option<Grounding>, e: StageError| StageOutputs {
-            grounding,
-            three_d,
-            estimate: None,
-            plan: Err(StageFailure {
-                failure: Failure::NoOutput,
-                detail: e.to_string(),
-            }),
-        };
+        let stopped =
+            |grounding: Option<Grounding>, failure: Failure, detail: String| StageOutputs {
+                grounding,
+                three_d,
+                estimate: None,
+                plan: Err(StageFailure { failure, detail }),
+            };
         let grounding = match self.grounding.ground(obs, truth) {
             Ok(g) => g,
-            Err(e) => return stopped(None, e),
+            Err(e @ GroundingFailure::NoMatch(_)) => {
+                return stopped(None, Failure::NoMatch, e.to_string());
+            }
+            Err(GroundingFailure::Stage(e)) => {
+                return stopped(None, Failure::NoOutput, e.to_string());
+            }
         };
         let estimate = match self.pose.estimate(obs, &grounding, truth) {
             Ok(e) => e,
-            Err(e) => return stopped(Some(grounding), e),
+            Err(e) => return stopped(Some(grounding), Failure::NoOutput, e.to_string()),
         };
         let plan = self
             .planner
@@ -119,6 +125,28 @@ impl Stages {
             plan,
         }
     }
+}
+
+/// Stage 1 of `composition`: the oracle alone, or proposals and a choice among them.
+pub fn build_grounding(
+    composition: &Composition,
+    models_dir: &Path,
+) -> Result<GroundingStage, ModelError> {
+    let Some(proposals) = composition.proposals else {
+        return Ok(GroundingStage::Oracle(Box::new(TruthGrounder)));
+    };
+    let proposals = match proposals {
+        ProposalsChoice::Truth => ProposalStage::Truth,
+        ProposalsChoice::Learned => {
+            ProposalStage::Perceives(Box::new(TwoStageProposals::in_dir(models_dir)?))
+        }
+        ProposalsChoice::Depth => ProposalStage::Perceives(Box::new(DepthProposals)),
+    };
+    let chooser = match composition.grounding {
+        GroundingChoice::Oracle => Chooser::Truth,
+        GroundingChoice::Ingress => Chooser::Perceives(Box::new(IngressGrounder::load_default()?)),
+    };
+    Ok(GroundingStage::choosing(proposals, chooser))
 }
 
 fn plan_failure(e: &PlanError) -> Failure {

@@ -10,6 +10,9 @@ use tokenizers::Tokenizer;
 
 /// Width of MiniLM-L6's token features.
 pub const TOKEN_FEATURE_DIM: usize = 384;
+/// The most tokens one sentence is read with ([CLS] and [SEP] included): sentence-transformers'
+/// window for all-MiniLM-L6-v2. Longer text is cut, and the cut is reported.
+pub const MAX_TOKENS: usize = 256;
 
 const TOKENS: TensorSpec = TensorSpec {
     role: "token ids",
@@ -57,6 +60,24 @@ pub enum LanguageError {
     },
 }
 
+impl From<LanguageError> for ModelError {
+    /// A language model that will not load, as any other network that will not.
+    fn from(e: LanguageError) -> ModelError {
+        match e {
+            LanguageError::Native(n) => ModelError::Native(n),
+            LanguageError::Load(m) => m,
+            LanguageError::Tokenizer { path, reason } | LanguageError::Model { path, reason } => {
+                ModelError::Unreadable {
+                    network: MINILM_CONTRACT.network,
+                    path,
+                    reason,
+                    fix: MINILM_CONTRACT.fix,
+                }
+            }
+        }
+    }
+}
+
 /// One encoded sentence: its tokens and a row of features per token.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TokenFeatures {
@@ -64,6 +85,8 @@ pub struct TokenFeatures {
     pub tokens: Vec<String>,
     /// Row-major `tokens.len() × TOKEN_FEATURE_DIM` features.
     pub features: Vec<f32>,
+    /// The text's length in tokens when it was longer than [`MAX_TOKENS`] and was cut.
+    pub cut_from: Option<usize>,
 }
 
 impl TokenFeatures {
@@ -142,8 +165,16 @@ impl TextEncoder {
                 path: PathBuf::from("tokenizer.json"),
                 reason: e.to_string(),
             })?;
-        let t = encoding.get_ids().len();
-        let as_i64 = |v: &[u32]| v.iter().map(|&x| x as i64).collect::<Vec<i64>>();
+        let whole = encoding.get_ids().len();
+        let t = whole.min(MAX_TOKENS);
+        // A cut sentence keeps its first tokens and ends with [SEP], as the model was trained.
+        let as_i64 = |v: &[u32]| {
+            let mut ids: Vec<i64> = v[..t].iter().map(|&x| x as i64).collect();
+            if whole > t {
+                ids[t - 1] = v[whole - 1] as i64;
+            }
+            ids
+        };
         let model_err = |e: ort::Error| LanguageError::Model {
             path: self.model_path.clone(),
             reason: e.to_string(),
@@ -174,9 +205,14 @@ impl TextEncoder {
                 reason: format!("output shape {shape:?}, expected [1, {t}, {TOKEN_FEATURE_DIM}]"),
             });
         }
+        let mut tokens = encoding.get_tokens()[..t].to_vec();
+        if whole > t {
+            tokens[t - 1] = encoding.get_tokens()[whole - 1].clone();
+        }
         Ok(TokenFeatures {
-            tokens: encoding.get_tokens().to_vec(),
+            tokens,
             features: data.to_vec(),
+            cut_from: (whole > t).then_some(whole),
         })
     }
 }

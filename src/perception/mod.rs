@@ -3,6 +3,7 @@
 //! [`stages::Truth`] argument.
 //!
 //! - [`stages`]: the stage traits, their inputs and outputs, and the slots a method fills;
+//! - [`grounding`]: the grounders that choose the instruction's target among the proposals;
 //! - [`oracle`]: the ground-truth stages;
 //! - [`crops`]: stage 2's crops, point draws, normalisation and output decoding;
 //! - [`pose_net`]: the learned stage 2 (point segmenter + pose/size estimator) through ort;
@@ -12,6 +13,7 @@
 //! - [`language`]: the sentence encoder (tokenizers + MiniLM through ort).
 
 pub mod crops;
+pub mod grounding;
 pub mod language;
 pub mod onnx;
 pub mod oracle;

@@ -22,6 +22,7 @@ impl OracleGrounder for TruthGrounder {
             mask: Some(mask),
             category: truth.target.category,
             score: 1.0,
+            note: None,
         })
     }
 }

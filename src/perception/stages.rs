@@ -1,13 +1,16 @@
 //! The perception stages of DESIGN.md's data flow, each behind a small trait so that methods are
-//! compositions: grounding (image + instruction → the target's box and mask) and pose (the
-//! grounded crop → category, R, t, size).
+//! compositions: grounding (image + instruction → every object proposed → the target's box and
+//! mask) and pose (the grounded crop → category, R, t, size).
 //!
-//! A stage that perceives implements [`Grounder`] or [`PoseEstimator`] and is given the
-//! [`Observation`] alone. A stage that stands in for perception with the ground truth implements
-//! [`OracleGrounder`] or [`OraclePoseEstimator`] and is also given the episode's [`Truth`]. The
-//! slots [`GroundingStage`] and [`PoseStage`] hold one of either, so a perceiving stage cannot
-//! see the truth by construction.
+//! A stage that perceives implements [`ProposalSource`], [`Grounder`] or [`PoseEstimator`] and
+//! is given the [`Observation`] alone. A stage that stands in for perception with the ground
+//! truth implements [`OracleGrounder`] or [`OraclePoseEstimator`] and is also given the
+//! episode's [`Truth`]. The slots [`GroundingStage`] and [`PoseStage`] hold one of either, so a
+//! perceiving stage cannot see the truth by construction.
 
+#[cfg(doc)]
+use super::proposals::ProposalSource;
+use super::proposals::{LabelledInstance, Proposal, ProposalStage};
 use crate::geometry::{CameraPose, Intrinsics, PixelRect, Pose, Vector3, backproject};
 use crate::objects::Category;
 use crate::sim::Percept;
@@ -50,8 +53,10 @@ pub struct Grounding {
     pub mask: Option<Vec<bool>>,
     /// Category of the chosen object.
     pub category: Category,
-    /// Confidence, 0–1.
+    /// The grounder's score for it (1 for the truth).
     pub score: f64,
+    /// What the grounder noted on the way (the instruction cut to the encoder's window…).
+    pub note: Option<String>,
 }
 
 /// The target's category-level pose and size as stage 2 estimates it, in the world frame
@@ -106,6 +111,8 @@ pub struct Truth<'a> {
     pub instance: &'a [u16],
     /// The pose the camera really rendered from.
     pub camera_actual: CameraPose,
+    /// Every object of the scene as the instance image labels it (ground-truth proposals).
+    pub labels: &'a [LabelledInstance],
 }
 
 impl Truth<'_> {
@@ -118,10 +125,23 @@ impl Truth<'_> {
     }
 }
 
-/// Stage 1 from what the camera sees: the target's box (and mask) in `obs`.
+/// What a grounder made of the instruction: a score per proposal (higher is a better match),
+/// and the proposal chosen, or why none matches.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Choice {
+    /// One score per proposal, in the proposals' order.
+    pub scores: Vec<f32>,
+    /// The index of the chosen proposal, or why nothing matches.
+    pub chosen: Result<usize, String>,
+    /// What the grounder noted on the way (the instruction cut to the encoder's window…).
+    pub note: Option<String>,
+}
+
+/// Stage 1's second half from what the camera sees: the instruction's target among the
+/// proposals of `obs`.
 pub trait Grounder: Send {
-    /// The target of `obs.instruction`.
-    fn ground(&mut self, obs: &Observation) -> Result<Grounding, StageError>;
+    /// Scores every proposal against `obs.instruction` and chooses one, or none.
+    fn choose(&mut self, obs: &Observation, proposals: &[Proposal]) -> Result<Choice, StageError>;
 }
 
 /// Stage 1 from the ground truth.
@@ -151,22 +171,126 @@ pub trait OraclePoseEstimator: Send {
     ) -> Result<Estimate, StageError>;
 }
 
-/// A method's stage 1: a grounder that perceives, or an oracle.
-pub enum GroundingStage {
-    /// Sees the observation only.
+/// Why stage 1 gave no target.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum GroundingFailure {
+    /// The grounder found nothing that the instruction describes.
+    #[error("no match: {0}")]
+    NoMatch(String),
+    /// A stage failed.
+    #[error(transparent)]
+    Stage(#[from] StageError),
+}
+
+/// How stage 1 chooses among the proposals: a grounder that reads the instruction, or the
+/// proposal that covers the target's true mask best (isolates the proposals' error).
+pub enum Chooser {
+    /// Sees the observation and the proposals only.
     Perceives(Box<dyn Grounder>),
-    /// Also sees the truth.
+    /// The proposal of largest mask IoU with the target's visible mask.
+    Truth,
+}
+
+/// A method's stage 1: the target straight from the truth, or proposals and a choice among
+/// them.
+pub enum GroundingStage {
+    /// The oracle: the target's true box and mask, no proposals.
     Oracle(Box<dyn OracleGrounder>),
+    /// Proposals, then a choice among them.
+    Chooses {
+        /// Every object in the frame.
+        proposals: ProposalStage,
+        /// The choice.
+        chooser: Chooser,
+        /// The last frame's proposals, by the frame's fingerprint: one look serves every
+        /// instruction of a scene, as on a robot that perceives once and is asked many times.
+        last: Option<(u64, Vec<Proposal>)>,
+    },
 }
 
 impl GroundingStage {
-    /// Runs the stage; only an oracle reads `truth`.
-    pub fn ground(&mut self, obs: &Observation, truth: &Truth) -> Result<Grounding, StageError> {
-        match self {
-            GroundingStage::Perceives(g) => g.ground(obs),
-            GroundingStage::Oracle(g) => g.ground(obs, truth),
+    /// Proposals from `proposals`, chosen among by `chooser`.
+    pub fn choosing(proposals: ProposalStage, chooser: Chooser) -> GroundingStage {
+        GroundingStage::Chooses {
+            proposals,
+            chooser,
+            last: None,
         }
     }
+
+    /// Runs the stage; only an oracle (and ground-truth proposals) read `truth`.
+    pub fn ground(
+        &mut self,
+        obs: &Observation,
+        truth: &Truth,
+    ) -> Result<Grounding, GroundingFailure> {
+        match self {
+            GroundingStage::Oracle(g) => Ok(g.ground(obs, truth)?),
+            GroundingStage::Chooses {
+                proposals,
+                chooser,
+                last,
+            } => {
+                let key = frame_fingerprint(obs);
+                if last.as_ref().is_none_or(|(k, _)| *k != key) {
+                    *last = Some((key, proposals.propose(obs, truth.instance, truth.labels)?));
+                }
+                let found = &last.as_ref().expect("set above").1;
+                let choice = match chooser {
+                    Chooser::Perceives(g) => g.choose(obs, found)?,
+                    Chooser::Truth => best_covering(found, &truth.target_mask()),
+                };
+                let chosen = choice.chosen.map_err(GroundingFailure::NoMatch)?;
+                let p = &found[chosen];
+                Ok(Grounding {
+                    bbox: p.bbox,
+                    mask: Some(p.mask.clone()),
+                    category: p.category,
+                    score: choice.scores[chosen] as f64,
+                    note: choice.note,
+                })
+            }
+        }
+    }
+}
+
+/// The proposal of largest mask IoU with `target` (the ground-truth choice), scored by that IoU.
+pub fn best_covering(proposals: &[Proposal], target: &[bool]) -> Choice {
+    let scores: Vec<f32> = proposals
+        .iter()
+        .map(|p| crate::metrics::mask_iou(&p.mask, target) as f32)
+        .collect();
+    let best = (0..scores.len()).max_by(|&a, &b| scores[a].total_cmp(&scores[b]).then(b.cmp(&a)));
+    let chosen = match best {
+        Some(i) if scores[i] > 0.0 => Ok(i),
+        _ => Err("no proposal covers the target".to_string()),
+    };
+    Choice {
+        scores,
+        chosen,
+        note: None,
+    }
+}
+
+/// A 64-bit fingerprint of a frame's depth and colour (FNV-1a over 8-byte words), to know
+/// the same look again.
+fn frame_fingerprint(obs: &Observation) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut mix = |w: u64| {
+        h ^= w;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    };
+    for pair in obs.depth_m.chunks(2) {
+        let lo = pair[0].to_bits() as u64;
+        let hi = pair.get(1).map_or(0, |v| v.to_bits() as u64);
+        mix(lo | hi << 32);
+    }
+    for chunk in obs.rgb.chunks(8) {
+        let mut w = [0u8; 8];
+        w[..chunk.len()].copy_from_slice(chunk);
+        mix(u64::from_le_bytes(w));
+    }
+    h
 }
 
 /// A method's stage 2: none (2D methods), an estimator that perceives, or an oracle.

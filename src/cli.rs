@@ -210,6 +210,8 @@ enum ProposalsArg {
 /// A grounder for `eval-grounding`.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 enum GrounderArg {
+    /// The learned MAttNet-style grounder (models/grounder.onnx).
+    Learned,
     /// The INGRESS-style caption matcher (MiniLM similarity; not trained on instructions).
     Ingress,
     /// The proposal that covers the target best (measures the proposals alone).
@@ -233,7 +235,7 @@ struct EvalGroundingArgs {
     #[arg(long, default_value = "scenes")]
     scenes: PathBuf,
     /// The grounder.
-    #[arg(long, value_enum, default_value = "ingress")]
+    #[arg(long, value_enum, default_value = "learned")]
     grounder: GrounderArg,
     /// Where the proposals come from.
     #[arg(long, value_enum, default_value = "learned")]
@@ -897,6 +899,7 @@ fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
 fn eval_grounding(args: EvalGroundingArgs) -> Result<()> {
     use langgrasp::bench::grounding::{default_paraphrases, evaluate_grounding, table};
     let grounding = match args.grounder {
+        GrounderArg::Learned => "learned",
         GrounderArg::Ingress => "ingress",
         GrounderArg::Truth => "oracle",
     };

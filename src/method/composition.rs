@@ -13,6 +13,8 @@ pub enum GroundingChoice {
     Oracle,
     /// The INGRESS-style caption matcher.
     Ingress,
+    /// The learned MAttNet-style grounder.
+    Learned,
 }
 
 /// Where stage 1's proposals come from.
@@ -137,7 +139,8 @@ pub fn parse_composition(spec: &str) -> Result<Composition, ComposeError> {
     let grounding = match value("grounding").unwrap_or("oracle") {
         "oracle" => GroundingChoice::Oracle,
         "ingress" => GroundingChoice::Ingress,
-        v => return Err(unknown("grounding", v, "oracle or ingress")),
+        "learned" => GroundingChoice::Learned,
+        v => return Err(unknown("grounding", v, "oracle, ingress or learned")),
     };
     let proposals = match value("proposals") {
         None if grounding == GroundingChoice::Oracle => None,
@@ -214,6 +217,7 @@ impl fmt::Display for Composition {
         let grounding = match self.grounding {
             GroundingChoice::Oracle => "oracle",
             GroundingChoice::Ingress => "ingress",
+            GroundingChoice::Learned => "learned",
         };
         if let Some(p) = self.proposals {
             write!(f, "proposals={},", p.name())?;
@@ -270,7 +274,9 @@ mod tests {
     #[test]
     fn bad_compositions_name_the_key_or_the_conflict() {
         let err = |s: &str| parse_composition(s).unwrap_err().to_string();
-        assert!(err("grounding=magic").contains("`grounding=magic`: choose oracle or ingress"));
+        assert!(
+            err("grounding=magic").contains("`grounding=magic`: choose oracle, ingress or learned")
+        );
         assert!(err("proposals=magic").contains("choose learned, truth or depth"));
         assert!(err("colour=red").contains("unknown key `colour`"));
         assert!(err("pose").contains("not key=value"));

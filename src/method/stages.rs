@@ -9,6 +9,7 @@ use crate::grasp::{
     SixDofPlanner,
 };
 use crate::perception::grounding::IngressGrounder;
+use crate::perception::grounding::matt_net::{GROUNDER_FILE, MattGrounder};
 use crate::perception::onnx::ModelError;
 use crate::perception::oracle::{TruthGrounder, TruthPose};
 use crate::perception::pose_net::{LearnedPose, PoseModelFiles};
@@ -145,6 +146,9 @@ pub fn build_grounding(
     let chooser = match composition.grounding {
         GroundingChoice::Oracle => Chooser::Truth,
         GroundingChoice::Ingress => Chooser::Perceives(Box::new(IngressGrounder::load_default()?)),
+        GroundingChoice::Learned => Chooser::Perceives(Box::new(MattGrounder::load(
+            &models_dir.join(GROUNDER_FILE),
+        )?)),
     };
     Ok(GroundingStage::choosing(proposals, chooser))
 }

@@ -119,6 +119,33 @@ pub fn load_session(path: &Path, contract: &Contract) -> Result<Session, ModelEr
     Ok(session)
 }
 
+/// Runs a session of float inputs, each `(name, shape, values)`, and returns its first
+/// `outputs` outputs, flattened; the error says why (ort's message, or that an output holds NaN
+/// or infinite values).
+pub fn run_f32(
+    session: &mut Session,
+    inputs: Vec<(String, Vec<usize>, Vec<f32>)>,
+    outputs: usize,
+) -> Result<Vec<Vec<f32>>, String> {
+    let mut values: Vec<(String, ort::session::SessionInputValue)> = Vec::new();
+    for (name, shape, data) in inputs {
+        let t = ort::value::Tensor::from_array((shape, data)).map_err(|e| e.to_string())?;
+        values.push((name, t.into()));
+    }
+    let results = session.run(values).map_err(|e| e.to_string())?;
+    (0..outputs)
+        .map(|i| {
+            let (_, data) = results[i]
+                .try_extract_tensor::<f32>()
+                .map_err(|e| e.to_string())?;
+            if data.iter().any(|v| !v.is_finite()) {
+                return Err(format!("output {i} holds NaN or infinite values"));
+            }
+            Ok(data.to_vec())
+        })
+        .collect()
+}
+
 /// Runs a session of one float input (`name`, `shape`) and returns its first output, flattened;
 /// the error says why (ort's message, or that the output holds NaN or infinite values).
 pub fn run_one_f32(

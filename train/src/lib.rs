@@ -2,6 +2,8 @@
 //! paper makes them, training in burn (flex backend with autodiff), export to ONNX with
 //! burn-onnx, and a parity check of the exported file through ort.
 
+pub mod grounder;
+pub mod grounder_net;
 pub mod head;
 pub mod head_net;
 pub mod nets;

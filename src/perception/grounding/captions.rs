@@ -32,7 +32,7 @@ pub struct Seen {
     pub colour: &'static str,
     /// Box.
     pub bbox: PixelRect,
-    /// The box's width and height in metres at the object's median depth, when it has depth.
+    /// The box's width and height in metres at the object's depth ([`super::metric_extent`]).
     pub extent_m: Option<(f64, f64)>,
 }
 
@@ -45,7 +45,7 @@ impl Seen {
                 category: p.category,
                 colour: p.colour(),
                 bbox: p.bbox,
-                extent_m: metric_extent(obs, p),
+                extent_m: Some(super::metric_extent(obs, p)),
             })
             .collect()
     }
@@ -77,27 +77,6 @@ impl Seen {
             self.noun().to_string(),
         ]
     }
-}
-
-/// The box's width and height in metres at the median depth of the mask's valid pixels.
-fn metric_extent(obs: &Observation, p: &Proposal) -> Option<(f64, f64)> {
-    let mut depths: Vec<f32> = p
-        .mask
-        .iter()
-        .zip(obs.depth_m)
-        .filter(|(m, d)| **m && **d > 0.0)
-        .map(|(_, d)| *d)
-        .collect();
-    if depths.is_empty() {
-        return None;
-    }
-    let middle = depths.len() / 2;
-    let z = *depths.select_nth_unstable_by(middle, f32::total_cmp).1 as f64;
-    let k = &obs.intrinsics;
-    Some((
-        (p.bbox.x1 - p.bbox.x0) as f64 * z / k.fx,
-        (p.bbox.y1 - p.bbox.y0) as f64 * z / k.fy,
-    ))
 }
 
 /// The self-referential caption of a proposal: "a red mug".

@@ -10,77 +10,51 @@
 //!
 //! Nothing is learned from this project's instructions: the words come from the proposals'
 //! labels and the boxes, and the similarity from the frozen, general-purpose MiniLM (INGRESS's
-//! captioner was likewise trained on other data). When even the best caption is far from the
-//! expression ([`NO_MATCH_BELOW`]), nothing in view matches it.
+//! captioner was likewise trained on other data). An instruction for something not in view is
+//! a no-match ([`super::sentences::Sentences::no_match`]).
 
 use super::captions::{Seen, caption, relational_captions};
-use crate::perception::language::{LanguageError, TextEncoder, cosine};
+use super::sentences::Sentences;
+use crate::perception::language::LanguageError;
 use crate::perception::proposals::Proposal;
 use crate::perception::stages::{Choice, Grounder, Observation, StageError};
-use std::collections::HashMap;
 
-/// Below this similarity of the best self-referential caption, nothing in view matches.
-pub const NO_MATCH_BELOW: f32 = 0.35;
 /// Proposals whose caption scores within this of the best go to the relational step.
 pub const CANDIDATE_GAP: f32 = 0.1;
 /// At most this many candidates go to the relational step (INGRESS's limit).
 pub const MAX_CANDIDATES: usize = 5;
-/// How much of an instruction a message quotes, in characters.
-const QUOTED_CHARS: usize = 60;
 
-/// The INGRESS-style caption matcher, with the sentence vectors it has computed (captions
-/// repeat across a scene's instructions, and instructions across methods).
+/// The INGRESS-style caption matcher.
 pub struct IngressGrounder {
-    encoder: TextEncoder,
-    sentences: HashMap<String, (Vec<f32>, Option<usize>)>,
+    sentences: Sentences,
 }
 
 impl IngressGrounder {
     /// The grounder on the language model `make deps` fetched.
     pub fn load_default() -> Result<IngressGrounder, LanguageError> {
-        Ok(IngressGrounder::new(TextEncoder::load_default()?))
-    }
-
-    /// The grounder on `encoder`.
-    pub fn new(encoder: TextEncoder) -> IngressGrounder {
-        IngressGrounder {
-            encoder,
-            sentences: HashMap::new(),
-        }
-    }
-
-    /// The sentence vector of `text`, and its length in tokens when it was cut.
-    fn sentence(&mut self, text: &str) -> Result<&(Vec<f32>, Option<usize>), StageError> {
-        if !self.sentences.contains_key(text) {
-            let features = self.encoder.encode(text).map_err(|e| StageError {
-                stage: "INGRESS-style grounding",
-                why: e.to_string(),
-            })?;
-            let entry = (features.sentence(), features.cut_from);
-            self.sentences.insert(text.to_string(), entry);
-        }
-        Ok(&self.sentences[text])
+        Ok(IngressGrounder {
+            sentences: Sentences::load_default()?,
+        })
     }
 
     /// The best similarity of `expression` to any of `captions`.
     fn best_match(&mut self, expression: &[f32], captions: &[String]) -> Result<f32, StageError> {
-        let mut best = f32::NEG_INFINITY;
-        for c in captions {
-            best = best.max(cosine(expression, &self.sentence(c)?.0));
-        }
-        Ok(best)
+        Ok(self.sentences.best_match(expression, captions)?.0)
     }
 }
 
 impl Grounder for IngressGrounder {
     fn choose(&mut self, obs: &Observation, proposals: &[Proposal]) -> Result<Choice, StageError> {
-        let (expression, cut_from) = self.sentence(obs.instruction)?.clone();
-        let note = cut_from.map(|n| {
-            format!(
-                "the instruction is {n} tokens long; the language model read its first {}",
-                crate::perception::language::MAX_TOKENS
-            )
-        });
+        let note = self.sentences.cut_note(obs.instruction)?;
+        let in_view: Vec<_> = proposals.iter().map(|p| p.category).collect();
+        if let Some(why) = self.sentences.no_match(obs.instruction, &in_view)? {
+            return Ok(Choice {
+                scores: vec![0.0; proposals.len()],
+                chosen: Err(why),
+                note,
+            });
+        }
+        let expression = self.sentences.vector(obs.instruction)?.to_vec();
         let seen = Seen::all(obs, proposals);
         let captions: Vec<String> = seen.iter().map(caption).collect();
         let mut scores = Vec::with_capacity(captions.len());
@@ -89,26 +63,7 @@ impl Grounder for IngressGrounder {
         }
         let mut order: Vec<usize> = (0..scores.len()).collect();
         order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(a.cmp(&b)));
-        let Some(&best) = order.first() else {
-            return Ok(Choice {
-                scores,
-                chosen: Err("the proposal stage found no objects in view".into()),
-                note,
-            });
-        };
-        if scores[best] < NO_MATCH_BELOW {
-            let why = format!(
-                "nothing in view matches \"{}\": the closest caption, \"{}\", scores {:.2} (below {NO_MATCH_BELOW})",
-                quoted(obs.instruction),
-                captions[best],
-                scores[best]
-            );
-            return Ok(Choice {
-                scores,
-                chosen: Err(why),
-                note,
-            });
-        }
+        let best = order[0];
         let candidates: Vec<usize> = order
             .iter()
             .copied()
@@ -136,13 +91,4 @@ impl Grounder for IngressGrounder {
             note,
         })
     }
-}
-
-/// The start of `text` for a message, with an ellipsis when cut.
-fn quoted(text: &str) -> String {
-    let mut q: String = text.chars().take(QUOTED_CHARS).collect();
-    if text.chars().count() > QUOTED_CHARS {
-        q.push('…');
-    }
-    q
 }

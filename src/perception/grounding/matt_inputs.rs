@@ -1,0 +1,266 @@
+//! The MAttNet-style grounder's inputs, built in one place for the runtime and the trainer:
+//! the instruction's MiniLM token features, and for each proposal what its three modules look
+//! at (Yu et al., CVPR 2018, compact):
+//!
+//! - **subject** ([`VISUAL`] values): category probabilities, colour probabilities (clear glass
+//!   is the last colour), and the box's width and height in metres at the object's depth;
+//! - **location** ([`LOCATION`]): the box normalised to the image, `[x0/W, y0/H, x1/W, y1/H,
+//!   area/(W·H)]`, then up to [`NEIGHBOURS`] nearest proposals of the same category, each as
+//!   [`OFFSET`] values: the box's corners relative to this one's centre in its widths and
+//!   heights, and the metric area and height ratios (what "leftmost" and "taller" compare);
+//! - **relationship** ([`CONTEXT`] per neighbour): up to [`NEIGHBOURS`] nearest other proposals
+//!   of any category, each its subject values and its offset, with a mask of which are there.
+//!
+//! At most [`MAX_OBJECTS`] proposals are scored (the best by proposal score) and
+//! [`MAX_WORDS`] tokens read.
+
+use crate::geometry::PixelRect;
+use crate::objects::COLOUR_NAMES;
+use crate::perception::language::{TOKEN_FEATURE_DIM, TokenFeatures};
+use crate::perception::proposals::Proposal;
+use crate::perception::stages::Observation;
+
+/// Proposals scored per frame.
+pub const MAX_OBJECTS: usize = 8;
+/// Tokens read per instruction ([CLS] and [SEP] included).
+pub const MAX_WORDS: usize = 24;
+/// Neighbours per proposal, in the location and in the relationship module.
+pub const NEIGHBOURS: usize = 5;
+/// Subject values per proposal.
+pub const VISUAL: usize = 4 + COLOUR_NAMES.len() + 2;
+/// Values per neighbour offset.
+pub const OFFSET: usize = 6;
+/// Location values per proposal.
+pub const LOCATION: usize = 5 + NEIGHBOURS * OFFSET;
+/// Relationship values per neighbour.
+pub const CONTEXT: usize = VISUAL + OFFSET;
+/// The metric extents enter the subject values in these units (metres × 5: about 0.2–1).
+const EXTENT_SCALE: f64 = 5.0;
+/// Offsets and ratios are clipped to this magnitude.
+const OFFSET_CLIP: f64 = 5.0;
+
+/// The word inputs: `[MAX_WORDS, TOKEN_FEATURE_DIM]` features and `[MAX_WORDS]` mask (1 on a
+/// token), and whether the instruction was longer.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WordInputs {
+    /// Row-major token features, zero past the sentence.
+    pub words: Vec<f32>,
+    /// 1 on a token, 0 past the sentence.
+    pub mask: Vec<f32>,
+    /// The sentence's length in tokens when it was cut to [`MAX_WORDS`].
+    pub cut_from: Option<usize>,
+}
+
+/// The word inputs of an encoded instruction; a longer one keeps its first tokens and its
+/// final [SEP].
+pub fn word_inputs(t: &TokenFeatures) -> WordInputs {
+    let n = t.tokens.len().min(MAX_WORDS);
+    let mut words = vec![0.0f32; MAX_WORDS * TOKEN_FEATURE_DIM];
+    for i in 0..n {
+        let from = if i == n - 1 { t.tokens.len() - 1 } else { i };
+        words[i * TOKEN_FEATURE_DIM..(i + 1) * TOKEN_FEATURE_DIM].copy_from_slice(t.token(from));
+    }
+    let mask = (0..MAX_WORDS).map(|i| f32::from(u8::from(i < n))).collect();
+    WordInputs {
+        words,
+        mask,
+        cut_from: (t.tokens.len() > MAX_WORDS).then_some(t.tokens.len()),
+    }
+}
+
+/// The object inputs of a frame's proposals.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectInputs {
+    /// Which proposal each of the (up to [`MAX_OBJECTS`]) slots holds.
+    pub slots: Vec<usize>,
+    /// `[MAX_OBJECTS, VISUAL]`.
+    pub visual: Vec<f32>,
+    /// `[MAX_OBJECTS, LOCATION]`.
+    pub location: Vec<f32>,
+    /// `[MAX_OBJECTS, NEIGHBOURS, CONTEXT]`.
+    pub context: Vec<f32>,
+    /// `[MAX_OBJECTS, NEIGHBOURS]`: 1 where a neighbour is there.
+    pub context_mask: Vec<f32>,
+}
+
+/// What the inputs need of one proposal.
+#[derive(Clone, Debug, PartialEq)]
+struct Described {
+    visual: [f32; VISUAL],
+    category: usize,
+    bbox: PixelRect,
+    /// Width and height in metres.
+    extent: (f64, f64),
+}
+
+/// The object inputs of `proposals` in `obs`.
+pub fn object_inputs(obs: &Observation, proposals: &[Proposal]) -> ObjectInputs {
+    let mut slots: Vec<usize> = (0..proposals.len()).collect();
+    slots.sort_by(|&a, &b| {
+        proposals[b]
+            .score
+            .total_cmp(&proposals[a].score)
+            .then(a.cmp(&b))
+    });
+    slots.truncate(MAX_OBJECTS);
+    let described: Vec<Described> = slots
+        .iter()
+        .map(|&i| describe(obs, &proposals[i]))
+        .collect();
+    let k = &obs.intrinsics;
+    let (w, h) = (k.width as f64, k.height as f64);
+    let mut out = ObjectInputs {
+        slots,
+        visual: vec![0.0; MAX_OBJECTS * VISUAL],
+        location: vec![0.0; MAX_OBJECTS * LOCATION],
+        context: vec![0.0; MAX_OBJECTS * NEIGHBOURS * CONTEXT],
+        context_mask: vec![0.0; MAX_OBJECTS * NEIGHBOURS],
+    };
+    for (s, me) in described.iter().enumerate() {
+        out.visual[s * VISUAL..(s + 1) * VISUAL].copy_from_slice(&me.visual);
+        let b = &me.bbox;
+        let location = &mut out.location[s * LOCATION..(s + 1) * LOCATION];
+        location[..5].copy_from_slice(&[
+            (b.x0 as f64 / w) as f32,
+            (b.y0 as f64 / h) as f32,
+            (b.x1 as f64 / w) as f32,
+            (b.y1 as f64 / h) as f32,
+            (((b.x1 - b.x0) * (b.y1 - b.y0)) as f64 / (w * h)) as f32,
+        ]);
+        let same = nearest(&described, s, |o| o.category == me.category);
+        for (n, &j) in same.iter().enumerate() {
+            location[5 + n * OFFSET..5 + (n + 1) * OFFSET]
+                .copy_from_slice(&offset(me, &described[j]));
+        }
+        let around = nearest(&described, s, |_| true);
+        for (n, &j) in around.iter().enumerate() {
+            let at = (s * NEIGHBOURS + n) * CONTEXT;
+            out.context[at..at + VISUAL].copy_from_slice(&described[j].visual);
+            out.context[at + VISUAL..at + CONTEXT].copy_from_slice(&offset(me, &described[j]));
+            out.context_mask[s * NEIGHBOURS + n] = 1.0;
+        }
+    }
+    out
+}
+
+fn describe(obs: &Observation, p: &Proposal) -> Described {
+    let extent = super::metric_extent(obs, p);
+    let mut visual = [0.0f32; VISUAL];
+    visual[..4].copy_from_slice(&p.category_probs);
+    visual[4..4 + COLOUR_NAMES.len()].copy_from_slice(&p.colour_probs);
+    visual[VISUAL - 2] = (extent.0 * EXTENT_SCALE) as f32;
+    visual[VISUAL - 1] = (extent.1 * EXTENT_SCALE) as f32;
+    Described {
+        visual,
+        category: crate::perception::proposals::category_slot(p.category),
+        bbox: p.bbox,
+        extent,
+    }
+}
+
+/// Up to [`NEIGHBOURS`] slots other than `s` that pass `keep`, nearest box centre first.
+fn nearest(all: &[Described], s: usize, keep: impl Fn(&Described) -> bool) -> Vec<usize> {
+    let centre = |b: &PixelRect| ((b.x0 + b.x1) as f64 / 2.0, (b.y0 + b.y1) as f64 / 2.0);
+    let (cx, cy) = centre(&all[s].bbox);
+    let mut others: Vec<(f64, usize)> = (0..all.len())
+        .filter(|&j| j != s && keep(&all[j]))
+        .map(|j| {
+            let (x, y) = centre(&all[j].bbox);
+            ((x - cx).hypot(y - cy), j)
+        })
+        .collect();
+    others.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    others
+        .into_iter()
+        .take(NEIGHBOURS)
+        .map(|(_, j)| j)
+        .collect()
+}
+
+/// `other`'s box relative to `me`'s (MAttNet's 5-d offset, the area ratio in metres), and the
+/// metric height ratio.
+fn offset(me: &Described, other: &Described) -> [f32; OFFSET] {
+    let (a, b) = (&me.bbox, &other.bbox);
+    let (cx, cy) = ((a.x0 + a.x1) as f64 / 2.0, (a.y0 + a.y1) as f64 / 2.0);
+    let (w, h) = (
+        ((a.x1 - a.x0) as f64).max(1.0),
+        ((a.y1 - a.y0) as f64).max(1.0),
+    );
+    let ratio = |x: f64, y: f64| (x / y.max(1e-6)).min(OFFSET_CLIP);
+    let clip = |x: f64| x.clamp(-OFFSET_CLIP, OFFSET_CLIP);
+    [
+        clip((b.x0 as f64 - cx) / w) as f32,
+        clip((b.y0 as f64 - cy) / h) as f32,
+        clip((b.x1 as f64 - cx) / w) as f32,
+        clip((b.y1 as f64 - cy) / h) as f32,
+        ratio(other.extent.0 * other.extent.1, me.extent.0 * me.extent.1) as f32,
+        ratio(other.extent.1, me.extent.1) as f32,
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{CameraPose, Intrinsics};
+    use crate::objects::Category;
+
+    fn proposal(category: Category, x0: u32, score: f32, k: &Intrinsics) -> Proposal {
+        let bbox = PixelRect {
+            x0,
+            y0: 200,
+            x1: x0 + 40,
+            y1: 260,
+        };
+        let w = k.width as usize;
+        let mask = (0..k.pixel_count())
+            .map(|i| bbox.contains((i % w) as u32, (i / w) as u32))
+            .collect();
+        let mut category_probs = [0.0; 4];
+        category_probs[crate::perception::proposals::category_slot(category)] = 1.0;
+        Proposal {
+            bbox,
+            mask,
+            category,
+            category_probs,
+            score,
+            colour_probs: [0.0; COLOUR_NAMES.len()],
+            feature: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn neighbours_are_the_nearest_and_same_category_ones_fill_the_location() {
+        let k = Intrinsics::D415_640X480;
+        let depth = vec![0.8f32; k.pixel_count()];
+        let obs = Observation {
+            rgb: &[],
+            depth_m: &depth,
+            intrinsics: k,
+            camera: CameraPose::looking_at(
+                crate::geometry::Point3::new(0.0, -1.0, 1.0),
+                crate::geometry::Point3::origin(),
+            ),
+            instruction: "",
+        };
+        let proposals = vec![
+            proposal(Category::Mug, 100, 0.9, &k),
+            proposal(Category::Bowl, 200, 0.95, &k),
+            proposal(Category::Mug, 400, 0.8, &k),
+        ];
+        let inputs = object_inputs(&obs, &proposals);
+        assert_eq!(inputs.slots, [1, 0, 2]);
+        // The first mug (slot 1) has one same-category neighbour: the other mug, 300 px (7.5
+        // widths) to its right, clipped.
+        let loc = &inputs.location[LOCATION..2 * LOCATION];
+        assert!((loc[5] - OFFSET_CLIP as f32).abs() < 1e-6, "{loc:?}");
+        assert_eq!(&loc[5 + OFFSET..], &[0.0; (NEIGHBOURS - 1) * OFFSET]);
+        // Its context: the bowl first (nearest), then the other mug.
+        let mask = &inputs.context_mask[NEIGHBOURS..2 * NEIGHBOURS];
+        assert_eq!(mask, &[1.0, 1.0, 0.0, 0.0, 0.0]);
+        let first = &inputs.context[NEIGHBOURS * CONTEXT..NEIGHBOURS * CONTEXT + VISUAL];
+        assert_eq!(first[1], 1.0, "the bowl's category");
+        // 40 px at 0.8 m is 5.2 cm.
+        let visual = &inputs.visual[VISUAL..2 * VISUAL];
+        assert!((visual[VISUAL - 2] - (40.0 * 0.8 / 615.0 * 5.0) as f32).abs() < 1e-4);
+    }
+}

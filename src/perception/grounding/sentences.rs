@@ -1,0 +1,126 @@
+//! MiniLM sentence vectors as the grounders use them: computed once per text (captions repeat
+//! across a scene's instructions, and instructions across methods), compared by cosine, and
+//! the no-match gate of [`super::vocabulary`].
+
+use super::vocabulary::{gate_phrases, has_words};
+use crate::objects::Category;
+use crate::perception::language::{LanguageError, MAX_TOKENS, TextEncoder, TokenFeatures, cosine};
+use crate::perception::stages::StageError;
+use std::collections::HashMap;
+
+/// How much of an instruction a message quotes, in characters.
+const QUOTED_CHARS: usize = 60;
+
+/// The sentence encoder with what it has computed.
+pub struct Sentences {
+    encoder: TextEncoder,
+    vectors: HashMap<String, (Vec<f32>, Option<usize>)>,
+    tokens: HashMap<String, TokenFeatures>,
+}
+
+impl Sentences {
+    /// On the language model `make deps` fetched.
+    pub fn load_default() -> Result<Sentences, LanguageError> {
+        Ok(Sentences::new(TextEncoder::load_default()?))
+    }
+
+    /// On `encoder`.
+    pub fn new(encoder: TextEncoder) -> Sentences {
+        Sentences {
+            encoder,
+            vectors: HashMap::new(),
+            tokens: HashMap::new(),
+        }
+    }
+
+    fn encode(&mut self, text: &str) -> Result<TokenFeatures, StageError> {
+        self.encoder.encode(text).map_err(|e| StageError {
+            stage: "grounding",
+            why: e.to_string(),
+        })
+    }
+
+    /// The unit sentence vector of `text`.
+    pub fn vector(&mut self, text: &str) -> Result<&[f32], StageError> {
+        if !self.vectors.contains_key(text) {
+            let f = self.encode(text)?;
+            self.vectors
+                .insert(text.to_string(), (f.sentence(), f.cut_from));
+        }
+        Ok(&self.vectors[text].0)
+    }
+
+    /// The per-token features of `text` (kept for instructions, not for captions).
+    pub fn token_features(&mut self, text: &str) -> Result<&TokenFeatures, StageError> {
+        if !self.tokens.contains_key(text) {
+            let f = self.encode(text)?;
+            self.tokens.insert(text.to_string(), f);
+        }
+        Ok(&self.tokens[text])
+    }
+
+    /// The note for a text longer than the language model reads, if it is.
+    pub fn cut_note(&mut self, text: &str) -> Result<Option<String>, StageError> {
+        self.vector(text)?;
+        Ok(self.vectors[text].1.map(|n| {
+            format!(
+                "the instruction is {n} tokens long; the language model read its first {MAX_TOKENS}"
+            )
+        }))
+    }
+
+    /// The best cosine of `vector` with any of `texts`, and which one.
+    pub fn best_match(
+        &mut self,
+        vector: &[f32],
+        texts: &[String],
+    ) -> Result<(f32, usize), StageError> {
+        let mut best = (f32::NEG_INFINITY, 0);
+        for (i, t) in texts.iter().enumerate() {
+            let s = cosine(vector, self.vector(t)?);
+            if s > best.0 {
+                best = (s, i);
+            }
+        }
+        Ok(best)
+    }
+
+    /// Why nothing in view can match `instruction` when the proposals are of `in_view`, or
+    /// `None` when something can.
+    pub fn no_match(
+        &mut self,
+        instruction: &str,
+        in_view: &[Category],
+    ) -> Result<Option<String>, StageError> {
+        if !has_words(instruction) {
+            return Ok(Some(format!(
+                "the instruction \"{}\" has no words",
+                quoted(instruction)
+            )));
+        }
+        if in_view.is_empty() {
+            return Ok(Some("the proposal stage found no objects in view".into()));
+        }
+        let expression = self.vector(instruction)?.to_vec();
+        let (seen, unseen) = gate_phrases(in_view);
+        let (s_in, i_in) = self.best_match(&expression, &seen)?;
+        let (s_out, i_out) = self.best_match(&expression, &unseen)?;
+        Ok((s_out > s_in).then(|| {
+            format!(
+                "\"{}\" reads closest to \"{}\" ({s_out:.2}), which is not in view; the closest thing in view is \"{}\" ({s_in:.2})",
+                quoted(instruction),
+                unseen[i_out],
+                seen[i_in]
+            )
+        }))
+    }
+}
+
+/// The start of `text` for a message, with an ellipsis when cut.
+pub fn quoted(text: &str) -> String {
+    let mut q: String = text.chars().take(QUOTED_CHARS).collect();
+    if text.chars().count() > QUOTED_CHARS {
+        q.push('…');
+    }
+    q
+}

@@ -3,7 +3,7 @@ SHELL := /bin/bash
 CARGO ?= cargo
 OUT ?= results/render
 
-.PHONY: deps build bench test test-train lint fmt clippy profile clean-deps train train-stage2 train-proposals
+.PHONY: deps build bench test test-train lint fmt clippy profile clean-deps train train-stage2 train-proposals eval-grounding
 
 TRAIN_IMAGES ?= 800
 EVAL_IMAGES ?= 60
@@ -30,20 +30,33 @@ profile: build
 	./target/release/langgrasp robot ik-bench
 
 # Reproduces models/: the train split's meshes, rendered training images, burn training and
-# ONNX export (langgrasp-train: stage 2, then the proposal network and its head), then the evaluations on
-# rendered benchmark images.
+# ONNX export (langgrasp-train: stage 2, then the proposal network and its head, then the
+# grounder on instructions generated for the training images), then the evaluations on rendered
+# benchmark images and on the committed scenes.
 train: build
 	./target/release/langgrasp objects generate --no-sheet
 	./target/release/langgrasp dataset --split train --images $(TRAIN_IMAGES) --out out/train-data
 	$(CARGO) build --release --locked -p langgrasp-train --bins
 	$(MAKE) -j2 train-stage2 train-proposals
 	$(CARGO) run --release --locked -p langgrasp-train --bin train-proposal-head -- --data out/train-data --models models
+	$(CARGO) run --release --locked -p langgrasp-train --bin train-grounder -- --data out/train-data --models models
 	./target/release/langgrasp dataset --split benchmark --images $(EVAL_IMAGES) --out out/eval-data
 	./target/release/langgrasp eval-pose --data out/eval-data --models models --out models/eval.json --dump out/eval-dump.jsonl
 	./target/release/langgrasp eval-proposals --data out/eval-data --out models/eval_proposals.json --dump out/eval-proposals-dump.jsonl
 	./target/release/langgrasp eval-proposals --data out/eval-data --proposals first-stage --out models/eval_proposals_first_stage.json
 	./target/release/langgrasp eval-proposals --data out/eval-data --proposals depth --out models/eval_proposals_depth.json
 	./target/release/langgrasp eval-pose --data out/eval-data --models models --proposals learned --out models/eval_learned_crops.json
+	$(MAKE) eval-grounding
+
+# Grounding accuracy on the committed scenes (and their paraphrases) and on a fresh ten-scene
+# seed nobody tuned for, for each grounder with true and with learned proposals.
+GROUNDING_SEED ?= 3
+eval-grounding: build
+	./target/release/langgrasp scenes generate --seed $(GROUNDING_SEED) --count 10 --out out/fresh-scenes
+	for g in learned ingress; do for p in truth learned; do \
+	  ./target/release/langgrasp eval-grounding --grounder $$g --proposals $$p --out models/eval_grounding_$${g}_$${p}.json > /dev/null && \
+	  ./target/release/langgrasp eval-grounding --scenes out/fresh-scenes --grounder $$g --proposals $$p --out models/eval_grounding_$${g}_$${p}_seed$(GROUNDING_SEED).json > /dev/null || exit 1; \
+	done; done
 
 # Stage 2 and the proposal network train on one core each, side by side; the proposal head
 # learns from the proposal network's output, so it comes after.

@@ -51,6 +51,9 @@ enum Command {
     /// (the chosen mask's IoU with the target's ≥ 0.5) overall, per description type, per
     /// category and per prefix, and on the scenes' hand-written paraphrases.
     EvalGrounding(EvalGroundingArgs),
+    /// Ground free-form instructions on one scene, as a person would type them: which object
+    /// each means, or why none.
+    Ground(GroundArgs),
     /// The benchmark scenes: generate them from seeds, or draw one with its instructions.
     #[command(subcommand)]
     Scenes(ScenesCommand),
@@ -76,21 +79,23 @@ struct BenchArgs {
     #[arg(long, default_value = "models")]
     models: PathBuf,
     /// Named methods to run (repeat the option; default: all named methods unless --compose is
-    /// given). `oracle`: ground-truth grounding and pose into the 6-DoF planner;
-    /// `ingress-oracle`: ground-truth 2D box into the INGRESS-style planner (the box's point
-    /// cluster, top-down antipodal grasps); `box-centre-oracle`: ground-truth 2D box, top-down
-    /// at its centre;
-    /// `oracle-grounding`: ground-truth mask into the learned segmenter and estimator, then the
-    /// 6-DoF planner.
+    /// given). The paper's Table IV rows: `ingress` (learned proposals, INGRESS-style caption
+    /// grounding, its 2D box into the INGRESS-style planner), `ours-bbox` and `ours-mask`
+    /// (learned proposals, MAttNet-style grounding, box or mask crop, learned segmenter and
+    /// estimator, the 6-DoF planner); ablations `ours-bbox-noseg`, `ours-mask-noseg` (no 3D
+    /// segmentation); oracles `oracle` (true grounding and pose), `ingress-oracle` (true 2D box
+    /// into the INGRESS-style planner), `box-centre-oracle` (true 2D box, top-down at its
+    /// centre), `oracle-grounding` (true mask into the learned segmenter and estimator).
     #[arg(long = "method")]
     methods: Vec<String>,
     /// Also run a composition of stages of your own (repeat for several, each with a --name):
-    /// comma-separated key=value among grounding=oracle, crop=mask|bbox, seg=on|off,
-    /// pose=none|oracle|learned, planner=six-dof|ingress|box-centre, and segmenter=FILE /
-    /// estimator=FILE
-    /// for your own ONNX networks. Keys left out take defaults (crop=mask, pose=learned, seg=on
-    /// with a learned pose, planner=six-dof with a pose stage). Example:
-    /// --compose grounding=oracle,crop=bbox,seg=off,pose=learned,planner=six-dof --name box-noseg
+    /// comma-separated key=value among proposals=learned|truth|depth,
+    /// grounding=oracle|ingress|learned, crop=mask|bbox, seg=on|off, pose=none|oracle|learned,
+    /// planner=six-dof|ingress|box-centre, and segmenter=FILE / estimator=FILE for your own ONNX
+    /// networks. Keys left out take defaults (grounding=oracle with no proposals, or learned
+    /// proposals for a grounder that reads the instruction; crop=mask, pose=learned, seg=on with
+    /// a learned pose, planner=six-dof with a pose stage). Example: --compose
+    /// proposals=depth,grounding=learned,crop=bbox,seg=off --name depth-box-noseg
     #[arg(long = "compose")]
     compositions: Vec<String>,
     /// The name of each --compose, in order (used in tables and file names).
@@ -227,6 +232,28 @@ enum GroundingProposalsArg {
     Truth,
     /// Model-free depth surfaces.
     Depth,
+}
+
+#[derive(Args, Debug)]
+struct GroundArgs {
+    /// The scene file.
+    #[arg(long, default_value = "scenes/scene_01.json")]
+    scene: PathBuf,
+    /// The grounder (`learned` or `ingress`).
+    #[arg(long, value_enum, default_value = "learned")]
+    grounder: GrounderArg,
+    /// Where the proposals come from.
+    #[arg(long, value_enum, default_value = "learned")]
+    proposals: GroundingProposalsArg,
+    /// Object library folder.
+    #[arg(long, default_value = "objects")]
+    objects: PathBuf,
+    /// Learned models folder.
+    #[arg(long, default_value = "models")]
+    models: PathBuf,
+    /// The instructions.
+    #[arg(required = true)]
+    texts: Vec<String>,
 }
 
 #[derive(Args, Debug)]
@@ -486,6 +513,7 @@ impl Cli {
             Command::EvalPose(args) => eval_pose(args),
             Command::EvalProposals(args) => eval_proposals(args),
             Command::EvalGrounding(args) => eval_grounding(args),
+            Command::Ground(args) => ground(args),
             Command::Scenes(ScenesCommand::Generate(args)) => generate_scenes(args),
             Command::Scenes(ScenesCommand::Show(args)) => show_scene(args),
             Command::Robot(RobotCommand::Fk(args)) => robot_fk(args),
@@ -896,20 +924,67 @@ fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
     )
 }
 
-fn eval_grounding(args: EvalGroundingArgs) -> Result<()> {
-    use langgrasp::bench::grounding::{default_paraphrases, evaluate_grounding, table};
-    let grounding = match args.grounder {
+/// Stage 1 of a grounder and a proposal source from the command line.
+fn stage_one(
+    grounder: GrounderArg,
+    proposals: GroundingProposalsArg,
+) -> Result<langgrasp::method::Composition> {
+    let grounding = match grounder {
         GrounderArg::Learned => "learned",
         GrounderArg::Ingress => "ingress",
         GrounderArg::Truth => "oracle",
     };
-    let proposals = args
-        .proposals
+    let proposals = proposals
         .to_possible_value()
         .map_or_else(String::new, |v| v.get_name().to_string());
-    let composition = langgrasp::method::parse_composition(&format!(
+    Ok(langgrasp::method::parse_composition(&format!(
         "proposals={proposals},grounding={grounding},pose=none"
-    ))?;
+    ))?)
+}
+
+fn ground(args: GroundArgs) -> Result<()> {
+    use langgrasp::perception::stages::GroundingFailure;
+    if matches!(args.grounder, GrounderArg::Truth) {
+        anyhow::bail!(
+            "--grounder truth needs a known target: use `eval-grounding --grounder truth` on the scene's own instructions"
+        );
+    }
+    let composition = stage_one(args.grounder, args.proposals)?;
+    let asked = langgrasp::bench::grounding::ground_texts(
+        &composition,
+        &args.scene,
+        &args.objects,
+        &args.models,
+        &args.texts,
+    )?;
+    for a in asked {
+        let shown = langgrasp::perception::grounding::sentences::quoted(&a.text);
+        match a.outcome {
+            Ok((g, object)) => {
+                println!(
+                    "\"{shown}\" → {} ({}, score {:.3}, box {}–{} × {}–{})",
+                    object.as_deref().unwrap_or("no scene object"),
+                    g.category.name(),
+                    g.score,
+                    g.bbox.x0,
+                    g.bbox.x1,
+                    g.bbox.y0,
+                    g.bbox.y1
+                );
+                if let Some(note) = g.note {
+                    println!("  note: {note}");
+                }
+            }
+            Err(GroundingFailure::NoMatch(why)) => println!("\"{shown}\" → no_match: {why}"),
+            Err(GroundingFailure::Stage(e)) => println!("\"{shown}\" → no_output: {e}"),
+        }
+    }
+    Ok(())
+}
+
+fn eval_grounding(args: EvalGroundingArgs) -> Result<()> {
+    use langgrasp::bench::grounding::{default_paraphrases, evaluate_grounding, table};
+    let composition = stage_one(args.grounder, args.proposals)?;
     let paraphrases = args
         .paraphrases
         .clone()

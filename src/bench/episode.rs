@@ -252,7 +252,10 @@ impl Happened<'_> {
 }
 
 /// The scene object that most of the grounding's mask (or box) covers.
-fn chosen_object(scene: &SceneRun, g: &crate::perception::stages::Grounding) -> Option<usize> {
+pub(crate) fn chosen_object(
+    scene: &SceneRun,
+    g: &crate::perception::stages::Grounding,
+) -> Option<usize> {
     let w = scene.observed.percept.intrinsics.width as usize;
     let bodies = &scene.scene_world.bodies;
     let mut counts = vec![0usize; bodies.len()];

@@ -206,6 +206,62 @@ fn ground_one(
     }
 }
 
+/// What stage 1 made of one free-form instruction on a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Asked {
+    /// The instruction.
+    pub text: String,
+    /// The grounding and the scene object it covers most, or why there is none.
+    pub outcome: Result<(crate::perception::stages::Grounding, Option<String>), GroundingFailure>,
+}
+
+/// Grounds each of `texts` on the scene in `scene_file` with stage 1 of `composition` (the
+/// scene rendered once, as the benchmark renders it).
+pub fn ground_texts(
+    composition: &Composition,
+    scene_file: &Path,
+    objects_dir: &Path,
+    models_dir: &Path,
+    texts: &[String],
+) -> Result<Vec<Asked>, BenchError> {
+    let library = Library::load(objects_dir)?;
+    let scene = SceneFile::load(scene_file, &library)?;
+    let name = scene_file
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let mut stage =
+        build_grounding(composition, models_dir).map_err(|error| BenchError::Stage {
+            method: "ground".into(),
+            error,
+        })?;
+    let (run, _) = prepare_scene(&library, objects_dir, &name, &scene)
+        .map_err(|why| BenchError::SceneRun { scene: name, why })?;
+    Ok(texts
+        .iter()
+        .map(|text| {
+            // Stage 1 reads the truth only for an oracle or ground-truth proposals; the first
+            // object stands in as the target for those.
+            let truth = crate::perception::stages::Truth {
+                target: &run.truths[0],
+                instance: &run.observed.truth.instance,
+                camera_actual: run.observed.truth.camera_actual,
+                labels: &run.labels,
+            };
+            let obs = Observation::new(&run.observed.percept, text);
+            let outcome = stage.ground(&obs, &truth).map(|g| {
+                let object =
+                    super::episode::chosen_object(&run, &g).map(|i| scene.objects[i].id.clone());
+                (g, object)
+            });
+            Asked {
+                text: text.clone(),
+                outcome,
+            }
+        })
+        .collect())
+}
+
 /// Reads a paraphrase file and checks each entry against the scenes.
 pub fn read_paraphrases(
     path: &Path,

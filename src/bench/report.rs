@@ -192,12 +192,88 @@ pub fn table_csv(episodes: &[EpisodeRecord]) -> String {
     out
 }
 
-/// table.md: per method, rows of scenes and columns of categories, each cell L_Auc / G_Suc,
-/// as in the paper's Table IV, plus the overall row and column.
+/// The paper's Table IV (Cheang et al., ICRA 2022, real Baxter, ten scenes): method, its row
+/// name in the paper, and L_Auc / G_Suc for bowl, mug, bottle and overall.
+pub const PAPER_TABLE_IV: [(&str, &str, [(f64, f64); 4]); 3] = [
+    (
+        "ingress",
+        "INGRESS",
+        [
+            (82.00, 75.33),
+            (77.55, 72.79),
+            (77.78, 69.31),
+            (78.40, 72.22),
+        ],
+    ),
+    (
+        "ours-bbox",
+        "Ours(Bbox)",
+        [
+            (88.24, 82.35),
+            (81.63, 79.59),
+            (95.16, 86.56),
+            (88.34, 82.83),
+        ],
+    ),
+    (
+        "ours-mask",
+        "Ours(Mask)",
+        [
+            (88.24, 83.36),
+            (81.63, 80.27),
+            (95.16, 90.86),
+            (88.34, 84.83),
+        ],
+    ),
+];
+
+/// The categories of the paper's Table IV, in its order.
+const PAPER_CATEGORIES: [Category; 3] = [Category::Bowl, Category::Mug, Category::Bottle];
+
+/// The paper's Table IV layout for the methods of the run that it has: ours and the paper's
+/// real-robot figures, row under row.
+fn paper_layout(episodes: &[EpisodeRecord]) -> String {
+    let methods = methods_of(episodes);
+    let rows: Vec<_> = PAPER_TABLE_IV
+        .iter()
+        .filter(|(m, _, _)| methods.iter().any(|x| x == m))
+        .collect();
+    if rows.is_empty() {
+        return String::new();
+    }
+    let mut out = String::from(
+        "\n## Table IV layout: ours in simulation beside the paper's real robot\n\n| method | source |",
+    );
+    for c in PAPER_CATEGORIES {
+        let _ = write!(out, " {c} L_Auc | {c} G_Suc |");
+    }
+    out.push_str(" overall L_Auc | overall G_Suc |\n|---|---|");
+    out.push_str(&"---:|".repeat(2 * PAPER_CATEGORIES.len() + 2));
+    out.push('\n');
+    for (method, label, paper) in rows {
+        let _ = write!(out, "| {label} | langgrasp (`{method}`) |");
+        for c in PAPER_CATEGORIES.into_iter().map(Some).chain([None]) {
+            let t = Tally::of(episodes, |e| {
+                e.method == *method && c.is_none_or(|c| e.category == c)
+            });
+            let _ = write!(out, " {} | {} |", percent(t.l_auc()), percent(t.g_suc()));
+        }
+        let _ = write!(out, "\n| {label} | paper, real robot |");
+        for (l, g) in paper {
+            let _ = write!(out, " {l:.2} | {g:.2} |");
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// table.md: the paper's Table IV layout for its methods, then per method rows of scenes and
+/// columns of categories, each cell L_Auc / G_Suc, plus the overall row and column.
 pub fn table_md(episodes: &[EpisodeRecord]) -> String {
     let mut out = String::from(
         "# Grasping benchmark: L_Auc / G_Suc (%) per scene and category\n\nL_Auc = localized / episodes, G_Suc = grasped / episodes (DESIGN.md). Empty: no episodes.\n",
     );
+    out += &paper_layout(episodes);
     let scenes = scenes_of(episodes);
     for m in methods_of(episodes) {
         let _ = write!(out, "\n## {m}\n\n| scene |");
@@ -269,6 +345,26 @@ mod tests {
         assert!(s.contains("oracle,bowl,1,0,0,0.00,0.00\n"), "{s}");
         assert!(s.contains("oracle,bottle,0,0,0,,\n"), "{s}");
         assert!(s.contains("oracle,all,3,2,1,66.67,33.33\n"), "{s}");
+    }
+
+    #[test]
+    fn the_paper_layout_leads_with_its_methods_beside_the_paper() {
+        let mut e = record("scene_01", Category::Mug, true, false);
+        e.method = "ours-mask".into();
+        let table = table_md(&[e, record("scene_01", Category::Bowl, true, true)]);
+        let layout = table
+            .find("## Table IV layout")
+            .expect("the layout is there");
+        assert!(layout < table.find("## ours-mask").unwrap());
+        assert!(
+            table.contains("| Ours(Mask) | langgrasp (`ours-mask`) |  |  | 100.00 | 0.00 |  |  | 100.00 | 0.00 |"),
+            "{table}"
+        );
+        assert!(table.contains("| Ours(Mask) | paper, real robot | 88.24 | 83.36 |"));
+        assert!(!table.contains("INGRESS"), "only the methods that ran");
+        assert!(
+            !table_md(&[record("scene_01", Category::Mug, true, true)]).contains("Table IV layout")
+        );
     }
 
     #[test]

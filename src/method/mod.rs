@@ -28,11 +28,31 @@ pub struct Method {
 }
 
 /// The named methods, in table order: name, composition (the `--compose` syntax), summary.
-pub const NAMED_METHODS: [(&str, &str, &str); 5] = [
+pub const NAMED_METHODS: [(&str, &str, &str); 9] = [
     (
         "ingress",
         "proposals=learned,grounding=ingress,crop=bbox,pose=none,planner=ingress",
         "learned proposals → INGRESS-style caption grounding → 2D box → the INGRESS-style planner",
+    ),
+    (
+        "ours-bbox",
+        "proposals=learned,grounding=learned,crop=bbox,seg=on,pose=learned,planner=six-dof",
+        "learned proposals → MAttNet-style grounding → box crop → learned segmenter → learned estimator → the 6-DoF planner",
+    ),
+    (
+        "ours-mask",
+        "proposals=learned,grounding=learned,crop=mask,seg=on,pose=learned,planner=six-dof",
+        "learned proposals → MAttNet-style grounding → mask crop → learned segmenter → learned estimator → the 6-DoF planner",
+    ),
+    (
+        "ours-bbox-noseg",
+        "proposals=learned,grounding=learned,crop=bbox,seg=off,pose=learned,planner=six-dof",
+        "as ours-bbox without the 3D segmenter",
+    ),
+    (
+        "ours-mask-noseg",
+        "proposals=learned,grounding=learned,crop=mask,seg=off,pose=learned,planner=six-dof",
+        "as ours-mask without the 3D segmenter",
     ),
     (
         "oracle",

@@ -140,8 +140,15 @@ impl TextEncoder {
                 path: tokenizer_path.clone(),
                 reason: e.to_string(),
             })?;
-        // The published tokenizer pads every sentence to 128 tokens; we run one sentence at a time.
+        // The published tokenizer pads and cuts every sentence to 128 tokens; we run one sentence
+        // at a time and cut it ourselves (MAX_TOKENS), saying so.
         tokenizer.with_padding(None);
+        tokenizer
+            .with_truncation(None)
+            .map_err(|e| LanguageError::Tokenizer {
+                path: tokenizer_path.clone(),
+                reason: e.to_string(),
+            })?;
         let model = model.to_path_buf();
         let input_names = session
             .inputs()

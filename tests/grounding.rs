@@ -1,0 +1,152 @@
+//! Stage 1 end to end on rendered scenes: the committed grounder and the INGRESS-style matcher
+//! hold their accuracy on a fixed set of generated scenes, any free-form text is grounded or a
+//! recorded no-match, and the paraphrase set fits the committed scenes.
+
+use langgrasp::bench::grounding::{
+    GroundingEvaluation, evaluate_grounding, ground_texts, read_paraphrases,
+};
+use langgrasp::bench::run::{generate_scene_set, load_scenes};
+use langgrasp::method::parse_composition;
+use langgrasp::objects::Library;
+use langgrasp::perception::pose_net::default_models_dir;
+use langgrasp::perception::stages::GroundingFailure;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+/// The fixed set: scenes of this master seed (not the committed scenes' seeds, nor the tuning
+/// or report seeds).
+const SEED: u64 = 616161;
+const SCENES: usize = 4;
+
+fn fixed_scenes() -> &'static PathBuf {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = std::env::temp_dir().join(format!("langgrasp-grounding-{}", std::process::id()));
+        let library = Library::load(&Library::default_dir()).unwrap();
+        generate_scene_set(
+            &library,
+            &Library::default_dir(),
+            SEED,
+            SCENES,
+            &dir,
+            &|| {},
+        )
+        .unwrap()
+    })
+}
+
+fn evaluate(stage: &str) -> GroundingEvaluation {
+    let composition = parse_composition(stage).unwrap();
+    evaluate_grounding(
+        &composition,
+        fixed_scenes(),
+        &Library::default_dir(),
+        &default_models_dir(),
+        None,
+        &|| {},
+    )
+    .unwrap()
+    .0
+}
+
+#[test]
+fn the_learned_grounder_holds_its_floor_with_true_and_learned_proposals() {
+    let truth = evaluate("proposals=truth,grounding=learned,pose=none");
+    let learned = evaluate("proposals=learned,grounding=learned,pose=none");
+    assert!(truth.scenes.all.instructions > 50, "{truth:?}");
+    assert!(
+        truth.scenes.all.accuracy >= FLOOR_LEARNED_TRUTH,
+        "{truth:?}"
+    );
+    assert!(
+        learned.scenes.all.accuracy >= FLOOR_LEARNED_LEARNED,
+        "{learned:?}"
+    );
+    assert_eq!(
+        truth.scenes.all.no_match, 0,
+        "no generated instruction is a no-match"
+    );
+}
+
+#[test]
+fn the_ingress_matcher_holds_its_floor_and_is_weakest_on_relations() {
+    let r = evaluate("proposals=truth,grounding=ingress,pose=none");
+    assert!(r.scenes.all.accuracy >= FLOOR_INGRESS_TRUTH, "{r:?}");
+    assert!(r.scenes.by_type["a"] > r.scenes.by_type["d"], "{r:?}");
+}
+
+/// Floors: what the committed models measured on the fixed set, less about 5 points.
+const FLOOR_LEARNED_TRUTH: f64 = 85.0;
+const FLOOR_LEARNED_LEARNED: f64 = 80.0;
+const FLOOR_INGRESS_TRUTH: f64 = 55.0;
+
+#[test]
+fn free_form_text_is_grounded_or_a_recorded_no_match() {
+    let long = "please hand me the mug ".repeat(450);
+    let texts: Vec<String> = [
+        "",
+        "   ",
+        "🍎🍎🍎",
+        "Give me the laptop",
+        "Gib mir bitte die Tasse",
+        "the MUG!!",
+        long.as_str(),
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for stage in ["grounding=learned,pose=none", "grounding=ingress,pose=none"] {
+        let asked = ground_texts(
+            &parse_composition(stage).unwrap(),
+            &langgrasp::scene::default_dir().join("scene_01.json"),
+            &Library::default_dir(),
+            &default_models_dir(),
+            &texts,
+        )
+        .unwrap();
+        let no_match = |i: usize| matches!(asked[i].outcome, Err(GroundingFailure::NoMatch(_)));
+        for i in 0..4 {
+            assert!(
+                no_match(i),
+                "{stage}: {:?} → {:?}",
+                texts[i],
+                asked[i].outcome
+            );
+        }
+        for a in &asked[4..] {
+            assert!(
+                matches!(a.outcome, Ok(_) | Err(GroundingFailure::NoMatch(_))),
+                "{stage}: {:?}",
+                a.outcome
+            );
+        }
+        let Ok((g, _)) = &asked[6].outcome else {
+            panic!("{stage}: the long request for a mug is grounded");
+        };
+        let note = g.note.as_deref().unwrap_or_default();
+        assert!(note.contains("tokens long"), "{stage}: {note}");
+        if let Err(GroundingFailure::NoMatch(why)) = &asked[3].outcome {
+            assert!(why.contains("laptop"), "{why}");
+        }
+    }
+}
+
+#[test]
+fn the_paraphrases_fit_the_committed_scenes_and_are_not_the_generators_words() {
+    let library = Library::load(&Library::default_dir()).unwrap();
+    let dir = langgrasp::scene::default_dir();
+    let scenes = load_scenes(&dir, &library).unwrap();
+    let paraphrases = read_paraphrases(&dir.join("paraphrases.json"), &scenes).unwrap();
+    assert!(paraphrases.len() >= 80);
+    for p in &paraphrases {
+        for (_, s) in &scenes {
+            assert!(
+                s.instructions
+                    .iter()
+                    .all(|i| !i.text.eq_ignore_ascii_case(&p.text)),
+                "{}",
+                p.text
+            );
+        }
+    }
+}

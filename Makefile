@@ -3,7 +3,7 @@ SHELL := /bin/bash
 CARGO ?= cargo
 OUT ?= results/render
 
-.PHONY: deps build bench test test-train lint fmt clippy profile clean-deps train train-stage2 train-proposals eval-grounding
+.PHONY: deps build bench test test-train lint fmt clippy profile clean-deps train train-stage2 train-proposals train-head train-grounder eval-grounding
 
 TRAIN_IMAGES ?= 800
 EVAL_IMAGES ?= 60
@@ -30,16 +30,15 @@ profile: build
 	./target/release/langgrasp robot ik-bench
 
 # Reproduces models/: the train split's meshes, rendered training images, burn training and
-# ONNX export (langgrasp-train: stage 2, then the proposal network and its head, then the
+# ONNX export (langgrasp-train: stage 2 and the proposal network, then the proposal head and the
 # grounder on instructions generated for the training images), then the evaluations on rendered
-# benchmark images and on the committed scenes.
+# benchmark images and on the scenes.
 train: build
 	./target/release/langgrasp objects generate --no-sheet
 	./target/release/langgrasp dataset --split train --images $(TRAIN_IMAGES) --out out/train-data
 	$(CARGO) build --release --locked -p langgrasp-train --bins
 	$(MAKE) -j2 train-stage2 train-proposals
-	$(CARGO) run --release --locked -p langgrasp-train --bin train-proposal-head -- --data out/train-data --models models
-	$(CARGO) run --release --locked -p langgrasp-train --bin train-grounder -- --data out/train-data --models models
+	$(MAKE) -j2 train-head train-grounder
 	./target/release/langgrasp dataset --split benchmark --images $(EVAL_IMAGES) --out out/eval-data
 	./target/release/langgrasp eval-pose --data out/eval-data --models models --out models/eval.json --dump out/eval-dump.jsonl
 	./target/release/langgrasp eval-proposals --data out/eval-data --out models/eval_proposals.json --dump out/eval-proposals-dump.jsonl
@@ -58,13 +57,19 @@ eval-grounding: build
 	  ./target/release/langgrasp eval-grounding --scenes out/fresh-scenes --grounder $$g --proposals $$p --out models/eval_grounding_$${g}_$${p}_seed$(GROUNDING_SEED).json > /dev/null || exit 1; \
 	done; done
 
-# Stage 2 and the proposal network train on one core each, side by side; the proposal head
-# learns from the proposal network's output, so it comes after.
+# Stage 2 and the proposal network train on one core each, side by side; the proposal head and
+# the grounder learn from the proposal network's output, so they come after, side by side too.
 train-stage2:
 	$(CARGO) run --release --locked -p langgrasp-train -- --data out/train-data --out models
 
 train-proposals:
 	$(CARGO) run --release --locked -p langgrasp-train --bin train-proposals -- --data out/train-data --out models
+
+train-head:
+	$(CARGO) run --release --locked -p langgrasp-train --bin train-proposal-head -- --data out/train-data --models models
+
+train-grounder:
+	$(CARGO) run --release --locked -p langgrasp-train --bin train-grounder -- --data out/train-data --models models
 
 fmt:
 	$(CARGO) fmt --check

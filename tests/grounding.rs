@@ -75,10 +75,12 @@ fn the_ingress_matcher_holds_its_floor_and_is_weakest_on_relations() {
     assert!(r.scenes.by_type["a"] > r.scenes.by_type["d"], "{r:?}");
 }
 
-/// Floors: what the committed models measured on the fixed set, less about 5 points.
-const FLOOR_LEARNED_TRUTH: f64 = 85.0;
-const FLOOR_LEARNED_LEARNED: f64 = 80.0;
-const FLOOR_INGRESS_TRUTH: f64 = 55.0;
+/// Floors: what the committed models measured on the fixed set (78 instructions: learned
+/// grounder 92.3 with true and 93.6 with learned proposals, INGRESS-style 68.0 with true ones),
+/// less about 5 points.
+const FLOOR_LEARNED_TRUTH: f64 = 87.0;
+const FLOOR_LEARNED_LEARNED: f64 = 88.0;
+const FLOOR_INGRESS_TRUTH: f64 = 62.0;
 
 #[test]
 fn free_form_text_is_grounded_or_a_recorded_no_match() {

@@ -278,3 +278,97 @@ fn a_tiny_head_run_lowers_the_loss_and_exports_faithfully() {
     let gap = max_abs_difference(&ours, &theirs);
     assert!(gap <= 1e-3, "ONNX differs from burn by {gap}");
 }
+
+/// Three objects per frame, each with random inputs; each text's first word feature says which
+/// slot it means, so that the grounder has something to learn.
+fn synthetic_grounding() -> langgrasp_train::grounder::GroundingData {
+    use langgrasp::perception::grounding::matt_inputs::{
+        CONTEXT, LOCATION, MAX_OBJECTS, MAX_WORDS, NEIGHBOURS, ObjectInputs, VISUAL, WordInputs,
+    };
+    use langgrasp::perception::language::TOKEN_FEATURE_DIM;
+    use langgrasp_train::grounder::{Frame, GroundingData, Sample};
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let mut random =
+        |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-1.0..1.0)).collect() };
+    let frames: Vec<Frame> = (0..2)
+        .map(|_| Frame {
+            objects: ObjectInputs {
+                slots: vec![0, 1, 2],
+                visual: random(MAX_OBJECTS * VISUAL),
+                location: random(MAX_OBJECTS * LOCATION),
+                context: random(MAX_OBJECTS * NEIGHBOURS * CONTEXT),
+                context_mask: (0..MAX_OBJECTS * NEIGHBOURS)
+                    .map(|i| f32::from(u8::from(i % NEIGHBOURS < 2)))
+                    .collect(),
+            },
+        })
+        .collect();
+    let texts: Vec<WordInputs> = (0..3)
+        .map(|slot| {
+            let mut words = vec![0.0f32; MAX_WORDS * TOKEN_FEATURE_DIM];
+            for t in 0..6 {
+                words[t * TOKEN_FEATURE_DIM + slot] = 1.0;
+            }
+            WordInputs {
+                words,
+                mask: (0..MAX_WORDS).map(|t| f32::from(u8::from(t < 6))).collect(),
+                cut_from: None,
+            }
+        })
+        .collect();
+    let samples: Vec<Sample> = (0..12)
+        .map(|i| Sample {
+            frame: i % 2,
+            text: i % 3,
+            target: i % 3,
+        })
+        .collect();
+    let others = (0..samples.len())
+        .map(|i| {
+            (0..samples.len())
+                .filter(|&j| {
+                    samples[j].frame == samples[i].frame && samples[j].target != samples[i].target
+                })
+                .collect()
+        })
+        .collect();
+    GroundingData {
+        frames,
+        strings: (0..3).map(|i| format!("text {i}")).collect(),
+        texts,
+        samples,
+        others,
+    }
+}
+
+#[test]
+fn a_tiny_grounder_run_lowers_the_loss_and_exports_faithfully() {
+    use langgrasp::perception::grounding::matt_net::GrounderNet;
+    use langgrasp_train::grounder::{export_grounder, grounder_burn, train_grounder};
+    let data = synthetic_grounding();
+    let config = TrainConfig {
+        epochs: 30,
+        batch: 4,
+        learning_rate: 3e-3,
+        seed: 5,
+    };
+    let (model, losses) = {
+        let _turn = TRAINING.lock().unwrap();
+        train_grounder(&data, config, |_, _| {})
+    };
+    assert!(
+        losses.last().unwrap() < &(losses[0] * 0.5),
+        "losses {losses:?}"
+    );
+    let path = std::env::temp_dir().join(format!("langgrasp-grounder-{}.onnx", std::process::id()));
+    export_grounder(&model, &path).unwrap();
+    let mut net = GrounderNet::load(&path).unwrap();
+    for i in 0..3 {
+        let (ours, inputs) = grounder_burn(&model, &data, i);
+        let theirs = net.run(inputs).unwrap();
+        let mut both = theirs.scores;
+        both.extend(theirs.weights);
+        let gap = max_abs_difference(&ours, &both);
+        assert!(gap <= 1e-4, "ONNX differs from burn by {gap}");
+    }
+}

@@ -3,7 +3,10 @@
 //! at (Yu et al., CVPR 2018, compact):
 //!
 //! - **subject** ([`VISUAL`] values): category probabilities, colour probabilities (clear glass
-//!   is the last colour), and the box's width and height in metres at the object's depth;
+//!   is the last colour), the box's width and height in metres at the object's depth, and its
+//!   area and height relative to the largest and the smallest proposal of its category (what
+//!   "the small mug" and "the taller bottle" compare; MAttNet predicts such attributes from its
+//!   visual feature, here they are measured);
 //! - **location** ([`LOCATION`]): the box normalised to the image, `[x0/W, y0/H, x1/W, y1/H,
 //!   area/(W·H)]`, then up to [`NEIGHBOURS`] nearest proposals of the same category, each as
 //!   [`OFFSET`] values: the box's corners relative to this one's centre in its widths and
@@ -27,7 +30,7 @@ pub const MAX_WORDS: usize = 24;
 /// Neighbours per proposal, in the location and in the relationship module.
 pub const NEIGHBOURS: usize = 5;
 /// Subject values per proposal.
-pub const VISUAL: usize = 4 + COLOUR_NAMES.len() + 2;
+pub const VISUAL: usize = 4 + COLOUR_NAMES.len() + 2 + 4;
 /// Values per neighbour offset.
 pub const OFFSET: usize = 6;
 /// Location values per proposal.
@@ -103,10 +106,11 @@ pub fn object_inputs(obs: &Observation, proposals: &[Proposal]) -> ObjectInputs 
             .then(a.cmp(&b))
     });
     slots.truncate(MAX_OBJECTS);
-    let described: Vec<Described> = slots
+    let mut described: Vec<Described> = slots
         .iter()
         .map(|&i| describe(obs, &proposals[i]))
         .collect();
+    add_relative_sizes(&mut described);
     let k = &obs.intrinsics;
     let (w, h) = (k.width as f64, k.height as f64);
     let mut out = ObjectInputs {
@@ -148,13 +152,37 @@ fn describe(obs: &Observation, p: &Proposal) -> Described {
     let mut visual = [0.0f32; VISUAL];
     visual[..4].copy_from_slice(&p.category_probs);
     visual[4..4 + COLOUR_NAMES.len()].copy_from_slice(&p.colour_probs);
-    visual[VISUAL - 2] = (extent.0 * EXTENT_SCALE) as f32;
-    visual[VISUAL - 1] = (extent.1 * EXTENT_SCALE) as f32;
+    let metric = 4 + COLOUR_NAMES.len();
+    visual[metric] = (extent.0 * EXTENT_SCALE) as f32;
+    visual[metric + 1] = (extent.1 * EXTENT_SCALE) as f32;
     Described {
         visual,
         category: crate::perception::proposals::category_slot(p.category),
         bbox: p.bbox,
         extent,
+    }
+}
+
+/// Fills the last four subject values: area and height over the largest and over the smallest
+/// of the category (1 when alone), clipped.
+fn add_relative_sizes(described: &mut [Described]) {
+    let sizes: Vec<(usize, f64, f64)> = described
+        .iter()
+        .map(|d| (d.category, d.extent.0 * d.extent.1, d.extent.1))
+        .collect();
+    for (d, &(category, area, height)) in described.iter_mut().zip(&sizes) {
+        let same = sizes.iter().filter(|s| s.0 == category);
+        let (mut lo_a, mut hi_a, mut lo_h, mut hi_h) = (area, area, height, height);
+        for &(_, a, h) in same {
+            (lo_a, hi_a, lo_h, hi_h) = (lo_a.min(a), hi_a.max(a), lo_h.min(h), hi_h.max(h));
+        }
+        let ratio = |x: f64, y: f64| (x / y.max(1e-6)).min(OFFSET_CLIP) as f32;
+        d.visual[VISUAL - 4..].copy_from_slice(&[
+            ratio(area, hi_a),
+            ratio(area, lo_a),
+            ratio(height, hi_h),
+            ratio(height, lo_h),
+        ]);
     }
 }
 
@@ -261,6 +289,9 @@ mod tests {
         assert_eq!(first[1], 1.0, "the bowl's category");
         // 40 px at 0.8 m is 5.2 cm.
         let visual = &inputs.visual[VISUAL..2 * VISUAL];
-        assert!((visual[VISUAL - 2] - (40.0 * 0.8 / 615.0 * 5.0) as f32).abs() < 1e-4);
+        let metric = 4 + COLOUR_NAMES.len();
+        assert!((visual[metric] - (40.0 * 0.8 / 615.0 * 5.0) as f32).abs() < 1e-4);
+        // The two mugs are the same size: each is the largest and the smallest of its kind.
+        assert_eq!(&visual[VISUAL - 4..], &[1.0; 4]);
     }
 }

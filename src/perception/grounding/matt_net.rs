@@ -32,8 +32,8 @@ const W: i64 = MAX_WORDS as i64;
 const N: i64 = MAX_OBJECTS as i64;
 const K: i64 = NEIGHBOURS as i64;
 
-/// The grounder's ONNX contract: words [1, 24, 384], word mask [1, 24], subject [1, 8, 18],
-/// location [1, 8, 35], context [1, 8, 5, 24], context mask [1, 8, 5] → scores [1, 8] and
+/// The grounder's ONNX contract: words [1, 24, 384], word mask [1, 24], subject [1, 8, 22],
+/// location [1, 8, 35], context [1, 8, 5, 28], context mask [1, 8, 5] → scores [1, 8] and
 /// module weights [1, 3].
 pub const GROUNDER_CONTRACT: Contract = Contract {
     network: "the grounder (MAttNet-style)",

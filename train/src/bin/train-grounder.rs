@@ -9,6 +9,8 @@ use langgrasp::dataset::render::image_count;
 use langgrasp::perception::TextEncoder;
 use langgrasp::perception::grounding::matt_net::{GROUNDER_FILE, GrounderNet};
 use langgrasp::perception::proposal_head::TwoStageProposals;
+use langgrasp::perception::proposal_net::{LearnedProposals, PROPOSALS_FILE};
+use langgrasp::perception::proposals::ProposalSource;
 use langgrasp_train::grounder::{
     accuracy, export_grounder, grounder_burn, grounding_data, train_grounder,
 };
@@ -42,9 +44,23 @@ struct Args {
     /// Adam learning rate.
     #[arg(long, default_value_t = 1e-3)]
     learning_rate: f64,
+    /// Which proposals the training frames take besides the ground truth's: the proposal
+    /// network alone (`first-stage`, so that training need not wait for the head) or both
+    /// stages (`two-stage`).
+    #[arg(long, value_enum, default_value = "first-stage")]
+    proposals: Proposals,
     /// Seed of the instructions, the initial weights and the shuffling.
     #[arg(long, default_value_t = 11)]
     seed: u64,
+}
+
+/// The proposals of the training frames.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum Proposals {
+    /// models/proposals.onnx alone.
+    FirstStage,
+    /// models/proposals.onnx and models/proposal_head.onnx.
+    TwoStage,
 }
 
 fn main() {
@@ -65,14 +81,19 @@ fn run(args: Args) -> Result<()> {
         );
     }
     let images = args.images.unwrap_or(available).min(available);
-    let mut proposals = TwoStageProposals::in_dir(&args.models)?;
+    let mut proposals: Box<dyn ProposalSource> = match args.proposals {
+        Proposals::FirstStage => {
+            Box::new(LearnedProposals::load(&args.models.join(PROPOSALS_FILE))?)
+        }
+        Proposals::TwoStage => Box::new(TwoStageProposals::in_dir(&args.models)?),
+    };
     let mut encoder = TextEncoder::load_default()?;
     let bar = indicatif::ProgressBar::new(images as u64).with_message("instructions");
     let data = grounding_data(
         &args.data,
         &args.objects,
         images,
-        &mut proposals,
+        proposals.as_mut(),
         &mut encoder,
         args.seed,
         |_| bar.inc(1),
@@ -121,6 +142,7 @@ fn run(args: Args) -> Result<()> {
         "batch": args.batch,
         "learning_rate": args.learning_rate,
         "seed": args.seed,
+        "proposals": format!("{:?}", args.proposals),
         "loss_per_epoch": losses,
         "training_accuracy": train_accuracy,
         "onnx_vs_burn_max_difference": gap,

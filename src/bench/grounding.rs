@@ -331,12 +331,11 @@ pub fn prefix_of(text: &str) -> String {
         .iter()
         .find(|(start, end)| text.starts_with(start) && text.ends_with(end))
         .map(|(start, end)| {
-            let words = if end.is_empty() {
+            if end.is_empty() {
                 start.trim().to_string()
             } else {
-                format!("{}___{end}", start)
-            };
-            words
+                format!("{start}___{end}")
+            }
         })
         .unwrap_or_else(|| "other".into())
 }

@@ -192,9 +192,12 @@ pub fn table_csv(episodes: &[EpisodeRecord]) -> String {
     out
 }
 
+/// L_Auc / G_Suc for bowl, mug, bottle and overall, percent.
+pub type PaperRow = [(f64, f64); 4];
+
 /// The paper's Table IV (Cheang et al., ICRA 2022, real Baxter, ten scenes): method, its row
-/// name in the paper, and L_Auc / G_Suc for bowl, mug, bottle and overall.
-pub const PAPER_TABLE_IV: [(&str, &str, [(f64, f64); 4]); 3] = [
+/// name in the paper, and its figures.
+pub const PAPER_TABLE_IV: [(&str, &str, PaperRow); 3] = [
     (
         "ingress",
         "INGRESS",

@@ -147,7 +147,7 @@ fn standing_words(all: &[Seen], i: usize) -> Vec<&'static str> {
     {
         words.push("rightmost");
     }
-    if others.len() % 2 == 0 {
+    if others.len().is_multiple_of(2) {
         let left = others
             .iter()
             .filter(|o| o.centre_x() < me.centre_x() - margin(o))

@@ -214,6 +214,12 @@ impl Happened<'_> {
                 Some(f) => (Some(f), run.detail.clone()),
             },
         };
+        // What the grounder noted (an instruction cut to the encoder's window) goes with it.
+        let detail = match grounding.and_then(|g| g.note.as_deref()) {
+            Some(note) if detail.is_empty() => note.to_string(),
+            Some(note) => format!("{detail}; {note}"),
+            None => detail,
+        };
         let plan = outputs.plan.as_ref().ok();
         EpisodeRecord {
             scene: scene.name.clone(),

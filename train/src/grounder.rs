@@ -37,7 +37,7 @@ pub const TYPO_SHARE: f64 = 0.2;
 /// A proposal is an instance when their masks overlap by at least this IoU.
 pub const SAME_OBJECT_IOU: f64 = 0.5;
 
-/// One frame's objects as the network sees them, and how many slots hold a proposal.
+/// One frame's objects as the network sees them.
 #[derive(Clone, Debug)]
 pub struct Frame {
     /// The inputs.

@@ -421,6 +421,20 @@ pub fn ort_gap(
     Ok(max_abs_difference(&ours, &theirs))
 }
 
+/// How many of the training images in `data` a run uses: `wanted` or all of them; an error that
+/// says how to render them when there are none.
+pub fn images_to_use(data: &Path, wanted: Option<usize>) -> anyhow::Result<usize> {
+    let available = langgrasp::dataset::render::image_count(data);
+    if available == 0 {
+        anyhow::bail!(
+            "{} has no images: render them with `langgrasp dataset --split train --out {}`",
+            data.display(),
+            data.display()
+        );
+    }
+    Ok(wanted.unwrap_or(available).min(available))
+}
+
 /// The largest absolute difference between two outputs of the same length.
 pub fn max_abs_difference(ours: &[f32], theirs: &[f32]) -> f32 {
     ours.iter()

@@ -4,7 +4,6 @@
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use langgrasp::dataset::render::image_count;
 use langgrasp::objects::Category;
 use langgrasp::perception::crops::{POSE_POINTS, SEG_POINTS};
 use langgrasp::perception::pose_net::{ESTIMATOR_FILE, SEGMENTER_FILE};
@@ -51,15 +50,7 @@ fn main() {
 
 fn run(args: Args) -> Result<()> {
     let started = Instant::now();
-    let available = image_count(&args.data);
-    if available == 0 {
-        anyhow::bail!(
-            "{} has no images: render them with `langgrasp dataset --split train --out {}`",
-            args.data.display(),
-            args.data.display()
-        );
-    }
-    let images = args.images.unwrap_or(available).min(available);
+    let images = langgrasp_train::images_to_use(&args.data, args.images)?;
     eprintln!("cutting crops from {images} images");
     let (seg, pose) = samples(&args.data, images, args.seed)?;
     eprintln!("{} segmentation and {} pose samples", seg.len(), pose.len());

@@ -5,7 +5,6 @@
 
 use anyhow::Result;
 use clap::Parser;
-use langgrasp::dataset::render::image_count;
 use langgrasp::perception::TextEncoder;
 use langgrasp::perception::grounding::matt_net::{GROUNDER_FILE, GrounderNet};
 use langgrasp::perception::proposal_head::TwoStageProposals;
@@ -72,15 +71,7 @@ fn main() {
 
 fn run(args: Args) -> Result<()> {
     let started = Instant::now();
-    let available = image_count(&args.data);
-    if available == 0 {
-        anyhow::bail!(
-            "{} has no images: render them with `langgrasp dataset --split train --out {}`",
-            args.data.display(),
-            args.data.display()
-        );
-    }
-    let images = args.images.unwrap_or(available).min(available);
+    let images = langgrasp_train::images_to_use(&args.data, args.images)?;
     let mut proposals: Box<dyn ProposalSource> = match args.proposals {
         Proposals::FirstStage => {
             Box::new(LearnedProposals::load(&args.models.join(PROPOSALS_FILE))?)

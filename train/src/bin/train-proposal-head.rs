@@ -5,7 +5,6 @@
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use langgrasp::dataset::render::image_count;
 use langgrasp::perception::proposal_head::{HEAD_FILE, ProposalHead, candidate_sources};
 use langgrasp::perception::proposal_net::PROPOSALS_FILE;
 use langgrasp_train::head::{export_head, head_burn, head_samples, train_head};
@@ -53,15 +52,7 @@ fn main() {
 
 fn run(args: Args) -> Result<()> {
     let started = Instant::now();
-    let available = image_count(&args.data);
-    if available == 0 {
-        anyhow::bail!(
-            "{} has no images: render them with `langgrasp dataset --split train --out {}`",
-            args.data.display(),
-            args.data.display()
-        );
-    }
-    let images = args.images.unwrap_or(available).min(available);
+    let images = langgrasp_train::images_to_use(&args.data, args.images)?;
     let mut sources = candidate_sources(&args.models.join(PROPOSALS_FILE))?;
     eprintln!("cutting crops from {images} images");
     let samples = head_samples(

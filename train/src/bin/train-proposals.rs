@@ -5,7 +5,7 @@
 use anyhow::{Context, Result};
 use clap::Parser;
 use langgrasp::dataset::eval_proposals::observation;
-use langgrasp::dataset::render::{image_count, load_image, load_rgb};
+use langgrasp::dataset::render::{load_image, load_rgb};
 use langgrasp::perception::proposal_net::{LearnedProposals, PROPOSALS_FILE};
 use langgrasp_train::proposals::{
     export_proposals, frame_samples, proposals_burn, train_proposals,
@@ -53,15 +53,7 @@ fn main() {
 
 fn run(args: Args) -> Result<()> {
     let started = Instant::now();
-    let available = image_count(&args.data);
-    if available == 0 {
-        anyhow::bail!(
-            "{} has no images: render them with `langgrasp dataset --split train --out {}`",
-            args.data.display(),
-            args.data.display()
-        );
-    }
-    let images = args.images.unwrap_or(available).min(available);
+    let images = langgrasp_train::images_to_use(&args.data, args.images)?;
     eprintln!("reading {images} images");
     let samples = frame_samples(&args.data, &args.objects, images)?;
     let config = TrainConfig {

@@ -99,7 +99,7 @@ pub struct EpisodeOutcome {
 
 impl SceneRun<'_> {
     /// The ground truth of an episode whose target is object `target`.
-    fn truth(&self, target: usize) -> Truth<'_> {
+    pub(crate) fn truth(&self, target: usize) -> Truth<'_> {
         Truth {
             target: &self.truths[target],
             instance: &self.observed.truth.instance,

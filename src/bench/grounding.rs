@@ -181,12 +181,7 @@ fn ground_one(
         .iter()
         .position(|o| o.id == target)
         .expect("targets are checked when scenes and paraphrases load");
-    let truth = crate::perception::stages::Truth {
-        target: &run.truths[index],
-        instance: &run.observed.truth.instance,
-        camera_actual: run.observed.truth.camera_actual,
-        labels: &run.labels,
-    };
+    let truth = run.truth(index);
     let obs = Observation::new(&run.observed.percept, text);
     let outcome = stage.ground(&obs, &truth);
     let target_mask = truth.target_mask();
@@ -242,12 +237,7 @@ pub fn ground_texts(
         .map(|text| {
             // Stage 1 reads the truth only for an oracle or ground-truth proposals; the first
             // object stands in as the target for those.
-            let truth = crate::perception::stages::Truth {
-                target: &run.truths[0],
-                instance: &run.observed.truth.instance,
-                camera_actual: run.observed.truth.camera_actual,
-                labels: &run.labels,
-            };
+            let truth = run.truth(0);
             let obs = Observation::new(&run.observed.percept, text);
             let outcome = stage.ground(&obs, &truth).map(|g| {
                 let object =

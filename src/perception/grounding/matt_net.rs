@@ -139,6 +139,8 @@ impl MattGrounder {
 
 impl Grounder for MattGrounder {
     fn choose(&mut self, obs: &Observation, proposals: &[Proposal]) -> Result<Choice, StageError> {
+        // Token features first: the gate's sentence vector then comes from the same run.
+        self.sentences.token_features(obs.instruction)?;
         let mut note = self.sentences.cut_note(obs.instruction)?;
         let in_view: Vec<_> = proposals.iter().map(|p| p.category).collect();
         if let Some(why) = self.sentences.no_match(obs.instruction, &in_view)? {

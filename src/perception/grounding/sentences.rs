@@ -50,10 +50,14 @@ impl Sentences {
         Ok(&self.vectors[text].0)
     }
 
-    /// The per-token features of `text` (kept for instructions, not for captions).
+    /// The per-token features of `text` (kept for instructions, not for captions); its sentence
+    /// vector comes from the same run of the model.
     pub fn token_features(&mut self, text: &str) -> Result<&TokenFeatures, StageError> {
         if !self.tokens.contains_key(text) {
             let f = self.encode(text)?;
+            self.vectors
+                .entry(text.to_string())
+                .or_insert_with(|| (f.sentence(), f.cut_from));
             self.tokens.insert(text.to_string(), f);
         }
         Ok(&self.tokens[text])

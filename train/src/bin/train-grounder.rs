@@ -34,8 +34,8 @@ struct Args {
     /// Use at most this many images.
     #[arg(long)]
     images: Option<usize>,
-    /// Passes over the instructions.
-    #[arg(long, default_value_t = 12)]
+    /// Passes over the instructions (the committed model's 8).
+    #[arg(long, default_value_t = 8)]
     epochs: usize,
     /// Instructions per step.
     #[arg(long, default_value_t = 64)]

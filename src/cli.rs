@@ -37,6 +37,9 @@ enum Command {
     /// Run the grasping benchmark: every scene × instruction × method, judged in MuJoCo; writes
     /// episodes.csv, summary.csv, table.md/table.csv (the paper's Table IV) and run.json.
     Bench(BenchArgs),
+    /// Join the folders of a run's shards (`bench --shard I/N`) into the whole run's folder:
+    /// its tables are those of an unsharded run.
+    Merge(MergeArgs),
     /// Render training or evaluation images of randomised tabletop scenes (rgb.png, depth.png,
     /// instances.png, meta.json per image).
     Dataset(DatasetArgs),
@@ -112,6 +115,21 @@ struct BenchArgs {
     /// lift) under OUT/images/.
     #[arg(long)]
     images: bool,
+    /// Run only share I of N of the scenes (whole scenes, balanced by episode count, the same
+    /// on every machine), counted from 0 like SLURM_ARRAY_TASK_ID: `--shard 0/2` and `--shard
+    /// 1/2` together are the whole run; `langgrasp merge` joins their folders.
+    #[arg(long)]
+    shard: Option<langgrasp::bench::shard::Shard>,
+}
+
+#[derive(Args, Debug)]
+struct MergeArgs {
+    /// The shards' --out folders (every shard of the run, each once).
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// The whole run's folder (new, empty, or an earlier merge of the same run).
+    #[arg(long)]
+    out: PathBuf,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -509,6 +527,7 @@ impl Cli {
             Command::Encode(args) => encode(args),
             Command::Objects(ObjectsCommand::Generate(args)) => generate_objects(args),
             Command::Bench(args) => bench(args),
+            Command::Merge(args) => merge(args),
             Command::Dataset(args) => dataset(args),
             Command::EvalPose(args) => eval_pose(args),
             Command::EvalProposals(args) => eval_proposals(args),
@@ -799,6 +818,7 @@ fn bench(args: BenchArgs) -> Result<()> {
         images: args.images,
         command: std::env::args().collect::<Vec<_>>().join(" "),
         scene_seed: args.scene_seed,
+        shard: args.shard,
     };
     let library = objects::Library::load(&options.objects_dir)?;
     if let Some(seed) = args.scene_seed {
@@ -818,15 +838,24 @@ fn bench(args: BenchArgs) -> Result<()> {
         )?;
         bar.finish_and_clear();
     }
-    let scenes = bench::run::load_scenes(&options.scenes_dir, &library)?;
-    let total = bench::run::episode_count(&scenes, &options.methods);
-    let bar = indicatif::ProgressBar::new(total as u64).with_style(
+    let planned = bench::run::plan_run(&options)?;
+    if !planned.done.is_empty() {
+        eprintln!(
+            "resuming {}: {} episodes of {} scenes already finished there are kept, {} to run \
+             (give a new --out to start over)",
+            options.out.display(),
+            planned.episodes_done(),
+            planned.done.len(),
+            planned.episodes_to_run()
+        );
+    }
+    let bar = indicatif::ProgressBar::new(planned.episodes_to_run() as u64).with_style(
         indicatif::ProgressStyle::with_template(
             "{bar:40} {pos}/{len} episodes [{elapsed_precise} elapsed, ~{eta} left]",
         )
         .expect("valid template"),
     );
-    let result = bench::run_bench(&options, &|| bar.inc(1))?;
+    let result = bench::run::run_planned(&options, planned, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print!("{}", bench::report::summary_csv(&result.episodes));
     println!(
@@ -834,6 +863,20 @@ fn bench(args: BenchArgs) -> Result<()> {
         result.episodes.len(),
         result.wall_s,
         options.out.display()
+    );
+    Ok(())
+}
+
+fn merge(args: MergeArgs) -> Result<()> {
+    use langgrasp::bench;
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let result = bench::merge::merge_runs(&args.dirs, &args.out, &command)?;
+    print!("{}", bench::report::summary_csv(&result.episodes));
+    println!(
+        "{} episodes from {} folders; wrote {}",
+        result.episodes.len(),
+        args.dirs.len(),
+        args.out.display()
     );
     Ok(())
 }

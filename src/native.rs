@@ -6,6 +6,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+/// The ONNX Runtime version `make deps` fetches (the library file below carries it).
+pub const ORT_VERSION: &str = "1.31.1";
+
 /// The ONNX Runtime shared library inside the deps folder.
 const ORT_LIBRARY: &str = "onnxruntime/libonnxruntime.so.1.31.1";
 

@@ -25,6 +25,7 @@ fn options(scenes: &Path, out: &str, jobs: usize) -> BenchOptions {
         images: false,
         command: "test".into(),
         scene_seed: None,
+        shard: None,
     }
 }
 

@@ -43,7 +43,7 @@ pub struct SceneRun<'a> {
 }
 
 /// What one episode measured (a row of episodes.csv).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EpisodeRecord {
     /// Scene name.
     pub scene: String,

@@ -4,6 +4,10 @@
 //!
 //! - [`episode`]: one scene × instruction × method, in a straight line;
 //! - [`run`]: all of them, scenes in parallel over workers, and the output files;
+//! - [`store`]: the run's folder as it fills (plan, finished scenes), for resuming and merging;
+//! - [`merge`]: shards' folders joined into the whole run's;
+//! - [`shard`]: a deterministic share of the scenes for job arrays;
+//! - [`provenance`]: versions, inputs and machine, for run.json and for refusing to mix runs;
 //! - [`report`]: episodes.csv, summary.csv and the Table IV layout;
 //! - [`images`]: a picture per episode;
 //! - [`grounding`]: stage 1 alone on the scenes (`eval-grounding`).
@@ -11,7 +15,11 @@
 pub mod episode;
 pub mod grounding;
 pub mod images;
+pub mod merge;
+pub mod provenance;
 pub mod report;
 pub mod run;
+pub mod shard;
+pub mod store;
 
 pub use run::{BenchOptions, BenchResult, run_bench};

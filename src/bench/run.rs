@@ -5,7 +5,10 @@
 
 use super::episode::{EpisodeOutcome, EpisodeRecord, SceneRun, run_episode};
 use super::images::episode_strip;
+use super::provenance::{self, Identity, Versions};
 use super::report;
+use super::shard::Shard;
+use super::store::{self, Plan, SceneEpisodes};
 use crate::files::write_atomically;
 use crate::method::{Method, Stages};
 use crate::metrics::handle_visible;
@@ -15,6 +18,7 @@ use crate::perception::proposals::LabelledInstance;
 use crate::perception::stages::TargetTruth;
 use crate::scene::{SceneError, SceneFile, scene_files, scene_world};
 use crate::sim::{Camera, DepthSensor, RenderQuality};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -46,6 +50,8 @@ pub struct BenchOptions {
     /// The master seed the scenes were generated from, when the run made its own
     /// (`--scene-seed`), for run.json.
     pub scene_seed: Option<u64>,
+    /// Run only this share of the scenes (`--shard I/N`).
+    pub shard: Option<Shard>,
 }
 
 /// Why a run failed.
@@ -74,9 +80,13 @@ pub enum BenchError {
         /// What failed.
         error: ModelError,
     },
-    /// The output path is a file.
-    #[error("--out {0} is a file, not a folder: give a folder (it is created if missing)")]
-    OutIsFile(PathBuf),
+    /// The output folder cannot take this run (a file, another run's folder, a bad episode
+    /// file), or shards' folders do not make one run.
+    #[error("{0}")]
+    Folder(String),
+    /// A model or scene file could not be read to record its sha256.
+    #[error("recording the run's inputs: {0}")]
+    Record(std::io::Error),
     /// A scene could not be simulated or rendered.
     #[error("{scene}: {why}")]
     SceneRun {
@@ -138,18 +148,10 @@ pub fn load_scenes(dir: &Path, library: &Library) -> Result<Vec<(String, SceneFi
         .collect()
 }
 
-/// Episodes a run of `scenes` × `methods` will have.
-pub fn episode_count(scenes: &[(String, SceneFile)], methods: &[Method]) -> usize {
-    scenes
-        .iter()
-        .map(|(_, s)| s.instructions.len())
-        .sum::<usize>()
-        * methods.len()
-}
-
 /// Checks everything a run needs before its first episode or file: the output folder, the
 /// methods, and every stage of every method built once (models loaded and checked).
 pub fn check_options(opts: &BenchOptions) -> Result<(), BenchError> {
+    store::check_folder(&opts.out, None, opts.scene_seed).map_err(BenchError::Folder)?;
     prepare_workers(opts, 1).map(|_| ())
 }
 
@@ -180,7 +182,10 @@ pub fn prepare_workers(
     workers: usize,
 ) -> Result<Vec<Vec<Stages>>, BenchError> {
     if opts.out.exists() && !opts.out.is_dir() {
-        return Err(BenchError::OutIsFile(opts.out.clone()));
+        return Err(BenchError::Folder(format!(
+            "--out {} is a file, not a folder: give a folder (it is created if missing)",
+            opts.out.display()
+        )));
     }
     if opts.methods.is_empty() {
         return Err(BenchError::NoMethods);
@@ -207,22 +212,119 @@ pub fn prepare_workers(
         .collect()
 }
 
-/// Runs the benchmark; `on_episode` is called after each episode (for a progress bar).
+/// A run ready to start: its plan, its scenes, what an earlier run in the same folder finished
+/// and what is left.
+pub struct PlannedRun {
+    /// What the run is (written to OUT/plan.json before the first episode).
+    pub plan: Plan,
+    /// Every scene of the whole run, in run order.
+    pub scenes: Vec<(String, SceneFile)>,
+    /// Scenes of this run (its shard) already finished in the folder, by index.
+    pub done: BTreeMap<usize, Vec<EpisodeRecord>>,
+    /// Scenes of this run still to run, by index, in run order.
+    pub to_run: Vec<usize>,
+}
+
+impl PlannedRun {
+    /// Episodes still to run.
+    pub fn episodes_to_run(&self) -> usize {
+        let methods = self.plan.identity.methods.len();
+        self.to_run
+            .iter()
+            .map(|&i| self.scenes[i].1.instructions.len() * methods)
+            .sum()
+    }
+
+    /// Episodes already finished in the folder.
+    pub fn episodes_done(&self) -> usize {
+        self.done.values().map(Vec::len).sum()
+    }
+}
+
+/// The run's identity: versions, methods, and the sha256 of every scene and model file.
+pub fn identity(
+    opts: &BenchOptions,
+    scenes: &[(String, SceneFile)],
+) -> Result<Identity, BenchError> {
+    Ok(Identity {
+        versions: Versions::current(&opts.models_dir, &opts.methods).map_err(BenchError::Record)?,
+        methods: provenance::method_records(&opts.methods),
+        scenes: provenance::scene_records(&opts.scenes_dir, scenes).map_err(BenchError::Record)?,
+    })
+}
+
+/// Plans a run: its scenes and plan, the folder checked (new, empty, or the same run's, whose
+/// finished scenes are kept), and what is left to run. Writes nothing.
+pub fn plan_run(opts: &BenchOptions) -> Result<PlannedRun, BenchError> {
+    let library = Library::load(&opts.objects_dir)?;
+    let scenes = load_scenes(&opts.scenes_dir, &library)?;
+    let plan = Plan::new(
+        identity(opts, &scenes)?,
+        opts.images,
+        opts.shard,
+        opts.scene_seed,
+    );
+    store::check_folder(&opts.out, Some(&plan), opts.scene_seed).map_err(BenchError::Folder)?;
+    let mut done = BTreeMap::new();
+    let mut to_run = Vec::new();
+    for i in plan.scene_indices() {
+        match store::read_scene(&opts.out, &plan, i).map_err(BenchError::Folder)? {
+            Some(episodes) => {
+                done.insert(i, episodes);
+            }
+            None => to_run.push(i),
+        }
+    }
+    Ok(PlannedRun {
+        plan,
+        scenes,
+        done,
+        to_run,
+    })
+}
+
+/// Runs the benchmark (planned, then run); `on_episode` is called after each episode.
 pub fn run_bench(
     opts: &BenchOptions,
     on_episode: &(dyn Fn() + Sync),
 ) -> Result<BenchResult, BenchError> {
+    let planned = plan_run(opts)?;
+    run_planned(opts, planned, on_episode)
+}
+
+/// Runs what a plan has left, writing each scene's episodes as it finishes, then the tables of
+/// the plan's scenes.
+pub fn run_planned(
+    opts: &BenchOptions,
+    planned: PlannedRun,
+    on_episode: &(dyn Fn() + Sync),
+) -> Result<BenchResult, BenchError> {
     let started = Instant::now();
     let library = Library::load(&opts.objects_dir)?;
-    let scenes = load_scenes(&opts.scenes_dir, &library)?;
-    let workers = prepare_workers(opts, opts.jobs.clamp(1, scenes.len()))?;
-    let per_scene = run_scenes(opts, &library, &scenes, workers, on_episode)?;
-    let mut episodes = Vec::new();
-    for r in per_scene {
-        episodes.extend(r?);
+    let workers = if planned.to_run.is_empty() {
+        Vec::new()
+    } else {
+        prepare_workers(opts, opts.jobs.clamp(1, planned.to_run.len()))?
+    };
+    let write = |path: PathBuf, error| BenchError::Write { path, error };
+    store::write_plan(&opts.out, &planned.plan)
+        .map_err(|e| write(opts.out.join(store::PLAN_FILE), e))?;
+    let PlannedRun {
+        plan,
+        scenes,
+        mut done,
+        to_run,
+    } = planned;
+    let todo: Vec<(usize, &(String, SceneFile))> =
+        to_run.iter().map(|&i| (i, &scenes[i])).collect();
+    let per_scene = run_scenes(opts, &plan, &library, &todo, workers, on_episode)?;
+    for (i, r) in to_run.iter().zip(per_scene) {
+        done.insert(*i, r?);
     }
+    let episodes: Vec<EpisodeRecord> = done.into_values().flatten().collect();
     let wall_s = started.elapsed().as_secs_f64();
-    let files = write_results(opts, &scenes, &episodes, wall_s)?;
+    let record = run_record(&opts.command, &plan, Some(opts.jobs), &episodes, wall_s);
+    let files = write_results(&opts.out, &episodes, &record)?;
     Ok(BenchResult {
         episodes,
         wall_s,
@@ -236,8 +338,9 @@ type SceneResult = Result<Vec<EpisodeRecord>, BenchError>;
 /// do not depend on the number of workers.
 fn run_scenes(
     opts: &BenchOptions,
+    plan: &Plan,
     library: &Library,
-    scenes: &[(String, SceneFile)],
+    scenes: &[(usize, &(String, SceneFile))],
     workers: Vec<Vec<Stages>>,
     on_episode: &(dyn Fn() + Sync),
 ) -> Result<Vec<SceneResult>, BenchError> {
@@ -252,10 +355,13 @@ fn run_scenes(
                 s.spawn(move || {
                     loop {
                         let i = next.fetch_add(1, Ordering::Relaxed);
-                        let Some((name, scene)) = scenes.get(i) else {
+                        let Some(&(index, (name, scene))) = scenes.get(i) else {
                             break;
                         };
-                        let r = run_scene(opts, library, name, scene, &mut stages, on_episode);
+                        let r = run_scene(opts, library, name, scene, &mut stages, on_episode)
+                            .and_then(|episodes| {
+                                keep_scene(opts, plan, index, episodes)
+                            });
                         results.lock().expect("no worker panics holding it")[i] = Some(r);
                     }
                 })
@@ -393,12 +499,34 @@ fn run_scene(
     Ok(records)
 }
 
-fn write_results(
+/// Writes a finished scene's episodes to the folder (whole), so that a killed run keeps it.
+fn keep_scene(
     opts: &BenchOptions,
-    scenes: &[(String, SceneFile)],
+    plan: &Plan,
+    index: usize,
+    episodes: Vec<EpisodeRecord>,
+) -> Result<Vec<EpisodeRecord>, BenchError> {
+    let scene = SceneEpisodes {
+        scene: plan.identity.scenes[index].name.clone(),
+        sha256: plan.identity.scenes[index].sha256.clone(),
+        episodes,
+    };
+    store::write_scene(&opts.out, &scene).map_err(|error| BenchError::Write {
+        path: opts.out.join(store::EPISODES_DIR),
+        error,
+    })?;
+    Ok(scene.episodes)
+}
+
+/// run.json: how the run was made (command, commit, machine, versions, inputs) and its
+/// timings.
+pub fn run_record(
+    command: &str,
+    plan: &Plan,
+    jobs: Option<usize>,
     episodes: &[EpisodeRecord],
     wall_s: f64,
-) -> Result<Vec<PathBuf>, BenchError> {
+) -> serde_json::Value {
     let mean = |f: &dyn Fn(&EpisodeRecord) -> f64| {
         if episodes.is_empty() {
             0.0
@@ -412,14 +540,20 @@ fn write_results(
         .map(|e| e.physics_ms)
         .filter(|&t| t > 0.0)
         .collect();
-    let run = serde_json::json!({
-        "command": opts.command,
-        "langgrasp": env!("CARGO_PKG_VERSION"),
-        "mujoco": "3.17.0",
-        "methods": opts.methods.iter().map(|m| serde_json::json!({"name": m.name, "composition": m.composition.to_string()})).collect::<Vec<_>>(),
-        "scenes": scenes.iter().map(|(n, s)| serde_json::json!({"name": n, "seed": s.seed})).collect::<Vec<_>>(),
-        "scene_seed": opts.scene_seed,
-        "jobs": opts.jobs,
+    let identity = &plan.identity;
+    serde_json::json!({
+        "command": command,
+        "git": provenance::git_state(),
+        "machine": provenance::machine(),
+        "langgrasp": identity.versions.langgrasp,
+        "mujoco": identity.versions.mujoco,
+        "onnxruntime": identity.versions.onnxruntime,
+        "identity": identity,
+        "methods": identity.methods,
+        "scenes": identity.scenes,
+        "scene_seed": plan.scene_seed,
+        "shard": plan.shard,
+        "jobs": jobs,
         "episodes": episodes.len(),
         "wall_s": wall_s,
         "mean_ms_per_episode": {
@@ -433,22 +567,29 @@ fn write_results(
             .duration_since(std::time::UNIX_EPOCH)
             .map(|d| d.as_secs())
             .unwrap_or(0),
-    });
+    })
+}
+
+/// Writes the tables of `episodes` and, last (its presence says the run finished), run.json.
+pub fn write_results(
+    out: &Path,
+    episodes: &[EpisodeRecord],
+    record: &serde_json::Value,
+) -> Result<Vec<PathBuf>, BenchError> {
     let outputs = [
         ("episodes.csv", report::episodes_csv(episodes)),
         ("timings.csv", report::timings_csv(episodes)),
         ("summary.csv", report::summary_csv(episodes)),
         ("table.csv", report::table_csv(episodes)),
         ("table.md", report::table_md(episodes)),
-        // Last: its presence says the run finished.
         (
             "run.json",
-            serde_json::to_string_pretty(&run).expect("JSON values serialise") + "\n",
+            serde_json::to_string_pretty(record).expect("JSON values serialise") + "\n",
         ),
     ];
     let mut files = Vec::new();
     for (name, text) in outputs {
-        let path = opts.out.join(name);
+        let path = out.join(name);
         write_atomically(&path, text.as_bytes()).map_err(|error| BenchError::Write {
             path: path.clone(),
             error,

@@ -3,7 +3,7 @@ SHELL := /bin/bash
 CARGO ?= cargo
 OUT ?= results/render
 
-.PHONY: deps build bench test test-train lint fmt clippy profile clean-deps train train-stage2 train-proposals train-head train-grounder eval-grounding
+.PHONY: deps build bench regress reference test test-train lint fmt clippy profile clean-deps train train-stage2 train-proposals train-head train-grounder eval-grounding
 
 TRAIN_IMAGES ?= 800
 EVAL_IMAGES ?= 60
@@ -19,6 +19,19 @@ build: deps
 # results/<UTC timestamp>/ (set BENCH_OUT to choose the folder).
 bench: build
 	./target/release/langgrasp bench $(if $(BENCH_OUT),--out $(BENCH_OUT),)
+
+# The CI regression check: the default benchmark into a fresh folder, compared episode by
+# episode with results/reference/ (exit 1 if an episode got worse, 2 if the reference ran other
+# scenes, methods or versions). Regenerate the reference with `make reference` after a change
+# that is meant to change results.
+REGRESS_OUT ?= out/regress
+regress: build
+	rm -rf $(REGRESS_OUT)
+	./target/release/langgrasp bench --out $(REGRESS_OUT) --check results/reference
+
+reference: build
+	rm -rf results/reference
+	./target/release/langgrasp bench --out results/reference
 
 # Unit and integration tests (real MuJoCo, real ONNX Runtime, real models).
 test: deps

@@ -37,6 +37,11 @@ enum Command {
     /// Run the grasping benchmark: every scene × instruction × method, judged in MuJoCo; writes
     /// episodes.csv, summary.csv, table.md/table.csv (the paper's Table IV) and run.json.
     Bench(BenchArgs),
+    /// Compare a finished run with a reference run: episodes that flipped, each method ×
+    /// category's L_Auc and G_Suc with 95% Wilson intervals; writes compare.md. Exits 0 when
+    /// nothing got worse beyond --tolerance, 1 when something did, 2 when the runs cannot be
+    /// compared (other scenes, methods or versions).
+    Compare(CompareArgs),
     /// Join the folders of a run's shards (`bench --shard I/N`) into the whole run's folder:
     /// its tables are those of an unsharded run.
     Merge(MergeArgs),
@@ -120,6 +125,43 @@ struct BenchArgs {
     /// 1/2` together are the whole run; `langgrasp merge` joins their folders.
     #[arg(long)]
     shard: Option<langgrasp::bench::shard::Shard>,
+    /// After the run, compare it with the finished run in REF (e.g. results/reference) as
+    /// `langgrasp compare` does, writing OUT/compare.md; exit 1 if an episode got worse beyond
+    /// --tolerance, 2 (before running) if REF ran other scenes, methods or versions.
+    #[arg(long, value_name = "REF")]
+    check: Option<PathBuf>,
+    #[command(flatten)]
+    strictness: StrictnessArgs,
+}
+
+/// How strict a comparison with a reference is.
+#[derive(Args, Debug)]
+struct StrictnessArgs {
+    /// Percent of a method × category cell's episodes that may get worse (grasped → not, or
+    /// localized → not) before the check fails. Default 0: the simulation is deterministic, so
+    /// any such flip is a real change.
+    #[arg(long, default_value_t = 0.0)]
+    tolerance: f64,
+    /// Compare although the versions differ (a model file's sha256, MuJoCo, ONNX Runtime or
+    /// langgrasp): to see what a retrained model changed.
+    #[arg(long)]
+    allow_version_change: bool,
+}
+
+#[derive(Args, Debug)]
+struct CompareArgs {
+    /// The finished run's folder.
+    run: PathBuf,
+    /// The reference run's folder (e.g. results/reference).
+    reference: PathBuf,
+    #[command(flatten)]
+    strictness: StrictnessArgs,
+    /// The run may cover part of the reference (some of its methods or scenes, or a shard).
+    #[arg(long)]
+    subset: bool,
+    /// Folder for compare.md (default: the run's folder).
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -528,6 +570,10 @@ impl Cli {
             Command::Objects(ObjectsCommand::Generate(args)) => generate_objects(args),
             Command::Bench(args) => bench(args),
             Command::Merge(args) => merge(args),
+            Command::Compare(args) => {
+                let out = args.out.unwrap_or_else(|| args.run.clone());
+                compare(&args.run, &args.reference, &args.strictness, args.subset, &out)
+            }
             Command::Dataset(args) => dataset(args),
             Command::EvalPose(args) => eval_pose(args),
             Command::EvalProposals(args) => eval_proposals(args),
@@ -839,6 +885,16 @@ fn bench(args: BenchArgs) -> Result<()> {
         bar.finish_and_clear();
     }
     let planned = bench::run::plan_run(&options)?;
+    if let Some(reference) = &args.check {
+        let known = bench::compare::reference_identity(reference)?;
+        let subset = options.shard.is_some();
+        bench::compare::check_inputs(&planned.plan.identity, &known, subset)?;
+        bench::compare::check_versions(
+            &planned.plan.identity,
+            &known,
+            args.strictness.allow_version_change,
+        )?;
+    }
     if !planned.done.is_empty() {
         eprintln!(
             "resuming {}: {} episodes of {} scenes already finished there are kept, {} to run \
@@ -864,6 +920,56 @@ fn bench(args: BenchArgs) -> Result<()> {
         result.wall_s,
         options.out.display()
     );
+    match &args.check {
+        Some(reference) => compare(
+            &options.out,
+            reference,
+            &args.strictness,
+            options.shard.is_some(),
+            &options.out,
+        ),
+        None => Ok(()),
+    }
+}
+
+/// An episode got worse beyond the tolerance (exit status 1).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+struct Regression(String);
+
+fn compare(
+    run: &std::path::Path,
+    reference: &std::path::Path,
+    strictness: &StrictnessArgs,
+    subset: bool,
+    out: &std::path::Path,
+) -> Result<()> {
+    use langgrasp::bench::compare;
+    if !(strictness.tolerance >= 0.0 && strictness.tolerance <= 100.0) {
+        anyhow::bail!(
+            "--tolerance {}: give a percentage from 0 to 100",
+            strictness.tolerance
+        );
+    }
+    let options = compare::CompareOptions {
+        tolerance: strictness.tolerance,
+        allow_version_change: strictness.allow_version_change,
+        subset,
+    };
+    let comparison = compare::compare_runs(run, reference, options)?;
+    let path = out.join("compare.md");
+    langgrasp::files::write_atomically(&path, comparison.markdown.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))?;
+    print!("{}", comparison.markdown);
+    if comparison.failed {
+        return Err(Regression(format!(
+            "{} got worse than in {} (see {})",
+            langgrasp::bench::compare::episodes(comparison.worse),
+            reference.display(),
+            path.display()
+        ))
+        .into());
+    }
     Ok(())
 }
 

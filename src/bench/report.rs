@@ -60,6 +60,44 @@ pub fn csv_field(s: &str) -> String {
     }
 }
 
+/// Reads CSV text as [`csv_field`] writes it: rows of fields, quoted fields unquoted.
+pub fn parse_csv(text: &str) -> Result<Vec<Vec<String>>, String> {
+    let mut rows = Vec::new();
+    let (mut row, mut field) = (Vec::new(), String::new());
+    let (mut quoted, mut line) = (false, 1);
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (quoted, c) {
+            (true, '"') if chars.peek() == Some(&'"') => {
+                chars.next();
+                field.push('"');
+            }
+            (true, '"') => quoted = false,
+            (true, c) => {
+                line += usize::from(c == '\n');
+                field.push(c);
+            }
+            (false, '"') if field.is_empty() => quoted = true,
+            (false, ',') => row.push(std::mem::take(&mut field)),
+            (false, '\n') => {
+                row.push(std::mem::take(&mut field));
+                rows.push(std::mem::take(&mut row));
+                line += 1;
+            }
+            (false, '\r') if chars.peek() == Some(&'\n') => {}
+            (false, c) => field.push(c),
+        }
+    }
+    if quoted {
+        return Err(format!("line {line}: a quoted field is not closed"));
+    }
+    if !field.is_empty() || !row.is_empty() {
+        row.push(field);
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
 fn optional(v: Option<f64>, digits: usize) -> String {
     v.map(|x| format!("{x:.digits$}")).unwrap_or_default()
 }
@@ -374,5 +412,17 @@ mod tests {
     fn text_with_commas_is_quoted() {
         let csv = episodes_csv(&[record("scene_01", Category::Mug, true, true)]);
         assert!(csv.contains(",\"Grasp the mug, please\","), "{csv}");
+    }
+
+    #[test]
+    fn written_csv_reads_back_field_for_field() {
+        let mut e = record("scene_01", Category::Mug, true, true);
+        e.text = "the \"red\" mug,\nplease".into();
+        let rows = parse_csv(&episodes_csv(&[e.clone()])).unwrap();
+        assert_eq!(rows.len(), 2);
+        assert_eq!(rows[0].len(), rows[1].len());
+        assert_eq!(rows[1][3], e.text);
+        assert_eq!(rows[1][0], "scene_01");
+        assert!(parse_csv("a,\"b\n").unwrap_err().contains("not closed"));
     }
 }

@@ -141,10 +141,37 @@ pub fn rate_percent(hits: usize, episodes: usize) -> Option<f64> {
     (episodes > 0).then(|| 100.0 * hits as f64 / episodes as f64)
 }
 
+/// The 95% Wilson score interval of a rate, in percent; `None` with no episodes.
+pub fn wilson_interval_percent(hits: usize, episodes: usize) -> Option<(f64, f64)> {
+    const Z: f64 = 1.959_963_984_540_054;
+    (episodes > 0).then(|| {
+        let n = episodes as f64;
+        let p = hits as f64 / n;
+        let z2 = Z * Z;
+        let denominator = 1.0 + z2 / n;
+        let centre = (p + z2 / (2.0 * n)) / denominator;
+        let half = Z * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denominator;
+        (
+            100.0 * (centre - half).max(0.0),
+            100.0 * (centre + half).min(1.0),
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use nalgebra::UnitQuaternion;
+
+    #[test]
+    fn wilson_intervals_match_published_values() {
+        // 81 of 263: 0.2553–0.3662 (Newcombe 1998, Statistics in Medicine, method 3).
+        let (lo, hi) = wilson_interval_percent(81, 263).unwrap();
+        assert!((lo - 25.53).abs() < 0.01 && (hi - 36.62).abs() < 0.01, "{lo} {hi}");
+        let (lo, hi) = wilson_interval_percent(10, 10).unwrap();
+        assert!((lo - 72.25).abs() < 0.01 && (hi - 100.0).abs() < 1e-9, "{lo} {hi}");
+        assert_eq!(wilson_interval_percent(0, 0), None);
+    }
 
     #[test]
     fn a_symmetric_object_turned_about_y_has_no_rotation_error_and_a_mug_does() {

@@ -74,16 +74,22 @@ pub struct EpisodeRecord {
     /// The grasped feature, if a plan was made.
     pub feature: Option<Feature>,
     /// Estimated vs true centre, cm (methods with a 3D estimate).
+    #[serde(with = "super::store::exact_float::option")]
     pub position_error_cm: Option<f64>,
     /// Estimated vs true rotation, degrees (under the target's symmetry in this view).
+    #[serde(with = "super::store::exact_float::option")]
     pub rotation_error_deg: Option<f64>,
     /// Perception and planning time, ms.
+    #[serde(with = "super::store::exact_float")]
     pub plan_ms: f64,
     /// Physics time, ms (0 when an identical plan's run was replayed).
+    #[serde(with = "super::store::exact_float")]
     pub physics_ms: f64,
     /// The scene's look's time, ms (one look serves every episode of a scene).
+    #[serde(with = "super::store::exact_float")]
     pub render_ms: f64,
     /// Simulated seconds.
+    #[serde(with = "super::store::exact_float")]
     pub simulated_s: f64,
 }
 
@@ -93,6 +99,12 @@ pub struct EpisodeOutcome {
     pub record: EpisodeRecord,
     /// The planned grasp pose, if any.
     pub grasp: Option<Pose>,
+    /// What stage 1 chose, if anything.
+    pub grounding: Option<crate::perception::stages::Grounding>,
+    /// Stage 2's estimate, if any.
+    pub estimate: Option<crate::perception::stages::Estimate>,
+    /// The target's index in the scene.
+    pub target: usize,
     /// The state at the top of the lift, if reached.
     pub top_of_lift: Option<Snapshot>,
 }
@@ -155,10 +167,17 @@ pub fn run_episode(
         executed,
         plan_ms,
     };
+    let record = happened.measure(scene);
+    let Happened {
+        outputs, executed, ..
+    } = happened;
     EpisodeOutcome {
-        record: happened.measure(scene),
-        grasp: happened.outputs.plan.as_ref().ok().map(|p| p.grasp),
-        top_of_lift: happened.executed.ok().and_then(|(run, _)| run.top_of_lift),
+        record,
+        grasp: outputs.plan.as_ref().ok().map(|p| p.grasp),
+        grounding: outputs.grounding,
+        estimate: outputs.estimate,
+        target,
+        top_of_lift: executed.ok().and_then(|(run, _)| run.top_of_lift),
     }
 }
 

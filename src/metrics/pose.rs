@@ -26,7 +26,8 @@ pub struct Box3 {
     pub size: [f64; 3],
 }
 
-fn corners(b: &Box3) -> [Vector3; 8] {
+/// The box's eight corners; corners `i` and `j` share an edge when `i ^ j` is 1, 2 or 4.
+pub fn corners(b: &Box3) -> [Vector3; 8] {
     std::array::from_fn(|i| {
         let h = Vector3::new(
             if i & 1 == 0 { -0.5 } else { 0.5 } * b.size[0],

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# One shard of a langgrasp benchmark per array task. Submit with scripts/slurm/submit.sh, or:
+#   sbatch --array=0-3 scripts/slurm/bench-array.sbatch OUT [bench options...]
+# Task I of N runs `langgrasp bench --shard I/N` into OUT/shard-I: SLURM_ARRAY_TASK_ID counts
+# from 0 like --shard does, so the array must be 0-(N-1).
+#SBATCH --job-name=langgrasp-bench
+#SBATCH --cpus-per-task=1
+#SBATCH --output=%x-%A_%a.out
+set -euo pipefail
+out=${1:?give the run folder}
+shift
+: "${SLURM_ARRAY_TASK_ID:?run me as an array job (sbatch --array=0-N)}"
+: "${SLURM_ARRAY_TASK_COUNT:?run me as an array job (sbatch --array=0-N)}"
+exec "${LANGGRASP:-./target/release/langgrasp}" bench \
+  --shard "$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT" \
+  --jobs "${SLURM_CPUS_PER_TASK:-1}" \
+  --out "$out/shard-$SLURM_ARRAY_TASK_ID" "$@"

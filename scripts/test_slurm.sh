@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# `make test-slurm`: a single-node Slurm cluster on this machine (slurmctld + slurmd, munge, a
+# generated slurm.conf with 2 CPUs), a 2-task benchmark array over two scenes plus the merge job
+# that depends on it, and the merged tables checked against a single run's. Installs Debian's
+# slurm-wlm and munge when missing; stops the daemons it started.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin=$PWD/target/release/langgrasp
+
+if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
+  if [ "$(id -u)" != 0 ]; then echo "test-slurm: install slurm-wlm and munge (needs root)" >&2; exit 1; fi
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge >/dev/null
+fi
+
+work=$(mktemp -d /tmp/langgrasp-slurm.XXXXXX)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+}
+trap cleanup EXIT
+
+# munge: a fresh key and a socket of our own, so a running munged is left alone.
+mkdir -p "$work/munge"
+dd if=/dev/urandom of="$work/munge/munge.key" bs=1024 count=1 status=none
+chmod 700 "$work/munge"
+chmod 400 "$work/munge/munge.key"
+socket=$work/munge/munge.socket
+munged --force -F --key-file="$work/munge/munge.key" --socket="$socket" \
+  --pid-file="$work/munge/munged.pid" --log-file="$work/munge/munged.log" \
+  --seed-file="$work/munge/munged.seed" &
+pids+=($!)
+
+host=$(hostname -s)
+port=$((20000 + RANDOM % 20000))
+mkdir -p "$work/state" "$work/spool"
+cat > "$work/slurm.conf" <<CONF
+ClusterName=langgrasp-test
+SlurmctldHost=$host
+SlurmctldPort=$port
+SlurmdPort=$((port + 1))
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+AuthInfo=socket=$socket
+CredType=cred/munge
+StateSaveLocation=$work/state
+SlurmdSpoolDir=$work/spool
+SlurmctldPidFile=$work/slurmctld.pid
+SlurmdPidFile=$work/slurmd.pid
+SlurmctldLogFile=$work/slurmctld.log
+SlurmdLogFile=$work/slurmd.log
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+SchedulerType=sched/backfill
+SelectType=select/cons_tres
+SelectTypeParameters=CR_CPU
+MpiDefault=none
+ReturnToService=2
+NodeName=$host CPUs=2 State=UNKNOWN
+PartitionName=test Nodes=ALL Default=YES MaxTime=INFINITE State=UP
+CONF
+echo "CgroupPlugin=disabled" > "$work/cgroup.conf"
+export SLURM_CONF=$work/slurm.conf
+
+for i in $(seq 50); do [ -S "$socket" ] && break; sleep 0.1; done
+slurmctld -D -i &
+pids+=($!)
+slurmd -D &
+pids+=($!)
+for i in $(seq 100); do
+  sinfo -h -o %T 2>/dev/null | grep -qE '^(idle|mixed|allocated)' && break
+  sleep 0.3
+done
+sinfo -h -o %T | grep -qE '^(idle|mixed|allocated)' || {
+  echo "test-slurm: the node did not come up" >&2; tail -20 "$work"/slurm*.log >&2; exit 1; }
+
+# Two scenes, every named method; the array and the merge through scripts/slurm/.
+mkdir -p "$work/scenes"
+cp scenes/scene_03.json scenes/scene_07.json "$work/scenes/"
+export LANGGRASP=$bin
+read -r array merge < <(scripts/slurm/submit.sh 2 "$work/run" --scenes "$work/scenes")
+echo "test-slurm: array job $array, merge job $merge"
+"$bin" bench --scenes "$work/scenes" --out "$work/single" > /dev/null
+
+for i in $(seq 600); do
+  [ -z "$(squeue -h -j "$array,$merge" 2>/dev/null)" ] && break
+  sleep 1
+done
+state=$(sacct -n -X -j "$merge" -o State 2>/dev/null | head -1 | tr -d ' ' || true)
+if [ ! -f "$work/run/merged/run.json" ]; then
+  echo "test-slurm: the merge did not finish (merge job state: ${state:-unknown})" >&2
+  tail -20 "$work"/run/*.out "$work"/slurmctld.log >&2 || true
+  exit 1
+fi
+for i in 0 1; do
+  [ -d "$work/run/shard-$i/episodes" ] || { echo "test-slurm: shard $i wrote nothing" >&2; exit 1; }
+done
+for f in episodes.csv summary.csv table.md table.csv; do
+  cmp "$work/run/merged/$f" "$work/single/$f" || { echo "test-slurm: merged $f differs from a single run's" >&2; exit 1; }
+done
+echo "test-slurm: passed: 2 array tasks ($(ls "$work/run/shard-0/episodes" | tr '\n' ' ')| $(ls "$work/run/shard-1/episodes" | tr '\n' ' ')) merged equal a single run's tables"
+rm -rf "$work"

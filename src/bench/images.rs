@@ -30,6 +30,11 @@ const CHOSEN: [u8; 3] = [40, 120, 255];
 /// The estimated 3D box.
 const ESTIMATE: [u8; 3] = [255, 140, 0];
 
+/// The file name of an episode's picture under OUT/images/.
+pub fn image_name(scene: &str, instruction: &str, method: &str) -> String {
+    format!("{scene}_{instruction}_{method}.png")
+}
+
 /// Writes the strip of one episode to `path`.
 pub fn episode_strip(
     scene: &mut SceneRun,

@@ -10,12 +10,14 @@
 //! - [`provenance`]: versions, inputs and machine, for run.json and for refusing to mix runs;
 //! - [`report`]: episodes.csv, summary.csv and the Table IV layout;
 //! - [`images`]: a picture per episode;
+//! - [`html`]: report.html, the run to look at in a browser;
 //! - [`compare`]: a finished run against a reference (flips, intervals, a verdict);
 //! - [`grounding`]: stage 1 alone on the scenes (`eval-grounding`).
 
 pub mod compare;
 pub mod episode;
 pub mod grounding;
+pub mod html;
 pub mod images;
 pub mod merge;
 pub mod provenance;

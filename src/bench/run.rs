@@ -4,7 +4,8 @@
 //! before the first episode.
 
 use super::episode::{EpisodeOutcome, EpisodeRecord, SceneRun, run_episode};
-use super::images::episode_strip;
+use super::html;
+use super::images::{episode_strip, image_name};
 use super::provenance::{self, Identity, Versions};
 use super::report;
 use super::shard::Shard;
@@ -488,7 +489,7 @@ fn run_scene(
                 let path = opts
                     .out
                     .join("images")
-                    .join(format!("{name}_{}_{}.png", instruction.id, method.name));
+                    .join(image_name(name, &instruction.id, &method.name));
                 episode_strip(&mut run, &mut camera, &outcome, &path)
                     .map_err(|e| fail(e.to_string()))?;
             }
@@ -570,7 +571,7 @@ pub fn run_record(
     })
 }
 
-/// Writes the tables of `episodes` and, last (its presence says the run finished), run.json.
+/// Writes the tables of `episodes`, report.html and, last (its presence says the run finished), run.json.
 pub fn write_results(
     out: &Path,
     episodes: &[EpisodeRecord],
@@ -582,6 +583,7 @@ pub fn write_results(
         ("summary.csv", report::summary_csv(episodes)),
         ("table.csv", report::table_csv(episodes)),
         ("table.md", report::table_md(episodes)),
+        ("report.html", html::report_html(episodes, record, out)),
         (
             "run.json",
             serde_json::to_string_pretty(record).expect("JSON values serialise") + "\n",

@@ -3,7 +3,7 @@ SHELL := /bin/bash
 CARGO ?= cargo
 OUT ?= results/render
 
-.PHONY: deps build bench regress reference test test-train lint fmt clippy profile clean-deps train train-stage2 train-proposals train-head train-grounder eval-grounding
+.PHONY: deps build bench regress reference browser test-slurm test test-train lint fmt clippy profile clean-deps train train-stage2 train-proposals train-head train-grounder eval-grounding
 
 TRAIN_IMAGES ?= 800
 EVAL_IMAGES ?= 60
@@ -33,8 +33,20 @@ reference: build
 	rm -rf results/reference
 	./target/release/langgrasp bench --out results/reference
 
-# Unit and integration tests (real MuJoCo, real ONNX Runtime, real models).
-test: deps
+# Headless Chromium (Debian's package) for the test that opens report.html; installed when
+# missing.
+browser:
+	@command -v chromium >/dev/null || { \
+	  [ "$$(id -u)" = 0 ] || { echo "install Debian's chromium: the report test opens report.html in it" >&2; exit 1; }; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
+
+# A single-node Slurm cluster on this machine runs a 2-task benchmark array and its merge, and
+# the merged tables are checked against a single run's (installs slurm-wlm and munge if missing).
+test-slurm: build
+	bash scripts/test_slurm.sh
+
+# Unit and integration tests (real MuJoCo, real ONNX Runtime, real models, headless Chromium).
+test: deps browser
 	$(CARGO) test --locked
 
 # Rendering and physics speed (see README "Speed").

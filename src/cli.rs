@@ -42,6 +42,9 @@ enum Command {
     /// nothing got worse beyond --tolerance, 1 when something did, 2 when the runs cannot be
     /// compared (other scenes, methods or versions).
     Compare(CompareArgs),
+    /// Write a finished run's report.html again (tables, chart, method matrix, a row per
+    /// episode with its picture from OUT/images/ when the run had --images).
+    Report(ReportArgs),
     /// Join the folders of a run's shards (`bench --shard I/N`) into the whole run's folder:
     /// its tables are those of an unsharded run.
     Merge(MergeArgs),
@@ -162,6 +165,12 @@ struct CompareArgs {
     /// Folder for compare.md (default: the run's folder).
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct ReportArgs {
+    /// The finished run's folder.
+    dir: PathBuf,
 }
 
 #[derive(Args, Debug)]
@@ -570,6 +579,11 @@ impl Cli {
             Command::Objects(ObjectsCommand::Generate(args)) => generate_objects(args),
             Command::Bench(args) => bench(args),
             Command::Merge(args) => merge(args),
+            Command::Report(args) => {
+                let path = langgrasp::bench::html::rewrite_report(&args.dir)?;
+                println!("wrote {}", path.display());
+                Ok(())
+            }
             Command::Compare(args) => {
                 let out = args.out.unwrap_or_else(|| args.run.clone());
                 compare(&args.run, &args.reference, &args.strictness, args.subset, &out)

@@ -246,6 +246,30 @@ pub fn read_scene(
     Ok(Some(scene.episodes))
 }
 
+/// A finished run's folder: its plan and every episode of its scenes, in run order.
+pub fn read_finished(dir: &Path) -> Result<(Plan, Vec<EpisodeRecord>), FolderError> {
+    let plan = read_plan(dir)?.ok_or_else(|| {
+        format!(
+            "{} has no {PLAN_FILE}: give the --out folder of a `langgrasp bench` run",
+            dir.display()
+        )
+    })?;
+    let mut episodes = Vec::new();
+    for i in plan.scene_indices() {
+        match read_scene(dir, &plan, i)? {
+            Some(e) => episodes.extend(e),
+            None => {
+                return Err(format!(
+                    "{} has not finished {}: run the same `langgrasp bench --out` again to finish it",
+                    dir.display(),
+                    plan.identity.scenes[i].name
+                ));
+            }
+        }
+    }
+    Ok((plan, episodes))
+}
+
 /// Floats written as their shortest exact decimal and read back with the standard library's
 /// correctly rounded parser, so that a resumed or merged run's numbers are bit for bit the
 /// uninterrupted run's (serde_json's own float reading may round the last bit differently).

@@ -18,6 +18,7 @@ pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
   for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+  if [ "${keep:-0}" = 1 ]; then echo "test-slurm: logs kept in $work" >&2; else rm -rf "$work"; fi
 }
 trap cleanup EXIT
 
@@ -29,7 +30,7 @@ chmod 400 "$work/munge/munge.key"
 socket=$work/munge/munge.socket
 munged --force -F --key-file="$work/munge/munge.key" --socket="$socket" \
   --pid-file="$work/munge/munged.pid" --log-file="$work/munge/munged.log" \
-  --seed-file="$work/munge/munged.seed" &
+  --seed-file="$work/munge/munged.seed" > "$work/munged.out" 2>&1 &
 pids+=($!)
 
 host=$(hostname -s)
@@ -63,20 +64,21 @@ ReturnToService=2
 NodeName=$host CPUs=2 State=UNKNOWN
 PartitionName=test Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 CONF
-echo "CgroupPlugin=disabled" > "$work/cgroup.conf"
+# Slurm 22.05 has no "disabled" cgroup plugin; with proctrack/linuxproc and task/none it
+# needs none, and slurmd finds the cgroup version itself.
 export SLURM_CONF=$work/slurm.conf
 
 for i in $(seq 50); do [ -S "$socket" ] && break; sleep 0.1; done
-slurmctld -D -i &
+slurmctld -D -i > "$work/slurmctld.out" 2>&1 &
 pids+=($!)
-slurmd -D &
+slurmd -D > "$work/slurmd.out" 2>&1 &
 pids+=($!)
 for i in $(seq 100); do
   sinfo -h -o %T 2>/dev/null | grep -qE '^(idle|mixed|allocated)' && break
   sleep 0.3
 done
 sinfo -h -o %T | grep -qE '^(idle|mixed|allocated)' || {
-  echo "test-slurm: the node did not come up" >&2; tail -20 "$work"/slurm*.log >&2; exit 1; }
+  echo "test-slurm: the node did not come up" >&2; tail -n 20 "$work"/*.out >&2; keep=1; exit 1; }
 
 # Two scenes, every named method; the array and the merge through scripts/slurm/.
 mkdir -p "$work/scenes"
@@ -93,14 +95,14 @@ done
 state=$(sacct -n -X -j "$merge" -o State 2>/dev/null | head -1 | tr -d ' ' || true)
 if [ ! -f "$work/run/merged/run.json" ]; then
   echo "test-slurm: the merge did not finish (merge job state: ${state:-unknown})" >&2
-  tail -20 "$work"/run/*.out "$work"/slurmctld.log >&2 || true
+  tail -n 20 "$work"/run/*.out "$work"/*.out >&2 || true
+  keep=1
   exit 1
 fi
 for i in 0 1; do
-  [ -d "$work/run/shard-$i/episodes" ] || { echo "test-slurm: shard $i wrote nothing" >&2; exit 1; }
+  [ -d "$work/run/shard-$i/episodes" ] || { echo "test-slurm: shard $i wrote nothing" >&2; keep=1; exit 1; }
 done
 for f in episodes.csv summary.csv table.md table.csv; do
-  cmp "$work/run/merged/$f" "$work/single/$f" || { echo "test-slurm: merged $f differs from a single run's" >&2; exit 1; }
+  cmp "$work/run/merged/$f" "$work/single/$f" || { echo "test-slurm: merged $f differs from a single run's" >&2; keep=1; exit 1; }
 done
-echo "test-slurm: passed: 2 array tasks ($(ls "$work/run/shard-0/episodes" | tr '\n' ' ')| $(ls "$work/run/shard-1/episodes" | tr '\n' ' ')) merged equal a single run's tables"
-rm -rf "$work"
+echo "test-slurm: passed: array tasks 0 ($(ls "$work/run/shard-0/episodes")) and 1 ($(ls "$work/run/shard-1/episodes")), merged after them, equal a single run's tables"

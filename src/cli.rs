@@ -35,7 +35,8 @@ enum Command {
     #[command(subcommand)]
     Robot(RobotCommand),
     /// Run the grasping benchmark: every scene × instruction × method, judged in MuJoCo; writes
-    /// episodes.csv, summary.csv, table.md/table.csv (the paper's Table IV) and run.json.
+    /// episodes.csv, summary.csv, table.md/table.csv (the paper's Table IV), report.html and
+    /// run.json. A killed run's --out folder is resumed by the same command.
     Bench(BenchArgs),
     /// Compare a finished run with a reference run: episodes that flipped, each method ×
     /// category's L_Auc and G_Suc with 95% Wilson intervals; writes compare.md. Exits 0 when
@@ -119,8 +120,9 @@ struct BenchArgs {
     /// cores).
     #[arg(long)]
     jobs: Option<usize>,
-    /// Also write a PNG per episode (the planned grasp on the camera image, and the top of the
-    /// lift) under OUT/images/.
+    /// Also write a PNG per episode under OUT/images/ (shown in OUT/report.html): the camera
+    /// image with the chosen mask and box against the target's, the estimated 3D box against
+    /// the true one and the planned grasp, beside the view at the top of the lift.
     #[arg(long)]
     images: bool,
     /// Run only share I of N of the scenes (whole scenes, balanced by episode count, the same
@@ -586,7 +588,13 @@ impl Cli {
             }
             Command::Compare(args) => {
                 let out = args.out.unwrap_or_else(|| args.run.clone());
-                compare(&args.run, &args.reference, &args.strictness, args.subset, &out)
+                compare(
+                    &args.run,
+                    &args.reference,
+                    &args.strictness,
+                    args.subset,
+                    &out,
+                )
             }
             Command::Dataset(args) => dataset(args),
             Command::EvalPose(args) => eval_pose(args),

@@ -85,7 +85,11 @@ fn a_reference_edited_from_failed_to_grasped_fails_the_check_and_names_the_episo
     let (run, edited) = (temp("run"), temp("edited"));
     copy_dir(&reference(), &run);
     copy_dir(&reference(), &edited);
-    let same = langgrasp(&["compare", run.to_str().unwrap(), reference().to_str().unwrap()]);
+    let same = langgrasp(&[
+        "compare",
+        run.to_str().unwrap(),
+        reference().to_str().unwrap(),
+    ]);
     assert_eq!(same.status.code(), Some(0), "{}", text(&same));
     assert!(text(&same).contains("**PASSED**: no episode got worse"));
     assert!(run.join("compare.md").is_file());
@@ -141,7 +145,11 @@ fn a_reference_of_other_methods_scenes_or_versions_is_unusable() {
         r.as_object_mut().unwrap().remove("identity");
     });
     let compare = |reference: &Path, extra: &[&str]| {
-        let mut args = vec!["compare", run.to_str().unwrap(), reference.to_str().unwrap()];
+        let mut args = vec![
+            "compare",
+            run.to_str().unwrap(),
+            reference.to_str().unwrap(),
+        ];
         args.extend(extra);
         langgrasp(&args)
     };
@@ -212,7 +220,13 @@ fn whole_run() -> &'static (PathBuf, Duration) {
 fn assert_same_tables(a: &Path, b: &Path) {
     for file in TABLES {
         let read = |d: &Path| std::fs::read_to_string(d.join(file)).unwrap();
-        assert_eq!(read(a), read(b), "{file} of {} and {}", a.display(), b.display());
+        assert_eq!(
+            read(a),
+            read(b),
+            "{file} of {} and {}",
+            a.display(),
+            b.display()
+        );
     }
 }
 
@@ -229,9 +243,18 @@ fn two_shards_merged_write_the_tables_of_the_unsharded_run() {
     assert_eq!(count(&shards[0]) + count(&shards[1]), 3, "every scene once");
     assert!(count(&shards[0]) >= 1 && count(&shards[1]) >= 1);
     let merged = temp("merged");
-    let missing = langgrasp(&["merge", shards[0].to_str().unwrap(), "--out", merged.to_str().unwrap()]);
+    let missing = langgrasp(&[
+        "merge",
+        shards[0].to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
     assert!(!missing.status.success());
-    assert!(text(&missing).contains("in none of the folders (it falls to shard 1/2)"), "{}", text(&missing));
+    assert!(
+        text(&missing).contains("in none of the folders (it falls to shard 1/2)"),
+        "{}",
+        text(&missing)
+    );
     let out = langgrasp(&[
         "merge",
         shards[0].to_str().unwrap(),
@@ -292,7 +315,11 @@ fn bench_check_passes_against_its_own_reference_and_refuses_another_before_runni
         whole.to_str().unwrap(),
     ]);
     assert_eq!(other.status.code(), Some(2), "{}", text(&other));
-    assert!(text(&other).contains("methods oracle vs oracle,ours-mask"), "{}", text(&other));
+    assert!(
+        text(&other).contains("methods oracle vs oracle,ours-mask"),
+        "{}",
+        text(&other)
+    );
     assert!(!refused.exists(), "nothing is run or written");
 }
 
@@ -309,11 +336,19 @@ fn a_folder_of_another_run_or_command_is_refused() {
         whole.to_str().unwrap(),
     ]);
     assert!(!other.status.success());
-    assert!(text(&other).contains("holds another run (methods oracle vs oracle,ours-mask)"), "{}", text(&other));
+    assert!(
+        text(&other).contains("holds another run (methods oracle vs oracle,ours-mask)"),
+        "{}",
+        text(&other)
+    );
     let foreign = temp("foreign");
     std::fs::create_dir_all(&foreign).unwrap();
     std::fs::write(foreign.join("meta.json"), "{}").unwrap();
     let out = langgrasp(&bench_args(&foreign, &[]));
     assert!(!out.status.success());
-    assert!(text(&out).contains("holds meta.json but no plan.json"), "{}", text(&out));
+    assert!(
+        text(&out).contains("holds meta.json but no plan.json"),
+        "{}",
+        text(&out)
+    );
 }

@@ -31,7 +31,11 @@ fn browse(page: &str, args: &[&str]) -> (String, String) {
         .arg(page)
         .output()
         .expect("chromium runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     (
         String::from_utf8_lossy(&out.stdout).to_string(),
         String::from_utf8_lossy(&out.stderr).to_string(),
@@ -57,7 +61,11 @@ fn small_run_with_pictures() -> PathBuf {
         .args(["--out", out.to_str().unwrap()])
         .output()
         .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     out
 }
 
@@ -70,14 +78,29 @@ fn the_report_opens_in_headless_chromium_with_its_tables_chart_pictures_and_filt
     let run = small_run_with_pictures();
     let page = url(&run.join("report.html"));
     let (dom, log) = browse(&page, &["--dump-dom"]);
-    assert!(dom.contains("data-ready=\"yes\""), "the script ran to its end:\n{log}");
-    assert!(dom.contains("<pre id=\"errors\"></pre>"), "no script error: {dom}");
+    assert!(
+        dom.contains("data-ready=\"yes\""),
+        "the script ran to its end:\n{log}"
+    );
+    assert!(
+        dom.contains("<pre id=\"errors\"></pre>"),
+        "no script error: {dom}"
+    );
     assert!(!log.contains("Uncaught"), "{log}");
-    for part in ["<table id=\"summary\"", "<svg id=\"chart\"", "<table id=\"methods\"", "<table id=\"episodes\""] {
+    for part in [
+        "<table id=\"summary\"",
+        "<svg id=\"chart\"",
+        "<table id=\"methods\"",
+        "<table id=\"episodes\"",
+    ] {
         assert!(dom.contains(part), "{part}");
     }
     assert!(dom.matches("<rect").count() >= 8, "bars drawn");
-    assert_eq!(dom.matches("<img src=\"images/").count(), 6, "a picture per episode");
+    assert_eq!(
+        dom.matches("<img src=\"images/").count(),
+        6,
+        "a picture per episode"
+    );
     assert!(dom.contains("6 of 6 episodes shown"));
 
     // A filter from the link: only ingress's episodes stay.
@@ -88,15 +111,25 @@ fn the_report_opens_in_headless_chromium_with_its_tables_chart_pictures_and_filt
         .filter(|l| l.starts_with("<tr data-method") && l.contains("hidden=\"\""))
         .collect();
     assert_eq!(hidden.len(), 3, "{filtered}");
-    assert!(hidden.iter().all(|l| l.contains("data-method=\"ours-mask\"")));
+    assert!(
+        hidden
+            .iter()
+            .all(|l| l.contains("data-method=\"ours-mask\""))
+    );
 
     let shot = run.join("report.png");
     let (_, log) = browse(
         &page,
-        &["--window-size=1280,1600", &format!("--screenshot={}", shot.display())],
+        &[
+            "--window-size=1280,1600",
+            &format!("--screenshot={}", shot.display()),
+        ],
     );
     let bytes = std::fs::metadata(&shot).map(|m| m.len()).unwrap_or(0);
-    assert!(bytes > 20_000, "a screenshot with content ({bytes} bytes): {log}");
+    assert!(
+        bytes > 20_000,
+        "a screenshot with content ({bytes} bytes): {log}"
+    );
 
     // Without pictures the rows are there, without thumbnails.
     std::fs::remove_dir_all(run.join("images")).unwrap();
@@ -105,7 +138,11 @@ fn the_report_opens_in_headless_chromium_with_its_tables_chart_pictures_and_filt
         .args(["report", run.to_str().unwrap()])
         .output()
         .unwrap();
-    assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
     let (bare, _) = browse(&page, &["--dump-dom"]);
     assert!(bare.contains("6 of 6 episodes shown"));
     assert_eq!(bare.matches("<img").count(), 0);

@@ -83,7 +83,8 @@ struct Run {
 }
 
 fn read_run(dir: &Path, role: &str) -> Result<Run, Unusable> {
-    let bad = |file: &str, why: String| Unusable(format!("{role} {}: {why}", dir.join(file).display()));
+    let bad =
+        |file: &str, why: String| Unusable(format!("{role} {}: {why}", dir.join(file).display()));
     let text = std::fs::read_to_string(dir.join("run.json")).map_err(|e| {
         bad(
             "run.json",
@@ -202,7 +203,9 @@ pub fn check_inputs(run: &Identity, reference: &Identity, subset: bool) -> Resul
         for s in &run.scenes {
             match reference.scenes.iter().find(|r| r.name == s.name) {
                 None => out.push(format!("scene {} is not in the reference", s.name)),
-                Some(r) if r != s => out.push(format!("scene {} differs from the reference's", s.name)),
+                Some(r) if r != s => {
+                    out.push(format!("scene {} differs from the reference's", s.name))
+                }
                 _ => {}
             }
         }
@@ -368,9 +371,7 @@ fn flip_table(md: &mut String, title: &str, rows: &[&(&Row, &Row)]) {
     }
     md.push_str("| scene | instruction | method | type | category | text | reference | run |\n|---|---|---|---|---|---|---|---|\n");
     for (o, n) in rows {
-        let cell = |r: &Row| {
-            format!("{} (chose {})", r.outcome(), r.chosen).replace('|', "\\|")
-        };
+        let cell = |r: &Row| format!("{} (chose {})", r.outcome(), r.chosen).replace('|', "\\|");
         let _ = writeln!(
             md,
             "| {} | {} | {} | {} | {} | {} | {} | {} |",

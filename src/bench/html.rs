@@ -185,7 +185,11 @@ fn method_matrix(methods: &[(String, String)]) -> String {
         for k in &keys {
             let v = composition
                 .split(',')
-                .find_map(|p| p.split_once('=').filter(|(key, _)| key == k).map(|(_, v)| v))
+                .find_map(|p| {
+                    p.split_once('=')
+                        .filter(|(key, _)| key == k)
+                        .map(|(_, v)| v)
+                })
                 .unwrap_or("—");
             let _ = write!(out, "<td>{}</td>", escape(v));
         }
@@ -330,7 +334,11 @@ pub fn report_html(
     page += "<h2>Method matrix</h2>\n";
     page += &method_matrix(&methods);
     page += "<h2>Episodes</h2>\n<div id=filters>\n";
-    page += &options("method", "method", &distinct(episodes, |e| e.method.clone()));
+    page += &options(
+        "method",
+        "method",
+        &distinct(episodes, |e| e.method.clone()),
+    );
     page += &options(
         "category",
         "category",
@@ -366,11 +374,12 @@ pub fn rewrite_report(dir: &Path) -> Result<std::path::PathBuf, super::run::Benc
             ))
         })?;
     let out = dir.join("report.html");
-    crate::files::write_atomically(&out, report_html(&episodes, &record, dir).as_bytes())
-        .map_err(|error| BenchError::Write {
+    crate::files::write_atomically(&out, report_html(&episodes, &record, dir).as_bytes()).map_err(
+        |error| BenchError::Write {
             path: out.clone(),
             error,
-        })?;
+        },
+    )?;
     Ok(out)
 }
 
@@ -380,7 +389,10 @@ mod tests {
 
     #[test]
     fn escaping_covers_markup_and_quotes() {
-        assert_eq!(escape("<a href='x'>&\"</a>"), "&lt;a href=&#39;x&#39;&gt;&amp;&quot;&lt;/a&gt;");
+        assert_eq!(
+            escape("<a href='x'>&\"</a>"),
+            "&lt;a href=&#39;x&#39;&gt;&amp;&quot;&lt;/a&gt;"
+        );
     }
 
     #[test]
@@ -389,7 +401,13 @@ mod tests {
             ("a".into(), "grounding=oracle,crop=mask".into()),
             ("b".into(), "proposals=learned,grounding=learned".into()),
         ]);
-        assert!(m.contains("<th>grounding</th><th>crop</th><th>proposals</th>"), "{m}");
-        assert!(m.contains("<tr><td>a</td><td>oracle</td><td>mask</td><td>—</td></tr>"), "{m}");
+        assert!(
+            m.contains("<th>grounding</th><th>crop</th><th>proposals</th>"),
+            "{m}"
+        );
+        assert!(
+            m.contains("<tr><td>a</td><td>oracle</td><td>mask</td><td>—</td></tr>"),
+            "{m}"
+        );
     }
 }

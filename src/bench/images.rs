@@ -47,9 +47,25 @@ pub fn episode_strip(
     canvas.blit(0, LABEL_H, k.width, k.height, &scene.observed.percept.rgb);
     draw_grounding(&mut canvas, scene, outcome);
     let truth = &scene.truths[outcome.target];
-    draw_box(&mut canvas, scene, &Box3 { pose: truth.pose, size: truth.size }, TRUTH);
+    draw_box(
+        &mut canvas,
+        scene,
+        &Box3 {
+            pose: truth.pose,
+            size: truth.size,
+        },
+        TRUTH,
+    );
     if let Some(e) = &outcome.estimate {
-        draw_box(&mut canvas, scene, &Box3 { pose: e.pose, size: e.size }, ESTIMATE);
+        draw_box(
+            &mut canvas,
+            scene,
+            &Box3 {
+                pose: e.pose,
+                size: e.size,
+            },
+            ESTIMATE,
+        );
     }
     if let Some(grasp) = &outcome.grasp {
         draw_grasp(&mut canvas, scene, grasp);
@@ -96,9 +112,8 @@ fn draw_grounding(canvas: &mut Canvas, scene: &SceneRun, outcome: &EpisodeOutcom
         if let Some(mask) = &g.mask {
             for (i, _) in mask.iter().enumerate().filter(|(_, m)| **m) {
                 let at = 3 * ((i / w + LABEL_H as usize) * canvas.width as usize + i % w);
-                for c in 0..3 {
-                    let v = &mut canvas.rgb[at + c];
-                    *v = ((u16::from(*v) + u16::from(CHOSEN[c])) / 2) as u8;
+                for (v, tint) in canvas.rgb[at..at + 3].iter_mut().zip(CHOSEN) {
+                    *v = ((u16::from(*v) + u16::from(tint)) / 2) as u8;
                 }
             }
         }

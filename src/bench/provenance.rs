@@ -128,9 +128,11 @@ impl Versions {
             self.models.keys().chain(other.models.keys()).collect();
         for name in names {
             match (self.models.get(name), other.models.get(name)) {
-                (Some(a), Some(b)) if a != b => {
-                    out.push(format!("{name} differs (sha256 {}… vs {}…)", &a[..12], &b[..12]))
-                }
+                (Some(a), Some(b)) if a != b => out.push(format!(
+                    "{name} differs (sha256 {}… vs {}…)",
+                    &a[..12],
+                    &b[..12]
+                )),
                 (Some(_), None) => out.push(format!("{name} only in the first")),
                 (None, Some(_)) => out.push(format!("{name} only in the second")),
                 _ => {}

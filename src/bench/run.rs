@@ -360,9 +360,7 @@ fn run_scenes(
                             break;
                         };
                         let r = run_scene(opts, library, name, scene, &mut stages, on_episode)
-                            .and_then(|episodes| {
-                                keep_scene(opts, plan, index, episodes)
-                            });
+                            .and_then(|episodes| keep_scene(opts, plan, index, episodes));
                         results.lock().expect("no worker panics holding it")[i] = Some(r);
                     }
                 })
@@ -486,10 +484,10 @@ fn run_scene(
         for (method, stages) in opts.methods.iter().zip(stages.iter_mut()) {
             let outcome: EpisodeOutcome = run_episode(&mut run, stages, &method.name, instruction);
             if opts.images {
-                let path = opts
-                    .out
-                    .join("images")
-                    .join(image_name(name, &instruction.id, &method.name));
+                let path =
+                    opts.out
+                        .join("images")
+                        .join(image_name(name, &instruction.id, &method.name));
                 episode_strip(&mut run, &mut camera, &outcome, &path)
                     .map_err(|e| fail(e.to_string()))?;
             }

@@ -167,9 +167,15 @@ mod tests {
     fn wilson_intervals_match_published_values() {
         // 81 of 263: 0.2553–0.3662 (Newcombe 1998, Statistics in Medicine, method 3).
         let (lo, hi) = wilson_interval_percent(81, 263).unwrap();
-        assert!((lo - 25.53).abs() < 0.01 && (hi - 36.62).abs() < 0.01, "{lo} {hi}");
+        assert!(
+            (lo - 25.53).abs() < 0.01 && (hi - 36.62).abs() < 0.01,
+            "{lo} {hi}"
+        );
         let (lo, hi) = wilson_interval_percent(10, 10).unwrap();
-        assert!((lo - 72.25).abs() < 0.01 && (hi - 100.0).abs() < 1e-9, "{lo} {hi}");
+        assert!(
+            (lo - 72.25).abs() < 0.01 && (hi - 100.0).abs() < 1e-9,
+            "{lo} {hi}"
+        );
         assert_eq!(wilson_interval_percent(0, 0), None);
     }
 

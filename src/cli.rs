@@ -396,6 +396,22 @@ enum ScenesCommand {
     /// Render a scene with each object's id and list its instructions, for a person to check;
     /// or audit one instruction (--instruction) or all of them (--audit) as pictures.
     Show(ScenesShowArgs),
+    /// Write the exact MuJoCo model the benchmark simulates for a scene (scene.xml and its mesh
+    /// files, by relative path), to open in MuJoCo's own viewer (`python -m mujoco.viewer
+    /// --mjcf=DIR/scene.xml`) or step with one's own code.
+    ExportMjcf(ExportMjcfArgs),
+}
+
+#[derive(Args, Debug)]
+struct ExportMjcfArgs {
+    /// The scene file.
+    file: PathBuf,
+    /// Folder for scene.xml and assets/.
+    #[arg(long)]
+    out: PathBuf,
+    /// Object library folder.
+    #[arg(long, default_value = "objects")]
+    objects: PathBuf,
 }
 
 #[derive(Args, Debug)]
@@ -575,7 +591,7 @@ impl Cli {
     /// Runs the chosen command.
     pub fn run(self) -> Result<()> {
         match self.command {
-            Command::Render(args) if args.profile => profile(),
+            Command::Render(args) if args.profile => profile(&args.out),
             Command::Render(args) => render(args),
             Command::Encode(args) => encode(args),
             Command::Objects(ObjectsCommand::Generate(args)) => generate_objects(args),
@@ -603,6 +619,7 @@ impl Cli {
             Command::Ground(args) => ground(args),
             Command::Scenes(ScenesCommand::Generate(args)) => generate_scenes(args),
             Command::Scenes(ScenesCommand::Show(args)) => show_scene(args),
+            Command::Scenes(ScenesCommand::ExportMjcf(args)) => export_mjcf(args),
             Command::Robot(RobotCommand::Fk(args)) => robot_fk(args),
             Command::Robot(RobotCommand::Ik(args)) => robot_ik(args),
             Command::Robot(RobotCommand::Reach(args)) => robot_reach(args),
@@ -630,7 +647,17 @@ fn render(args: RenderArgs) -> Result<()> {
     Ok(())
 }
 
-fn profile() -> Result<()> {
+fn export_mjcf(args: ExportMjcfArgs) -> Result<()> {
+    let library = objects::Library::load(&args.objects)?;
+    let scene = scene::SceneFile::load(&args.file, &library)?;
+    let world = scene::scene_world(&scene, &library, &args.objects, RenderQuality::default())?;
+    let path = sim::export::export_mjcf(&world.world, &args.out)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    println!("wrote {} (open it with `python -m mujoco.viewer --mjcf={}`)", path.display(), path.display());
+    Ok(())
+}
+
+fn profile(out: &std::path::Path) -> Result<()> {
     let steps = 5000;
     let physics =
         sim::physics_steps_per_second(&mut scene::default_world(RenderQuality::default())?, steps)?;
@@ -658,11 +685,21 @@ fn profile() -> Result<()> {
             30,
         )?);
     }
+    eprintln!("profiling the harness against a bare mj_step loop (oracle, 3 scenes)");
+    let harness = langgrasp::bench::profile::harness_against_bare(
+        &scene::default_dir(),
+        &objects::Library::default_dir(),
+        &langgrasp::perception::pose_net::default_models_dir(),
+        "oracle",
+        3,
+        &out.join("mjcf"),
+    )?;
     let report = serde_json::json!({
         "physics_steps_per_second": physics,
         "physics_steps_measured": steps,
         "render": renders,
         "frame": "640x480",
+        "harness_against_bare_mujoco": harness,
     });
     println!("{}", serde_json::to_string_pretty(&report)?);
     Ok(())

@@ -5,6 +5,7 @@
 //! - [`episode`]: one scene × instruction × method, in a straight line;
 //! - [`run`]: all of them, scenes in parallel over workers, and the output files;
 //! - [`store`]: the run's folder as it fills (plan, finished scenes), for resuming and merging;
+//! - [`profile`]: the harness's steps against a bare `mj_step` loop on the exported model;
 //! - [`merge`]: shards' folders joined into the whole run's;
 //! - [`shard`]: a deterministic share of the scenes for job arrays;
 //! - [`provenance`]: versions, inputs and machine, for run.json and for refusing to mix runs;
@@ -20,6 +21,7 @@ pub mod grounding;
 pub mod html;
 pub mod images;
 pub mod merge;
+pub mod profile;
 pub mod provenance;
 pub mod report;
 pub mod run;

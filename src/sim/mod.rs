@@ -11,6 +11,7 @@
 mod camera;
 mod capture;
 mod gl;
+pub mod export;
 pub mod mjcf;
 mod observe;
 mod profile;
@@ -27,5 +28,5 @@ pub use render::{Frame, NO_INSTANCE, PassTimings, RenderError, RenderTimings, Re
 pub use sensor::{DepthSensor, axial_sigma, transparent_geoms};
 pub use world::{
     Appearance, FLOOR_Z, JointAddress, ModelElement, RenderQuality, SimError, Snapshot, TABLE,
-    TIMESTEP, Table, World, WorldBuilder,
+    TIMESTEP, Table, World, WorldBuilder, replay_bare,
 };

@@ -6,6 +6,7 @@ use super::mjcf::{Element, join};
 use crate::geometry::{CameraPose, Intrinsics, Pose, Vector3, mujoco_camera_to_opencv};
 use mujoco_rs::prelude::*;
 use nalgebra::{Matrix3, Rotation3, Translation3, UnitQuaternion};
+use std::path::Path;
 use std::sync::Arc;
 
 /// Simulation time step, seconds.
@@ -293,6 +294,7 @@ impl WorldBuilder {
             camera: self.camera,
             quality: self.quality,
             mjcf: xml,
+            recorded: None,
         })
     }
 }
@@ -328,6 +330,31 @@ pub struct Snapshot {
     act: Vec<f64>,
 }
 
+/// Compiles the MJCF file at `xml` and steps it from `start` with one recorded control vector
+/// per step and nothing else (MuJoCo's bare `mj_step` loop, as a user's own script would run
+/// it): the wall time of the steps and the final positions.
+pub fn replay_bare(
+    xml: &Path,
+    start: &Snapshot,
+    controls: &[Vec<f64>],
+) -> Result<(std::time::Duration, Vec<f64>), SimError> {
+    let model = Arc::new(
+        MjModel::from_xml(xml).map_err(|e| SimError::Compile(format!("{}: {e}", xml.display())))?,
+    );
+    let mut data = MjData::new(model);
+    data.qpos_mut().copy_from_slice(&start.qpos);
+    data.qvel_mut().copy_from_slice(&start.qvel);
+    data.ctrl_mut().copy_from_slice(&start.ctrl);
+    data.act_mut().copy_from_slice(&start.act);
+    data.forward();
+    let started = std::time::Instant::now();
+    for ctrl in controls {
+        data.ctrl_mut().copy_from_slice(ctrl);
+        data.step();
+    }
+    Ok((started.elapsed(), data.qpos().to_vec()))
+}
+
 /// A compiled world: the constant model and its changing state (MuJoCo's split).
 pub struct World {
     model: Arc<MjModel>,
@@ -336,9 +363,21 @@ pub struct World {
     camera: CameraRig,
     quality: RenderQuality,
     mjcf: String,
+    /// Every step's controls since [`World::record_controls`], for replaying a run bare.
+    recorded: Option<Vec<Vec<f64>>>,
 }
 
 impl World {
+    /// From now on, keeps each step's controls (for [`World::take_controls`]).
+    pub fn record_controls(&mut self) {
+        self.recorded = Some(Vec::new());
+    }
+
+    /// The controls of every step since recording started, and stops recording.
+    pub fn take_controls(&mut self) -> Vec<Vec<f64>> {
+        self.recorded.take().unwrap_or_default()
+    }
+
     /// The compiled model.
     pub fn model(&self) -> &Arc<MjModel> {
         &self.model
@@ -406,6 +445,9 @@ impl World {
     /// Advances the simulation by `steps` time steps; fails if the state blows up.
     pub fn step(&mut self, steps: usize) -> Result<(), SimError> {
         for _ in 0..steps {
+            if let Some(r) = &mut self.recorded {
+                r.push(self.data.ctrl().to_vec());
+            }
             self.data.step();
         }
         self.check_stable()

@@ -9,9 +9,12 @@ use crate::scene::SceneWorld;
 use crate::sim::{SimError, Snapshot, World};
 use std::time::{Duration, Instant};
 
-/// Fastest joint speed from home to the pre-grasp, rad/s.
-pub const TRANSIT_SPEED: f64 = 1.0;
-/// Fastest joint speed on the approach and the lift, rad/s.
+/// Fastest joint speed from home to the pre-grasp, rad/s: the velocity limit of Baxter's
+/// shoulder and elbow joints (baxter.urdf; the wrists allow 4.0).
+pub const TRANSIT_SPEED: f64 = 1.5;
+/// Fastest joint speed on the descent to the pre-grasp, rad/s (clear of every object).
+pub const DESCENT_SPEED: f64 = 1.0;
+/// Fastest joint speed on the straight approach and the lift, rad/s (in contact, slowly).
 pub const APPROACH_SPEED: f64 = 0.5;
 /// Time the fingers get to close, seconds.
 pub const CLOSE_S: f64 = 0.6;
@@ -81,7 +84,7 @@ fn run_phases(
         TRANSIT_SPEED,
         0.5,
     );
-    let descent = JointTrajectory::new(plan.descent.clone(), APPROACH_SPEED, 0.3);
+    let descent = JointTrajectory::new(plan.descent.clone(), DESCENT_SPEED, 0.3);
     let approach = JointTrajectory::new(plan.approach.clone(), APPROACH_SPEED, 0.3);
     let lift = JointTrajectory::new(plan.lift.clone(), APPROACH_SPEED, 0.3);
     let total = transit.duration()

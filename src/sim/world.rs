@@ -602,7 +602,10 @@ impl World {
 
 /// Global solver settings (DESIGN.md "Grasping in MuJoCo"): elliptic friction cones with a
 /// raised impratio so that friction-held objects do not creep, noslip iterations, and
-/// multi-point convex contacts. The same for every object.
+/// multi-point convex contacts. The same for every object. Measured (README "Speed"): without
+/// noslip a step costs a quarter less and the oracles' G_Suc holds, but the weaker grasps of
+/// `ours-mask-noseg` and `box-centre-oracle` slip 5.6 points more often; without `multiccd` the
+/// oracle itself loses 2.6 points. Both stay.
 fn solver_options() -> Element {
     Element::new("option")
         .attr("timestep", TIMESTEP)

@@ -653,7 +653,11 @@ fn export_mjcf(args: ExportMjcfArgs) -> Result<()> {
     let world = scene::scene_world(&scene, &library, &args.objects, RenderQuality::default())?;
     let path = sim::export::export_mjcf(&world.world, &args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
-    println!("wrote {} (open it with `python -m mujoco.viewer --mjcf={}`)", path.display(), path.display());
+    println!(
+        "wrote {} (open it with `python -m mujoco.viewer --mjcf={}`)",
+        path.display(),
+        path.display()
+    );
     Ok(())
 }
 

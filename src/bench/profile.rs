@@ -54,18 +54,18 @@ pub fn harness_against_bare(
     let library = Library::load(objects_dir)?;
     let scenes = load_scenes(scenes_dir, &library)?;
     let m = method(method_name).map_err(|e| fail("profile", e))?;
-    let mut stages = Stages::build(&m.composition, models_dir).map_err(|error| {
-        BenchError::Stage {
+    let mut stages =
+        Stages::build(&m.composition, models_dir).map_err(|error| BenchError::Stage {
             method: m.name.clone(),
             error,
-        }
-    })?;
+        })?;
     let (mut harness, mut bare) = (Duration::ZERO, Duration::ZERO);
     let (mut runs, mut steps, mut same) = (0, 0, true);
     let mut names = Vec::new();
     for (name, scene) in scenes.iter().take(scene_count.max(1)) {
         names.push(name.clone());
-        let (mut run, _) = prepare_scene(&library, objects_dir, name, scene).map_err(|e| fail(name, e))?;
+        let (mut run, _) =
+            prepare_scene(&library, objects_dir, name, scene).map_err(|e| fail(name, e))?;
         let xml = export_mjcf(&run.scene_world.world, &export_dir.join(name))
             .map_err(|e| fail(name, e.to_string()))?;
         for instruction in &scene.instructions {

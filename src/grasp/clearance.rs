@@ -156,11 +156,16 @@ pub fn arm_path_clear(
                     return Err(format!("the {link} would touch the table"));
                 }
                 let inverse = frame.inverse();
+                let (centre, reach2) = (
+                    frame.translation.vector,
+                    shape_reach(&shape.primitive).powi(2),
+                );
                 if cloud.iter().any(|p| {
-                    inside_shape(
-                        &shape.primitive,
-                        &inverse.transform_point(&(*p).into()).coords,
-                    )
+                    (p - centre).norm_squared() <= reach2
+                        && inside_shape(
+                            &shape.primitive,
+                            &inverse.transform_point(&(*p).into()).coords,
+                        )
                 }) {
                     return Err(format!("the {link} would pass through seen points"));
                 }
@@ -179,10 +184,31 @@ pub fn arm_path_clear(
     Ok(())
 }
 
+/// The farthest any point of the boxes grown by `margin` lies from the grip site, with a hair
+/// to spare for rounding.
+fn boxes_reach(boxes: &[GripBox], margin: f64) -> f64 {
+    let far = |lo: f64, hi: f64| (lo - margin).abs().max((hi + margin).abs());
+    boxes
+        .iter()
+        .map(|(lo, hi)| {
+            (0..3)
+                .map(|i| far(lo[i], hi[i]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(0.0, f64::max)
+        + 1e-6
+}
+
 /// Whether any cloud point lies in the gripper's boxes, grown by `margin`, at `pose`.
 fn gripper_hits(pose: &Pose, boxes: &[GripBox], margin: f64, cloud: &[Vector3]) -> bool {
     let inverse = pose.inverse();
+    let (centre, reach2) = (pose.translation.vector, boxes_reach(boxes, margin).powi(2));
     cloud.iter().any(|p| {
+        // Farther than any grown box reaches: no need to look closer.
+        if (p - centre).norm_squared() > reach2 {
+            return false;
+        }
         let q = inverse.transform_point(&(*p).into());
         boxes
             .iter()
@@ -239,6 +265,24 @@ fn sample_path(waypoints: &[ArmJoints], step: f64) -> Vec<ArmJoints> {
     out
 }
 
+/// The farthest a point [`inside_shape`] can lie from the shape's origin, with a hair to spare.
+fn shape_reach(p: &Primitive) -> f64 {
+    let m = LINK_MARGIN_M;
+    let r = match *p {
+        Primitive::Box(size) => size
+            .iter()
+            .map(|s| (s / 2.0 + m).powi(2))
+            .sum::<f64>()
+            .sqrt(),
+        Primitive::Cylinder { radius, length } => {
+            ((radius + m).powi(2) + (length / 2.0 + m).powi(2)).sqrt()
+        }
+        Primitive::Sphere(r) => r + m,
+    };
+    r + 1e-6
+}
+
+/// Whether `q`, in the shape's frame, lies inside the primitive grown by [`LINK_MARGIN_M`].
 fn inside_shape(p: &Primitive, q: &Vector3) -> bool {
     let m = LINK_MARGIN_M;
     match *p {

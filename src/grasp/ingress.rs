@@ -65,9 +65,10 @@ impl GraspPlanner for IngressPlanner {
         }
         let mut scored: Vec<(f64, Candidate)> = Vec::new();
         for centre in surface_centres(&cluster) {
+            let near = pad_neighbourhood(&cluster, &grip_point(&centre));
             for k in 0..YAWS {
                 let yaw = std::f64::consts::PI * k as f64 / YAWS as f64;
-                scored.extend(antipodal(&cluster, &centre, yaw));
+                scored.extend(antipodal(&cluster, &near, &centre, yaw));
             }
         }
         if scored.is_empty() {
@@ -166,15 +167,43 @@ fn surface_centres(cluster: &[Vector3]) -> Vec<Vector3> {
         .collect()
 }
 
+/// Where the grip site goes for a candidate centre.
+fn grip_point(centre: &Vector3) -> Vector3 {
+    let z = (centre.z - BELOW_TOP_M).max(TABLE.top_z + MIN_GRIP_HEIGHT_M);
+    Vector3::new(centre.x, centre.y, z)
+}
+
+/// The cluster's points that a closing region at `grip` can hold, whatever its yaw: within the
+/// pads' height band and a wide gripper's half opening (by the pads' half width) around it.
+fn pad_neighbourhood(cluster: &[Vector3], grip: &Vector3) -> Vec<Vector3> {
+    let reach = [Arm::Left, Arm::Right]
+        .map(|arm| opening_range(arm).max / 2.0)
+        .into_iter()
+        .fold(0.0, f64::max);
+    let radius2 = reach * reach + PAD_HALF_WIDTH_M * PAD_HALF_WIDTH_M + 1e-9;
+    cluster
+        .iter()
+        .filter(|p| {
+            let d = *p - grip;
+            d.z.abs() <= PAD_HALF_HEIGHT_M && d.x * d.x + d.y * d.y <= radius2
+        })
+        .copied()
+        .collect()
+}
+
 /// A top-down grasp at `centre` closing along `yaw`, scored by how well the cluster fills the
 /// closing region, if the closing line meets points on both sides of the centre and their span
-/// fits a gripper (the narrow left one first).
-fn antipodal(cluster: &[Vector3], centre: &Vector3, yaw: f64) -> Option<(f64, Candidate)> {
+/// fits a gripper (the narrow left one first). `near` is the centre's [`pad_neighbourhood`].
+fn antipodal(
+    cluster: &[Vector3],
+    near: &[Vector3],
+    centre: &Vector3,
+    yaw: f64,
+) -> Option<(f64, Candidate)> {
     let closing = Vector3::new(-yaw.sin(), yaw.cos(), 0.0);
     let across = Vector3::new(yaw.cos(), yaw.sin(), 0.0);
-    let z = (centre.z - BELOW_TOP_M).max(TABLE.top_z + MIN_GRIP_HEIGHT_M);
-    let grip = Vector3::new(centre.x, centre.y, z);
-    let along: Vec<f64> = cluster
+    let grip = grip_point(centre);
+    let along: Vec<f64> = near
         .iter()
         .filter(|p| {
             let d = *p - grip;
@@ -255,11 +284,24 @@ mod tests {
             .collect();
         let top = wall.iter().map(|p| p.z).fold(f64::MIN, f64::max);
         let centre = Vector3::new(0.60, 0.0, top);
+        let near = pad_neighbourhood(&wall, &grip_point(&centre));
+        assert!(
+            near.len() < wall.len(),
+            "the far end of the wall is out of the pads' reach"
+        );
         // Closing across the wall (along y): yaw 0.
-        let (score, c) = antipodal(&wall, &centre, 0.0).expect("a pinch across the wall");
+        let (score, c) = antipodal(&wall, &near, &centre, 0.0).expect("a pinch across the wall");
         assert_eq!(c.arm, Arm::Left);
         assert!(score > 0.5, "{score}");
         // Closing along the wall: its points run past both fingers, wider than any gripper.
-        assert!(antipodal(&wall, &centre, std::f64::consts::FRAC_PI_2).is_none());
+        assert!(antipodal(&wall, &near, &centre, std::f64::consts::FRAC_PI_2).is_none());
+        // The neighbourhood changes nothing: the whole cloud gives the same answers.
+        for k in 0..YAWS {
+            let yaw = std::f64::consts::PI * k as f64 / YAWS as f64;
+            assert_eq!(
+                antipodal(&wall, &near, &centre, yaw).map(|(s, c)| (s, c.grasp)),
+                antipodal(&wall, &wall, &centre, yaw).map(|(s, c)| (s, c.grasp))
+            );
+        }
     }
 }

@@ -25,9 +25,8 @@ pub fn export_mjcf(world: &World, dir: &Path) -> std::io::Result<PathBuf> {
             Some((_, local)) => local.clone(),
             None => {
                 let local = asset_name(source, copied.len());
-                std::fs::copy(source, assets.join(&local)).map_err(|e| {
-                    std::io::Error::new(e.kind(), format!("copying {source}: {e}"))
-                })?;
+                std::fs::copy(source, assets.join(&local))
+                    .map_err(|e| std::io::Error::new(e.kind(), format!("copying {source}: {e}")))?;
                 copied.push((source.to_string(), local.clone()));
                 local
             }

@@ -10,8 +10,8 @@
 
 mod camera;
 mod capture;
-mod gl;
 pub mod export;
+mod gl;
 pub mod mjcf;
 mod observe;
 mod profile;

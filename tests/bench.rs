@@ -85,7 +85,7 @@ fn two_learned_variants_in_one_run_each_keep_their_own_configuration() {
     let strip_timing = |v: Vec<langgrasp::bench::episode::EpisodeRecord>| -> Vec<_> {
         v.into_iter()
             .map(|mut e| {
-                (e.plan_ms, e.physics_ms, e.render_ms) = (0.0, 0.0, 0.0);
+                (e.plan_ms, e.perception_ms, e.physics_ms, e.render_ms) = (0.0, 0.0, 0.0, 0.0);
                 e
             })
             .collect()

@@ -82,6 +82,9 @@ pub struct EpisodeRecord {
     /// Perception and planning time, ms.
     #[serde(with = "super::store::exact_float")]
     pub plan_ms: f64,
+    /// Of it, the perceiving stages' (grounding and pose), ms.
+    #[serde(with = "super::store::exact_float")]
+    pub perception_ms: f64,
     /// Physics time, ms (0 when an identical plan's run was replayed).
     #[serde(with = "super::store::exact_float")]
     pub physics_ms: f64,
@@ -266,6 +269,7 @@ impl Happened<'_> {
                 .as_ref()
                 .map(|e| metrics::rotation_error_deg(symmetry, &e.pose, &truth.pose)),
             plan_ms,
+            perception_ms: outputs.perception_ms,
             physics_ms: match executed {
                 Ok((run, false)) => run.physics.as_secs_f64() * 1e3,
                 _ => 0.0,

@@ -134,15 +134,17 @@ pub fn episodes_csv(episodes: &[EpisodeRecord]) -> String {
     out
 }
 
-/// timings.csv: per episode, wall-clock milliseconds of perception + planning and of physics
-/// (0 when the episode replayed an identical plan's run), and the scene frame's render time.
+/// timings.csv: per episode, wall-clock milliseconds of perception + planning (`plan_ms`) and
+/// of the perception in it, of physics (0 when the episode replayed an identical plan's run),
+/// and the scene frame's render time.
 pub fn timings_csv(episodes: &[EpisodeRecord]) -> String {
-    let mut out = String::from("scene,instruction,method,plan_ms,physics_ms,render_ms\n");
+    let mut out =
+        String::from("scene,instruction,method,plan_ms,perception_ms,physics_ms,render_ms\n");
     for e in episodes {
         let _ = writeln!(
             out,
-            "{},{},{},{:.3},{:.3},{:.3}",
-            e.scene, e.instruction, e.method, e.plan_ms, e.physics_ms, e.render_ms
+            "{},{},{},{:.3},{:.3},{:.3},{:.3}",
+            e.scene, e.instruction, e.method, e.plan_ms, e.perception_ms, e.physics_ms, e.render_ms
         );
     }
     out
@@ -368,6 +370,7 @@ mod tests {
             position_error_cm: None,
             rotation_error_deg: None,
             plan_ms: 1.0,
+            perception_ms: 0.5,
             physics_ms: 2.0,
             render_ms: 3.0,
             simulated_s: 4.0,

@@ -557,6 +557,8 @@ pub fn run_record(
         "wall_s": wall_s,
         "mean_ms_per_episode": {
             "perception_and_planning": mean(&|e| e.plan_ms),
+            "perception": mean(&|e| e.perception_ms),
+            "planning": mean(&|e| e.plan_ms - e.perception_ms),
             "physics": mean(&|e| e.physics_ms),
         },
         "simulated_runs": simulated.len(),

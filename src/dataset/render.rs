@@ -197,9 +197,13 @@ pub fn render_image(
         RenderQuality::default(),
     )
     .map_err(|e| fail(e.to_string()))?;
-    let visible = visible_fractions(&mut sw).map_err(|e| fail(e.to_string()))?;
-    let Observed { percept, truth } = Camera::new(&sw.world, DepthSensor::d415(image_seed))
-        .and_then(|mut camera| camera.observe(&mut sw.world))
+    // One renderer for the visibility passes and the frame.
+    let mut camera =
+        Camera::new(&sw.world, DepthSensor::d415(image_seed)).map_err(|e| fail(e.to_string()))?;
+    let visible =
+        visible_fractions(&mut sw, camera.renderer_mut()).map_err(|e| fail(e.to_string()))?;
+    let Observed { percept, truth } = camera
+        .observe(&mut sw.world)
         .map_err(|e| fail(e.to_string()))?;
     let k = percept.intrinsics;
     let mut index_image = vec![0u16; truth.instance.len()];

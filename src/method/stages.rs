@@ -48,6 +48,9 @@ pub struct StageOutputs {
     pub estimate: Option<Estimate>,
     /// The grasp, or why there is none.
     pub plan: Result<GraspPlan, StageFailure>,
+    /// Wall time of the perceiving stages (grounding and pose), milliseconds; the rest of the
+    /// call is the planner's.
+    pub perception_ms: f64,
 }
 
 impl Stages {
@@ -88,12 +91,15 @@ impl Stages {
     /// Stage 1, stage 2 and the plan for one episode; `truth` reaches the oracle stages only.
     pub fn run(&mut self, obs: &Observation, truth: &Truth) -> StageOutputs {
         let three_d = !matches!(self.pose, PoseStage::None);
+        let started = std::time::Instant::now();
+        let elapsed_ms = || started.elapsed().as_secs_f64() * 1e3;
         let stopped =
             |grounding: Option<Grounding>, failure: Failure, detail: String| StageOutputs {
                 grounding,
                 three_d,
                 estimate: None,
                 plan: Err(StageFailure { failure, detail }),
+                perception_ms: elapsed_ms(),
             };
         let grounding = match self.grounding.ground(obs, truth) {
             Ok(g) => g,
@@ -108,6 +114,7 @@ impl Stages {
             Ok(e) => e,
             Err(e) => return stopped(Some(grounding), Failure::NoOutput, e.to_string()),
         };
+        let perception_ms = elapsed_ms();
         let plan = self
             .planner
             .plan(&PlanInput {
@@ -124,6 +131,7 @@ impl Stages {
             three_d,
             estimate,
             plan,
+            perception_ms,
         }
     }
 }

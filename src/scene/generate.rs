@@ -169,7 +169,8 @@ pub fn generate_scene(
             why = format!("{} fell over while settling", records[i].id);
             continue;
         }
-        let visible = visible_fractions(&mut sw)?;
+        let mut renderer = Renderer::new(&sw.world)?;
+        let visible = visible_fractions(&mut sw, &mut renderer)?;
         if let Some(i) = visible.iter().position(|&v| v < MIN_VISIBLE) {
             why = format!("{} is {:.0}% visible", records[i].id, visible[i] * 100.0);
             continue;
@@ -332,8 +333,10 @@ fn tilt(pose: &Pose) -> f64 {
 
 /// For each object, the fraction of its pixels visible in the full scene, against a render
 /// with the other objects moved out of view.
-pub fn visible_fractions(sw: &mut SceneWorld) -> Result<Vec<f64>, GenerateError> {
-    let mut renderer = Renderer::new(&sw.world)?;
+pub fn visible_fractions(
+    sw: &mut SceneWorld,
+    renderer: &mut Renderer,
+) -> Result<Vec<f64>, GenerateError> {
     let (full, _) = renderer.render_instances(&mut sw.world)?;
     let saved: Vec<(usize, f64)> = sw.world.qpos().iter().copied().enumerate().collect();
     let mut fractions = Vec::new();

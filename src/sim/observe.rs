@@ -58,6 +58,12 @@ impl Camera {
         })
     }
 
+    /// The camera's renderer, for other passes of the same world (each renderer costs two GL
+    /// contexts and MuJoCo's upload of the model: about 130 ms on llvmpipe).
+    pub fn renderer_mut(&mut self) -> &mut Renderer {
+        &mut self.renderer
+    }
+
     /// Renders the world's current state and measures its depth as the sensor would.
     pub fn observe(&mut self, world: &mut World) -> Result<Observed, RenderError> {
         let frame = self.renderer.render(world)?;

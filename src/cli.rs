@@ -698,14 +698,72 @@ fn profile(out: &std::path::Path) -> Result<()> {
         3,
         &out.join("mjcf"),
     )?;
+    eprintln!("profiling dataset rendering (20 train-split images, 1 and 2 threads)");
+    let library = objects::Library::load(&objects::Library::default_dir())?;
+    let mut images_per_s = Vec::new();
+    for jobs in [1, 2] {
+        let dir = out.join(format!("dataset-{jobs}"));
+        let _ = std::fs::remove_dir_all(&dir);
+        let spec = langgrasp::dataset::render::DatasetSpec {
+            split: Split::Train,
+            seed: 1,
+            images: 20,
+        };
+        let started = std::time::Instant::now();
+        langgrasp::dataset::render::render_dataset(
+            &library,
+            &objects::Library::default_dir(),
+            spec,
+            &dir,
+            jobs,
+            &|| {},
+        )?;
+        images_per_s.push((jobs, 20.0 / started.elapsed().as_secs_f64()));
+    }
     let report = serde_json::json!({
         "physics_steps_per_second": physics,
         "physics_steps_measured": steps,
         "render": renders,
         "frame": "640x480",
         "harness_against_bare_mujoco": harness,
+        "dataset_images_per_second": images_per_s.iter().map(|(j, r)| serde_json::json!({"jobs": j, "images_per_s": r})).collect::<Vec<_>>(),
     });
-    println!("{}", serde_json::to_string_pretty(&report)?);
+    let path = out.join("profile.json");
+    langgrasp::files::write_atomically(
+        &path,
+        (serde_json::to_string_pretty(&report)? + "\n").as_bytes(),
+    )?;
+    let default = &renders[0];
+    println!("| measure | value |\n|---|---|");
+    println!(
+        "| render, RGB + depth (default quality) | {:.1} ms |",
+        default.rgbd_ms
+    );
+    println!("| render, instance pass | {:.1} ms |", default.instances_ms);
+    println!("| physics at rest (default world) | {physics:.0} steps/s |");
+    println!(
+        "| bare mj_step loop, the exported scenes replaying {} episodes' controls | {:.0} steps/s ({:.1} µs/step) |",
+        harness.simulated_runs,
+        1e6 / harness.bare_us_per_step,
+        harness.bare_us_per_step
+    );
+    println!(
+        "| the harness, the same steps inside its episodes | {:.0} steps/s ({:.1} µs/step) |",
+        1e6 / harness.harness_us_per_step,
+        harness.harness_us_per_step
+    );
+    println!(
+        "| harness / bare (final states identical: {}) | {:.3} |",
+        harness.same_final_states, harness.ratio
+    );
+    println!(
+        "| wall per simulated run ({:.1} s simulated) | {:.0} ms |",
+        harness.simulated_s_per_run, harness.harness_ms_per_run
+    );
+    for (jobs, rate) in &images_per_s {
+        println!("| dataset rendering, {jobs} thread(s) | {rate:.2} images/s |");
+    }
+    println!("(all figures in {})", path.display());
     Ok(())
 }
 

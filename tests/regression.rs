@@ -205,6 +205,21 @@ fn bench_args<'a>(out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
     args
 }
 
+/// The small scenes with `oracle` alone: another run than [`bench_args`]'s.
+fn oracle_only<'a>(out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
+        "bench",
+        "--scenes",
+        small_scenes().to_str().unwrap(),
+        "--method",
+        "oracle",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(extra);
+    args
+}
+
 /// The small run, whole and uninterrupted, and its wall time.
 fn whole_run() -> &'static (PathBuf, Duration) {
     static RUN: OnceLock<(PathBuf, Duration)> = OnceLock::new();
@@ -303,17 +318,10 @@ fn bench_check_passes_against_its_own_reference_and_refuses_another_before_runni
     assert_eq!(passed.status.code(), Some(0), "{}", text(&passed));
     assert!(out.join("compare.md").is_file());
     let refused = temp("refused");
-    let other = langgrasp(&[
-        "bench",
-        "--scenes",
-        small_scenes().to_str().unwrap(),
-        "--method",
-        "oracle",
-        "--out",
-        refused.to_str().unwrap(),
-        "--check",
-        whole.to_str().unwrap(),
-    ]);
+    let other = langgrasp(&oracle_only(
+        &refused,
+        &["--check", whole.to_str().unwrap()],
+    ));
     assert_eq!(other.status.code(), Some(2), "{}", text(&other));
     assert!(
         text(&other).contains("methods oracle vs oracle,ours-mask"),
@@ -326,15 +334,7 @@ fn bench_check_passes_against_its_own_reference_and_refuses_another_before_runni
 #[test]
 fn a_folder_of_another_run_or_command_is_refused() {
     let (whole, _) = whole_run();
-    let other = langgrasp(&[
-        "bench",
-        "--scenes",
-        small_scenes().to_str().unwrap(),
-        "--method",
-        "oracle",
-        "--out",
-        whole.to_str().unwrap(),
-    ]);
+    let other = langgrasp(&oracle_only(whole, &[]));
     assert!(!other.status.success());
     assert!(
         text(&other).contains("holds another run (methods oracle vs oracle,ours-mask)"),

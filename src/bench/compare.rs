@@ -104,7 +104,7 @@ fn read_run(dir: &Path, role: &str) -> Result<Run, Unusable> {
     let git = match record["git"]["commit"].as_str() {
         Some(c) => format!(
             "{}{}",
-            &c[..c.len().min(12)],
+            super::provenance::short(c),
             if record["git"]["dirty"] == true {
                 ", uncommitted changes"
             } else {

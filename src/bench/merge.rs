@@ -47,8 +47,11 @@ pub fn merge_runs(dirs: &[PathBuf], out: &Path, command: &str) -> Result<BenchRe
             )));
         }
     }
+    // Before anything is written there: the folder must be new, empty or this run's.
+    store::check_folder(out, Some(&merged), merged.scene_seed).map_err(fail)?;
     let mut episodes: Vec<EpisodeRecord> = Vec::new();
     let mut scenes = Vec::new();
+    let mut sources = Vec::new();
     for (i, scene) in merged.identity.scenes.iter().enumerate() {
         let mut found: Option<(&PathBuf, Vec<EpisodeRecord>)> = None;
         for (dir, plan) in dirs.iter().zip(&plans) {
@@ -79,7 +82,7 @@ pub fn merge_runs(dirs: &[PathBuf], out: &Path, command: &str) -> Result<BenchRe
                 scene.name
             )));
         };
-        copy_images(dir, out, &scene.name)?;
+        sources.push((dir, scene.name.as_str()));
         scenes.push(SceneEpisodes {
             scene: scene.name.clone(),
             sha256: scene.sha256.clone(),
@@ -87,9 +90,12 @@ pub fn merge_runs(dirs: &[PathBuf], out: &Path, command: &str) -> Result<BenchRe
         });
         episodes.extend(e);
     }
-    store::check_folder(out, Some(&merged), merged.scene_seed).map_err(fail)?;
+    // Every scene found once: only now is anything written, the plan first.
     let write = |path: PathBuf, error| BenchError::Write { path, error };
     store::write_plan(out, &merged).map_err(|e| write(out.join(store::PLAN_FILE), e))?;
+    for (dir, scene) in sources {
+        copy_images(dir, out, scene)?;
+    }
     for scene in &scenes {
         store::write_scene(out, scene).map_err(|e| write(out.join(store::EPISODES_DIR), e))?;
     }

@@ -63,6 +63,12 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
         .collect()
 }
 
+/// The first twelve characters of a digest, for messages (the whole text if shorter: a
+/// hand-edited record must not make a message panic).
+pub fn short(digest: &str) -> &str {
+    digest.get(..12).unwrap_or(digest)
+}
+
 fn file_sha256(path: &Path) -> std::io::Result<String> {
     std::fs::read(path).map(|b| sha256_hex(&b))
 }
@@ -130,8 +136,8 @@ impl Versions {
             match (self.models.get(name), other.models.get(name)) {
                 (Some(a), Some(b)) if a != b => out.push(format!(
                     "{name} differs (sha256 {}… vs {}…)",
-                    &a[..12],
-                    &b[..12]
+                    short(a),
+                    short(b)
                 )),
                 (Some(_), None) => out.push(format!("{name} only in the first")),
                 (None, Some(_)) => out.push(format!("{name} only in the second")),
@@ -207,8 +213,8 @@ impl Identity {
                         a.name,
                         a.seed,
                         b.seed,
-                        &a.sha256[..12],
-                        &b.sha256[..12]
+                        short(&a.sha256),
+                        short(&b.sha256)
                     ));
                 }
             }
@@ -272,6 +278,33 @@ mod tests {
             sha256_hex(b"abc"),
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
         );
+    }
+
+    #[test]
+    fn a_hand_edited_short_digest_is_named_not_a_panic() {
+        let scene = |sha: &str| SceneRecord {
+            name: "scene_01".into(),
+            seed: 1,
+            sha256: sha.into(),
+            instructions: 3,
+        };
+        let a = Identity {
+            versions: Versions {
+                langgrasp: "0.1.0".into(),
+                mujoco: "3.17.0".into(),
+                onnxruntime: "1.31.1".into(),
+                models: [("models/pose.onnx".to_string(), "é".into())].into(),
+            },
+            methods: Vec::new(),
+            scenes: vec![scene("abc")],
+        };
+        let mut b = a.clone();
+        b.scenes[0] = scene(&"f".repeat(64));
+        b.versions
+            .models
+            .insert("models/pose.onnx".into(), "0".repeat(64));
+        assert!(a.input_differences(&b)[0].contains("sha256 abc… vs ffffffffffff…"));
+        assert!(a.versions.differences(&b.versions)[0].contains("sha256 é… vs 000000000000…"));
     }
 
     #[test]

@@ -176,18 +176,12 @@ pub fn generate_scene_set(
     Ok(dir.to_path_buf())
 }
 
-/// Checks everything a run needs before its first episode (see [`check_options`]); gives one
-/// set of built stages per worker.
+/// Checks the methods (some, each named once) and builds every method's stages, models loaded
+/// and checked: one set per worker.
 pub fn prepare_workers(
     opts: &BenchOptions,
     workers: usize,
 ) -> Result<Vec<Vec<Stages>>, BenchError> {
-    if opts.out.exists() && !opts.out.is_dir() {
-        return Err(BenchError::Folder(format!(
-            "--out {} is a file, not a folder: give a folder (it is created if missing)",
-            opts.out.display()
-        )));
-    }
     if opts.methods.is_empty() {
         return Err(BenchError::NoMethods);
     }

@@ -231,9 +231,9 @@ pub fn read_scene(
         return Err(bad(format!(
             "it holds {} (sha256 {}…), not {} (sha256 {}…)",
             scene.scene,
-            &scene.sha256[..scene.sha256.len().min(12)],
+            super::provenance::short(&scene.sha256),
             record.name,
-            &record.sha256[..12]
+            super::provenance::short(&record.sha256)
         )));
     }
     let expected = record.instructions * plan.identity.methods.len();

@@ -189,35 +189,25 @@ fn small_scenes() -> &'static Path {
     })
 }
 
-fn bench_args<'a>(out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
-    let mut args = vec![
-        "bench",
-        "--scenes",
-        small_scenes().to_str().unwrap(),
-        "--method",
-        "oracle",
-        "--method",
-        "ours-mask",
-        "--out",
-        out.to_str().unwrap(),
-    ];
+/// `bench` on the small scenes with `methods` into `out`, then `extra`.
+fn small_bench<'a>(methods: &[&'a str], out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["bench", "--scenes", small_scenes().to_str().unwrap()];
+    for m in methods {
+        args.extend(["--method", m]);
+    }
+    args.extend(["--out", out.to_str().unwrap()]);
     args.extend(extra);
     args
 }
 
+/// The small run's arguments: `oracle` and `ours-mask`.
+fn bench_args<'a>(out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
+    small_bench(&["oracle", "ours-mask"], out, extra)
+}
+
 /// The small scenes with `oracle` alone: another run than [`bench_args`]'s.
 fn oracle_only<'a>(out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
-    let mut args = vec![
-        "bench",
-        "--scenes",
-        small_scenes().to_str().unwrap(),
-        "--method",
-        "oracle",
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    args.extend(extra);
-    args
+    small_bench(&["oracle"], out, extra)
 }
 
 /// The small run, whole and uninterrupted, and its wall time.

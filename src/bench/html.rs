@@ -4,7 +4,7 @@
 
 use super::episode::EpisodeRecord;
 use super::images::image_name;
-use super::report::{TABLE_CATEGORIES, Tally};
+use super::report::{Tally, categories_and_all as cells, methods_of};
 use crate::metrics::wilson_interval_percent;
 use std::fmt::Write;
 use std::path::Path;
@@ -20,21 +20,6 @@ pub fn escape(s: &str) -> String {
             '"' => out.push_str("&quot;"),
             '\'' => out.push_str("&#39;"),
             c => out.push(c),
-        }
-    }
-    out
-}
-
-/// The categories of the tables (those of the scenes), then `all` (`None`).
-fn cells() -> impl Iterator<Item = Option<crate::objects::Category>> + Clone {
-    TABLE_CATEGORIES.into_iter().map(Some).chain([None])
-}
-
-fn methods_in(episodes: &[EpisodeRecord]) -> Vec<&str> {
-    let mut out: Vec<&str> = Vec::new();
-    for e in episodes {
-        if !out.contains(&e.method.as_str()) {
-            out.push(&e.method);
         }
     }
     out
@@ -60,7 +45,7 @@ fn summary_table(episodes: &[EpisodeRecord]) -> String {
     let mut out = String::from(
         "<table id=summary><thead><tr><th>method</th><th>category</th><th>episodes</th><th>L_Auc %</th><th>G_Suc %</th></tr></thead><tbody>\n",
     );
-    for m in methods_in(episodes) {
+    for m in &methods_of(episodes) {
         for c in cells() {
             let t = tally(episodes, m, c);
             let _ = writeln!(
@@ -85,7 +70,7 @@ const BAR_COLOURS: [&str; 4] = ["#4e79a7", "#59a14f", "#e15759", "#555555"];
 /// Two panels, L_Auc and G_Suc: per method a bar per category and `all`, with the 95% Wilson
 /// interval as a whisker.
 fn chart(episodes: &[EpisodeRecord]) -> String {
-    let methods = methods_in(episodes);
+    let methods = methods_of(episodes);
     let (label_w, panel_w, bar_h, gap) = (150.0, 320.0, 9.0, 10.0);
     let group_h = 4.0 * bar_h + gap;
     let top = 40.0;

@@ -151,7 +151,7 @@ pub fn timings_csv(episodes: &[EpisodeRecord]) -> String {
 }
 
 /// The methods in the order they first appear.
-fn methods_of(episodes: &[EpisodeRecord]) -> Vec<String> {
+pub(crate) fn methods_of(episodes: &[EpisodeRecord]) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
     for e in episodes {
         if !out.contains(&e.method) {
@@ -172,7 +172,7 @@ fn scenes_of(episodes: &[EpisodeRecord]) -> Vec<String> {
 const NONE: &str = "none";
 
 /// The table's categories, then `None` for all of them.
-fn categories_and_all() -> impl Iterator<Item = Option<Category>> {
+pub(crate) fn categories_and_all() -> impl Iterator<Item = Option<Category>> + Clone {
     TABLE_CATEGORIES.into_iter().map(Some).chain([None])
 }
 

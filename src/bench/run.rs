@@ -214,6 +214,8 @@ pub struct PlannedRun {
     pub plan: Plan,
     /// Every scene of the whole run, in run order.
     pub scenes: Vec<(String, SceneFile)>,
+    /// The object library the scenes were read with.
+    pub library: Library,
     /// Scenes of this run (its shard) already finished in the folder, by index.
     pub done: BTreeMap<usize, Vec<EpisodeRecord>>,
     /// Scenes of this run still to run, by index, in run order.
@@ -273,6 +275,7 @@ pub fn plan_run(opts: &BenchOptions) -> Result<PlannedRun, BenchError> {
     Ok(PlannedRun {
         plan,
         scenes,
+        library,
         done,
         to_run,
     })
@@ -295,7 +298,6 @@ pub fn run_planned(
     on_episode: &(dyn Fn() + Sync),
 ) -> Result<BenchResult, BenchError> {
     let started = Instant::now();
-    let library = Library::load(&opts.objects_dir)?;
     let workers = if planned.to_run.is_empty() {
         Vec::new()
     } else {
@@ -307,6 +309,7 @@ pub fn run_planned(
     let PlannedRun {
         plan,
         scenes,
+        library,
         mut done,
         to_run,
     } = planned;

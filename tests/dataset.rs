@@ -1,5 +1,6 @@
 //! `langgrasp dataset`: the images of each split hold only that split's instances, meta.json
-//! agrees with the images, the same seed renders the same bytes, and a rerun keeps what is done.
+//! agrees with the images, the same seed renders the same bytes (in fresh GL contexts or in a
+//! worker's reused ones), and a rerun keeps what is done.
 
 use langgrasp::dataset::render::{already_rendered, image_dir, load_image, render_image};
 use langgrasp::geometry::Pose;
@@ -109,5 +110,34 @@ fn the_same_seed_renders_the_same_bytes_and_reruns_keep_done_images() {
     assert!(already_rendered(&a, Split::Train, 5, 0));
     let _ = std::fs::remove_dir_all(&a);
     let _ = std::fs::remove_dir_all(&b);
+    let _ = std::fs::remove_dir_all(&lib_dir);
+}
+
+#[test]
+fn a_worker_reusing_its_gl_contexts_renders_what_fresh_contexts_render() {
+    use langgrasp::dataset::render::{DatasetSpec, render_dataset};
+    let (lib_dir, library) = small_library("dataset-lib-reuse");
+    let (shared, fresh) = (temp_dir("dataset-shared"), temp_dir("dataset-fresh"));
+    let spec = DatasetSpec {
+        split: Split::Train,
+        seed: 8,
+        images: 3,
+    };
+    // One worker draws all three images in the same two GL contexts.
+    assert_eq!(
+        render_dataset(&library, &lib_dir, spec, &shared, 1, &|| {}).unwrap(),
+        3
+    );
+    for index in 0..3 {
+        render_image(&library, &lib_dir, Split::Train, 8, index, &fresh).unwrap();
+        for file in ["rgb.png", "depth.png", "instances.png", "meta.json"] {
+            assert!(
+                bytes(&shared, index, file) == bytes(&fresh, index, file),
+                "image {index}: {file} differs"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&shared);
+    let _ = std::fs::remove_dir_all(&fresh);
     let _ = std::fs::remove_dir_all(&lib_dir);
 }

@@ -12,12 +12,13 @@ use crate::objects::{Category, Library, ObjectRecord, Split, upright_pose};
 use crate::scene::file::footprint_radius;
 use crate::scene::generate::{random_appearance, visible_fractions};
 use crate::scene::world::{assemble, numbered};
-use crate::sim::{Camera, CameraRig, DepthSensor, Observed, RenderQuality, TABLE};
+use crate::sim::{Camera, CameraRig, DepthSensor, Observed, RenderContexts, RenderQuality, TABLE};
 use rand::seq::IndexedRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Dataset format version.
 pub const DATASET_VERSION: u32 = 1;
@@ -146,7 +147,6 @@ pub fn render_dataset(
     jobs: usize,
     on_image: &(dyn Fn() + Sync),
 ) -> Result<usize, DatasetError> {
-    use rayon::prelude::*;
     let DatasetSpec {
         split,
         seed,
@@ -155,24 +155,46 @@ pub fn render_dataset(
     let todo: Vec<usize> = (0..images)
         .filter(|&i| !already_rendered(dir, split, seed, i))
         .collect();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.max(1))
-        .build()
-        .map_err(|e| DatasetError::Image {
-            index: 0,
-            why: format!("cannot start {jobs} threads: {e}"),
-        })?;
-    pool.install(|| {
-        todo.par_iter().try_for_each(|&i| {
-            render_image(library, lib_dir, split, seed, i, dir)?;
+    let next = AtomicUsize::new(0);
+    let failed = AtomicBool::new(false);
+    // Each worker keeps its GL contexts for all its images; which worker renders an image does
+    // not change it.
+    let worker = || -> Result<(), DatasetError> {
+        let mut contexts: Option<RenderContexts> = None;
+        while !failed.load(Ordering::Relaxed) {
+            let Some(&index) = todo.get(next.fetch_add(1, Ordering::Relaxed)) else {
+                break;
+            };
+            let made = render_image_in(library, lib_dir, split, seed, index, dir, &mut contexts);
+            if made.is_err() {
+                failed.store(true, Ordering::Relaxed);
+            }
+            made?;
             on_image();
-            Ok(())
-        })
-    })?;
+        }
+        Ok(())
+    };
+    let outcomes: Vec<Result<(), DatasetError>> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..jobs.clamp(1, todo.len().max(1)))
+            .map(|_| scope.spawn(worker))
+            .collect();
+        workers
+            .into_iter()
+            .map(|w| {
+                w.join().unwrap_or_else(|_| {
+                    Err(DatasetError::Image {
+                        index: 0,
+                        why: "a rendering worker panicked".into(),
+                    })
+                })
+            })
+            .collect()
+    });
+    outcomes.into_iter().collect::<Result<(), _>>()?;
     Ok(todo.len())
 }
 
-/// Renders image `index` into `dir`.
+/// Renders image `index` into `dir` (in fresh GL contexts).
 pub fn render_image(
     library: &Library,
     lib_dir: &Path,
@@ -180,6 +202,19 @@ pub fn render_image(
     seed: u64,
     index: usize,
     dir: &Path,
+) -> Result<ImageMeta, DatasetError> {
+    render_image_in(library, lib_dir, split, seed, index, dir, &mut None)
+}
+
+/// Renders image `index` into `dir`, in `contexts` (made on first use).
+fn render_image_in(
+    library: &Library,
+    lib_dir: &Path,
+    split: Split,
+    seed: u64,
+    index: usize,
+    dir: &Path,
+    contexts: &mut Option<RenderContexts>,
 ) -> Result<ImageMeta, DatasetError> {
     let fail = |why: String| DatasetError::Image { index, why };
     let image_seed = image_seed(seed, split, index);
@@ -198,8 +233,13 @@ pub fn render_image(
     )
     .map_err(|e| fail(e.to_string()))?;
     // One renderer for the visibility passes and the frame.
-    let mut camera =
-        Camera::new(&sw.world, DepthSensor::d415(image_seed)).map_err(|e| fail(e.to_string()))?;
+    let contexts = match contexts {
+        Some(c) => c,
+        None => contexts
+            .insert(RenderContexts::new(&sw.world.intrinsics()).map_err(|e| fail(e.to_string()))?),
+    };
+    let mut camera = Camera::in_contexts(&sw.world, DepthSensor::d415(image_seed), contexts)
+        .map_err(|e| fail(e.to_string()))?;
     let visible =
         visible_fractions(&mut sw, camera.renderer_mut()).map_err(|e| fail(e.to_string()))?;
     let Observed { percept, truth } = camera

@@ -63,27 +63,23 @@ impl GraspPlanner for IngressPlanner {
                 what: "a cluster of depth points above the table in the box",
             });
         }
-        let mut scored: Vec<(f64, Candidate)> = Vec::new();
+        let mut sites = Vec::new();
         for centre in surface_centres(&cluster) {
             let near = pad_neighbourhood(&cluster, &grip_point(&centre));
             for k in 0..YAWS {
                 let yaw = std::f64::consts::PI * k as f64 / YAWS as f64;
-                scored.extend(antipodal(&cluster, &near, &centre, yaw));
+                sites.push(closing_options(&near, &centre, yaw));
             }
         }
-        if scored.is_empty() {
+        let mut ranked = BestFirst::new(sites, &cluster)
+            .take(CANDIDATES_CHECKED)
+            .peekable();
+        if ranked.peek().is_none() {
             return Err(PlanError::NoFit(
                 "no closing line on the cluster fits either gripper".into(),
             ));
         }
-        // Best fill first; ties keep the grid's order, so the choice is deterministic.
-        scored.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let candidates: Vec<Candidate> = scored
-            .into_iter()
-            .take(CANDIDATES_CHECKED)
-            .map(|(_, c)| c)
-            .collect();
-        first_feasible(&self.solver, &candidates, &obstacle_cloud(obs, None))
+        first_feasible(&self.solver, ranked, &obstacle_cloud(obs, None))
     }
 }
 
@@ -191,15 +187,20 @@ fn pad_neighbourhood(cluster: &[Vector3], grip: &Vector3) -> Vec<Vector3> {
         .collect()
 }
 
-/// A top-down grasp at `centre` closing along `yaw`, scored by how well the cluster fills the
-/// closing region, if the closing line meets points on both sides of the centre and their span
-/// fits a gripper (the narrow left one first). `near` is the centre's [`pad_neighbourhood`].
-fn antipodal(
-    cluster: &[Vector3],
-    near: &[Vector3],
-    centre: &Vector3,
+/// A top-down closing of one gripper at a centre and yaw, scored by how well the cluster fills
+/// the closing region; a candidate once its approach is found clear.
+#[derive(Clone, Debug)]
+struct ClosingOption {
+    score: f64,
+    arm: Arm,
+    grip: Vector3,
     yaw: f64,
-) -> Option<(f64, Candidate)> {
+}
+
+/// The grippers (the narrow left one first) whose closing line at `centre` along `yaw` meets
+/// points on both sides of the centre within their span, each with its score. `near` is the
+/// centre's [`pad_neighbourhood`].
+fn closing_options(near: &[Vector3], centre: &Vector3, yaw: f64) -> Vec<ClosingOption> {
     let closing = Vector3::new(-yaw.sin(), yaw.cos(), 0.0);
     let across = Vector3::new(yaw.cos(), yaw.sin(), 0.0);
     let grip = grip_point(centre);
@@ -211,47 +212,204 @@ fn antipodal(
         })
         .map(|p| (p - grip).dot(&closing))
         .collect();
-    [Arm::Left, Arm::Right].into_iter().find_map(|arm| {
-        let range = opening_range(arm);
-        let reach = range.max / 2.0;
-        let between: Vec<f64> = along.iter().copied().filter(|s| s.abs() < reach).collect();
-        let (lo, hi) = between
-            .iter()
-            .fold((f64::MAX, f64::MIN), |(lo, hi), &s| (lo.min(s), hi.max(s)));
-        if between.is_empty() || lo >= 0.0 || hi <= 0.0 || !range.fits(hi - lo) {
-            return None;
-        }
-        // The fingers and pads must come down beside the object, not on it: straight down, or
-        // leaning across the closing line (a wall that curves under its rim needs it; which
-        // way is the collision check's to find, not a model's).
-        let grasp = TILTS.iter().find_map(|&tilt| {
-            let g = top_down(grip, yaw)
-                * nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), tilt);
-            approach_clear(&g, range.max, cluster).is_ok().then_some(g)
-        })?;
-        let bins = ((hi - lo) / FILL_BIN_M).ceil().max(1.0) as usize;
-        let mut filled = vec![false; bins];
-        for s in &between {
-            filled[(((s - lo) / FILL_BIN_M) as usize).min(bins - 1)] = true;
-        }
-        let fill = filled.iter().filter(|&&f| f).count() as f64 / bins as f64;
-        // Centred contacts close without pushing the object aside.
-        let centring = 1.0 - ((hi + lo) / 2.0).abs() / reach;
-        Some((
-            fill * centring,
-            Candidate {
-                feature: Feature::Centre,
+    [Arm::Left, Arm::Right]
+        .into_iter()
+        .filter_map(|arm| {
+            let range = opening_range(arm);
+            let reach = range.max / 2.0;
+            let between: Vec<f64> = along.iter().copied().filter(|s| s.abs() < reach).collect();
+            let (lo, hi) = between
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(lo, hi), &s| (lo.min(s), hi.max(s)));
+            if between.is_empty() || lo >= 0.0 || hi <= 0.0 || !range.fits(hi - lo) {
+                return None;
+            }
+            let bins = ((hi - lo) / FILL_BIN_M).ceil().max(1.0) as usize;
+            let mut filled = vec![false; bins];
+            for s in &between {
+                filled[(((s - lo) / FILL_BIN_M) as usize).min(bins - 1)] = true;
+            }
+            let fill = filled.iter().filter(|&&f| f).count() as f64 / bins as f64;
+            // Centred contacts close without pushing the object aside.
+            let centring = 1.0 - ((hi + lo) / 2.0).abs() / reach;
+            Some(ClosingOption {
+                score: fill * centring,
                 arm,
+                grip,
+                yaw,
+            })
+        })
+        .collect()
+}
+
+/// The option's grasp if the fingers and pads can come down beside the object, not on it:
+/// straight down, or leaning across the closing line (a wall that curves under its rim needs
+/// it; which way is the collision check's to find, not a model's).
+fn clear_approach(option: &ClosingOption, cluster: &[Vector3]) -> Option<Candidate> {
+    let opening = opening_range(option.arm).max;
+    TILTS.iter().find_map(|&tilt| {
+        let grasp = top_down(option.grip, option.yaw)
+            * nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), tilt);
+        approach_clear(&grasp, opening, cluster)
+            .is_ok()
+            .then_some(Candidate {
+                feature: Feature::Centre,
+                arm: option.arm,
                 grasp,
-                opening: range.max,
-            },
-        ))
+                opening,
+            })
     })
+}
+
+/// A site's candidate: its first option whose approach is clear, with that option's score.
+fn resolve(options: &[ClosingOption], cluster: &[Vector3]) -> Option<(f64, Candidate)> {
+    options
+        .iter()
+        .find_map(|o| clear_approach(o, cluster).map(|c| (o.score, c)))
+}
+
+/// A site in the ranking: its index (grid and yaw order, which breaks ties) and either a bound
+/// on its score (the best of its options, approaches unchecked) or its candidate.
+struct Ranked {
+    score: f64,
+    index: usize,
+    state: RankedState,
+}
+
+enum RankedState {
+    Unchecked(Vec<ClosingOption>),
+    Checked(Candidate),
+}
+
+impl PartialEq for Ranked {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == std::cmp::Ordering::Equal
+    }
+}
+
+impl Eq for Ranked {}
+
+impl PartialOrd for Ranked {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Ranked {
+    /// Higher score first; equal scores in site order.
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.score
+            .total_cmp(&other.score)
+            .then(other.index.cmp(&self.index))
+    }
+}
+
+/// The sites' candidates, best score first (ties in site order), checking an approach only
+/// when its site reaches the front: the same order as resolving every site and sorting, at the
+/// cost of the few candidates the motion checks look at. (A site's score once checked is one
+/// of its options' scores, so never above its bound.)
+struct BestFirst<'a> {
+    heap: std::collections::BinaryHeap<Ranked>,
+    cluster: &'a [Vector3],
+}
+
+impl<'a> BestFirst<'a> {
+    fn new(sites: Vec<Vec<ClosingOption>>, cluster: &'a [Vector3]) -> BestFirst<'a> {
+        let heap = sites
+            .into_iter()
+            .enumerate()
+            .filter(|(_, options)| !options.is_empty())
+            .map(|(index, options)| Ranked {
+                score: options
+                    .iter()
+                    .map(|o| o.score)
+                    .max_by(f64::total_cmp)
+                    .expect("not empty"),
+                index,
+                state: RankedState::Unchecked(options),
+            })
+            .collect();
+        BestFirst { heap, cluster }
+    }
+}
+
+impl Iterator for BestFirst<'_> {
+    type Item = Candidate;
+
+    fn next(&mut self) -> Option<Candidate> {
+        while let Some(top) = self.heap.pop() {
+            match top.state {
+                RankedState::Checked(candidate) => return Some(candidate),
+                RankedState::Unchecked(options) => {
+                    if let Some((score, candidate)) = resolve(&options, self.cluster) {
+                        self.heap.push(Ranked {
+                            score,
+                            index: top.index,
+                            state: RankedState::Checked(candidate),
+                        });
+                    }
+                }
+            }
+        }
+        None
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn antipodal(
+        cluster: &[Vector3],
+        near: &[Vector3],
+        centre: &Vector3,
+        yaw: f64,
+    ) -> Option<(f64, Candidate)> {
+        resolve(&closing_options(near, centre, yaw), cluster)
+    }
+
+    /// A cup-like cloud: a ring wall 3 mm thick of radius 3.5 cm and 8 cm high, with a
+    /// handle-like bar on one side, so that sites differ in score and some approaches are blocked.
+    fn cup() -> Vec<Vector3> {
+        let mut points = Vec::new();
+        for h in 0..40 {
+            let z = TABLE.top_z + 0.002 * h as f64;
+            for a in 0..90 {
+                let t = std::f64::consts::TAU * a as f64 / 90.0;
+                for r in [0.034, 0.037] {
+                    points.push(Vector3::new(0.7 + r * t.cos(), 0.1 + r * t.sin(), z));
+                }
+            }
+            if (10..30).contains(&h) {
+                for x in 0..10 {
+                    points.push(Vector3::new(0.74 + 0.002 * x as f64, 0.1, z));
+                }
+            }
+        }
+        points
+    }
+
+    #[test]
+    fn best_first_gives_the_order_of_checking_every_site_and_sorting() {
+        let cluster = cup();
+        let mut sites = Vec::new();
+        for centre in surface_centres(&cluster) {
+            let near = pad_neighbourhood(&cluster, &grip_point(&centre));
+            for k in 0..YAWS {
+                let yaw = std::f64::consts::PI * k as f64 / YAWS as f64;
+                sites.push(closing_options(&near, &centre, yaw));
+            }
+        }
+        let mut every: Vec<(f64, Candidate)> =
+            sites.iter().filter_map(|o| resolve(o, &cluster)).collect();
+        assert!(every.len() > 20, "{} candidates", every.len());
+        let unchecked = sites.iter().filter(|o| !o.is_empty()).count();
+        assert!(every.len() < unchecked, "some approaches are blocked");
+        every.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let expected: Vec<Candidate> = every.into_iter().map(|(_, c)| c).collect();
+        let lazy: Vec<Candidate> = BestFirst::new(sites, &cluster).collect();
+        assert_eq!(lazy, expected);
+    }
 
     #[test]
     fn the_largest_cluster_wins_and_apart_points_are_left_out() {

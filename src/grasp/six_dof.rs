@@ -82,7 +82,7 @@ impl GraspPlanner for SixDofPlanner {
             )));
         }
         let obstacles = obstacle_cloud(input.observation, Some(estimate));
-        first_feasible(&self.solver, &candidates, &obstacles)
+        first_feasible(&self.solver, candidates, &obstacles)
     }
 }
 
@@ -91,17 +91,19 @@ impl GraspPlanner for SixDofPlanner {
 /// reasons.
 pub fn first_feasible(
     solver: &dyn IkSolver,
-    candidates: &[Candidate],
+    candidates: impl IntoIterator<Item = Candidate>,
     obstacles: &Obstacles,
 ) -> Result<GraspPlan, PlanError> {
+    let mut tried = 0;
     let mut reasons = Vec::new();
     let mut unreachable = true;
     // The raised-home waypoint depends only on the arm: solved once per arm, when first needed.
     let mut over = [None, None];
     for c in candidates {
+        tried += 1;
         let slot = usize::from(c.arm == Arm::Right);
         let over_home = *over[slot].get_or_insert_with(|| raised_home(solver, c.arm));
-        match checked_plan(solver, c, obstacles, over_home) {
+        match checked_plan(solver, &c, obstacles, over_home) {
             Ok(plan) => return Ok(plan),
             Err(rejection) => {
                 unreachable &= matches!(rejection, Rejection::Unreachable(_));
@@ -116,7 +118,7 @@ pub fn first_feasible(
         }
     }
     Err(PlanError::NoCandidate {
-        tried: candidates.len(),
+        tried,
         unreachable,
         reasons: reasons.join("; "),
     })

@@ -24,7 +24,9 @@ pub use camera::{CameraRig, D415_CAMERA_NAME, D415_EYE, D415_TARGET};
 pub use capture::{CaptureFiles, write_capture};
 pub use observe::{Camera, FrameTruth, Observed, Percept};
 pub use profile::{ProfileError, RenderProfile, physics_steps_per_second, profile_rendering};
-pub use render::{Frame, NO_INSTANCE, PassTimings, RenderError, RenderTimings, Renderer};
+pub use render::{
+    Frame, NO_INSTANCE, PassTimings, RenderContexts, RenderError, RenderTimings, Renderer,
+};
 pub use sensor::{DepthSensor, axial_sigma, transparent_geoms};
 pub use world::{
     Appearance, FLOOR_Z, JointAddress, ModelElement, RenderQuality, SimError, Snapshot, TABLE,

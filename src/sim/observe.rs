@@ -2,7 +2,7 @@
 //! the exact depth into what a D415 reports, and the result comes apart into what the robot
 //! perceives ([`Percept`]) and what only the simulator knows ([`FrameTruth`]).
 
-use super::render::{Frame, RenderError, Renderer};
+use super::render::{Frame, RenderContexts, RenderError, Renderer};
 use super::sensor::{DepthSensor, transparent_geoms};
 use super::world::World;
 use crate::geometry::{CameraPose, Intrinsics};
@@ -58,8 +58,21 @@ impl Camera {
         })
     }
 
-    /// The camera's renderer, for other passes of the same world (each renderer costs two GL
-    /// contexts and MuJoCo's upload of the model: about 130 ms on llvmpipe).
+    /// The camera of `world` with `sensor`'s depth model, drawing in `contexts`.
+    pub fn in_contexts(
+        world: &World,
+        sensor: DepthSensor,
+        contexts: &RenderContexts,
+    ) -> Result<Camera, RenderError> {
+        Ok(Camera {
+            renderer: Renderer::in_contexts(world, contexts)?,
+            sensor,
+            transparent: transparent_geoms(world.model()),
+        })
+    }
+
+    /// The camera's renderer, for other passes of the same world (each renderer costs MuJoCo's
+    /// upload of the model, and two GL contexts unless made [`Camera::in_contexts`]).
     pub fn renderer_mut(&mut self) -> &mut Renderer {
         &mut self.renderer
     }

@@ -1,6 +1,6 @@
 //! Off-screen rendering on the CPU: an RGB + z-depth pass and an instance-id pass, each in its
-//! own GL context (MuJoCo's segmentation flags live in the scene, and an `mjrContext` must not
-//! be shared between two passes).
+//! own GL context (the id pass must render single-sampled, and an `mjrContext` must not be
+//! shared between two passes).
 
 use super::gl::GlContext;
 use super::world::World;
@@ -8,6 +8,7 @@ use crate::geometry::{CameraPose, Intrinsics};
 use crate::native::NativeError;
 use mujoco_rs::mujoco_c::{mjtObj, mjtRndFlag};
 use mujoco_rs::prelude::*;
+use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 /// Instance id of pixels that show the world body (floor) or nothing.
@@ -77,25 +78,45 @@ pub enum RenderError {
     ReadBack(String),
 }
 
-/// A MuJoCo scene + rendering context bound to its own GL context.
+/// The two GL contexts a [`Renderer`] draws in. A renderer for another world can be made in
+/// the same pair: the driver keeps what it compiled for the first (on llvmpipe, making fresh
+/// contexts and compiling their shaders is half of what one dataset image costs).
+pub struct RenderContexts {
+    color: Rc<GlContext>,
+    segment: Rc<GlContext>,
+    size: (u32, u32),
+}
+
+impl RenderContexts {
+    /// A pair for frames of `k`'s size.
+    pub fn new(k: &Intrinsics) -> Result<RenderContexts, RenderError> {
+        Ok(RenderContexts {
+            color: Rc::new(GlContext::new(k.width, k.height)?),
+            segment: Rc::new(GlContext::new(k.width, k.height)?),
+            size: (k.width, k.height),
+        })
+    }
+}
+
+/// A MuJoCo scene + rendering context bound to a GL context.
 struct Pass {
     // Field order matters: the MuJoCo context must be freed before the GL context goes.
     context: MjrContext,
     scene: MjvScene,
     option: MjvOption,
     camera: MjvCamera,
-    gl: GlContext,
+    gl: Rc<GlContext>,
 }
 
 impl Pass {
     fn new(
+        gl: &Rc<GlContext>,
         model: &MjModel,
         camera_id: usize,
-        k: &Intrinsics,
         flags: &[(mjtRndFlag, bool)],
     ) -> Result<Pass, RenderError> {
-        let gl = GlContext::new(k.width, k.height)?;
-        // SAFETY: `gl` was just made current on this thread.
+        gl.make_current()?;
+        // SAFETY: `gl` is current on this thread.
         let mut context = unsafe { MjrContext::new(model) };
         context.offscreen();
         let mut scene = MjvScene::new(model, model.ffi().ngeom as usize + 100);
@@ -109,7 +130,7 @@ impl Pass {
             scene,
             option: MjvOption::default(),
             camera: MjvCamera::new_fixed(camera_id),
-            gl,
+            gl: Rc::clone(gl),
         })
     }
 
@@ -148,15 +169,27 @@ pub struct Renderer {
 }
 
 impl Renderer {
-    /// Makes both passes for `world` (its model fixes the scene size and the quality settings).
+    /// Makes both passes for `world` in fresh GL contexts (its model fixes the scene size and
+    /// the quality settings).
     pub fn new(world: &World) -> Result<Renderer, RenderError> {
+        Renderer::in_contexts(world, &RenderContexts::new(&world.intrinsics())?)
+    }
+
+    /// Makes both passes for `world` in `contexts` (made for frames of the world's size).
+    pub fn in_contexts(world: &World, contexts: &RenderContexts) -> Result<Renderer, RenderError> {
         let k = world.intrinsics();
+        if contexts.size != (k.width, k.height) {
+            return Err(RenderError::Gl(NativeError::Egl(format!(
+                "GL contexts made for {}×{} frames cannot render {}×{}",
+                contexts.size.0, contexts.size.1, k.width, k.height
+            ))));
+        }
         let model = world.model();
         let shadows = world.quality().shadows;
         let color = Pass::new(
+            &contexts.color,
             model,
             world.camera_id(),
-            &k,
             &[
                 (mjtRndFlag::mjRND_SHADOW, shadows),
                 (mjtRndFlag::mjRND_SKYBOX, false),
@@ -165,9 +198,9 @@ impl Renderer {
         // Multisampling would blend id colours at edges: the id pass always renders single-sampled.
         let single_sampled = single_sampled(model);
         let segment = Pass::new(
+            &contexts.segment,
             single_sampled.as_ref().unwrap_or(model),
             world.camera_id(),
-            &k,
             &[
                 (mjtRndFlag::mjRND_SEGMENT, true),
                 (mjtRndFlag::mjRND_IDCOLOR, true),

@@ -606,6 +606,12 @@ impl World {
 /// noslip a step costs a quarter less and the oracles' G_Suc holds, but the weaker grasps of
 /// `ours-mask-noseg` and `box-centre-oracle` slip 5.6 points more often; without `multiccd` the
 /// oracle itself loses 2.6 points. Both stay.
+/// Bodies slower than this (MuJoCo's velocity norm, about m/s) for a while sleep until an awake
+/// body touches them: objects at rest cost nothing while the arm moves. MuJoCo's default (1e-3)
+/// changed 9 and 39 of about 1700 episodes' outcomes on two untuned scene seeds against no
+/// sleeping; its earlier default, this, 0 and 3 (README "Speed").
+pub const SLEEP_TOLERANCE: f64 = 1e-4;
+
 fn solver_options() -> Element {
     Element::new("option")
         .attr("timestep", TIMESTEP)
@@ -613,7 +619,12 @@ fn solver_options() -> Element {
         .attr("cone", "elliptic")
         .attr("impratio", 10)
         .attr("noslip_iterations", 3)
-        .child(Element::new("flag").attr("multiccd", "enable"))
+        .attr("sleep_tolerance", SLEEP_TOLERANCE)
+        .child(
+            Element::new("flag")
+                .attr("multiccd", "enable")
+                .attr("sleep", "enable"),
+        )
 }
 
 fn floor_geom() -> Element {

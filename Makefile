@@ -3,7 +3,7 @@ SHELL := /bin/bash
 CARGO ?= cargo
 OUT ?= results/render
 
-.PHONY: deps build bench regress reference browser test-slurm test test-train lint fmt clippy profile clean-deps train train-stage2 train-proposals train-head train-grounder eval-grounding
+.PHONY: deps build bench regress reference browser test-slurm soak fuzz test test-train lint fmt clippy profile clean-deps train train-stage2 train-proposals train-head train-grounder eval-grounding
 
 TRAIN_IMAGES ?= 800
 EVAL_IMAGES ?= 60
@@ -45,9 +45,22 @@ browser:
 test-slurm: build
 	bash scripts/test_slurm.sh
 
+# Back-to-back dataset and bench runs under glibc's heap checks, outputs compared (issue 17's
+# heap abort; SOAK_RUNS, SOAK_IMAGES, SOAK_SCENES size it; about 10 minutes here).
+soak: build
+	bash scripts/soak.sh
+
+# The property tests (scene and meta.json readers, instructions through grounding, the robot
+# commands' numbers) with many more cases than `make test` runs: minutes, for nightly use.
+FUZZ_CASES ?= 5000
+fuzz: deps
+	PROPTEST_CASES=$(FUZZ_CASES) $(CARGO) test --locked fuzz_
+
 # Unit and integration tests (real MuJoCo, real ONNX Runtime, real models, headless Chromium).
+# The property tests draw their cases from a fixed seed here, so CI runs the same cases every
+# time (plain `cargo test` and `make fuzz` draw new ones).
 test: deps browser
-	$(CARGO) test --locked
+	PROPTEST_RNG_SEED=2022 $(CARGO) test --locked
 
 # Rendering and physics speed (see README "Speed").
 profile: build

@@ -1351,3 +1351,35 @@ fn eval_pose(args: EvalPoseArgs) -> Result<()> {
         args.dump.as_deref(),
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The robot commands' numbers: any text gives the numbers or one message naming the
+        /// option, never a panic; what is accepted is finite and prints back to itself.
+        #[test]
+        fn fuzz_number_lists_parse_or_name_the_option(text in prop_oneof![
+            ".{0,40}",
+            "[-+0-9.,eEnaNIif ]{0,60}",
+            proptest::collection::vec(any::<f64>(), 0..9).prop_map(|v| {
+                v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",")
+            }),
+        ]) {
+            match parse_numbers::<7>("joints", &text) {
+                Ok(values) => {
+                    prop_assert!(values.iter().all(|v| v.is_finite()));
+                    let again = values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(",");
+                    prop_assert_eq!(parse_numbers::<7>("joints", &again).unwrap(), values);
+                }
+                Err(e) => prop_assert!(e.to_string().starts_with("--joints"), "{}", e),
+            }
+            let chain = ArmChain::baxter(Arm::Left);
+            if let Err(e) = parse_joints(&chain, "joints", &text) {
+                prop_assert!(e.to_string().starts_with("--joints"), "{}", e);
+            }
+        }
+    }
+}

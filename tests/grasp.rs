@@ -3,7 +3,7 @@
 
 use langgrasp::geometry::PixelRect;
 use langgrasp::grasp::six_dof::candidates;
-use langgrasp::grasp::{GraspPlanner, IngressPlanner, PlanInput, SixDofPlanner, execute};
+use langgrasp::grasp::{Failure, GraspPlanner, IngressPlanner, PlanInput, SixDofPlanner, execute};
 use langgrasp::objects::{Library, ObjectRecord, upright_pose};
 use langgrasp::perception::stages::{Estimate, Grounding, Observation};
 use langgrasp::scene::SceneWorld;
@@ -127,4 +127,41 @@ fn the_ingress_style_planner_lifts_a_mug_from_its_box() {
 #[test]
 fn the_ingress_style_planner_lifts_a_bottle_from_its_box() {
     lift_alone_from_its_box("bottle_bench_04", 0.62, -0.12, 0.0);
+}
+
+#[test]
+fn a_diverging_simulation_is_recorded_as_unstable_and_the_next_run_starts_clean() {
+    let (mut sw, observed, record, grounding) = alone_on_table("mug_bench_02", 0.60, 0.12, 1.0);
+    let obs = Observation::new(&observed.percept, "");
+    let estimate = Estimate {
+        category: record.category,
+        pose: sw.object_pose(0),
+        size: record.size,
+    };
+    let input = PlanInput {
+        observation: &obs,
+        grounding: &grounding,
+        estimate: Some(&estimate),
+    };
+    let plan = SixDofPlanner::default().plan(&input).unwrap();
+    let start = sw.world.snapshot();
+    // A velocity past MuJoCo's limit (1e10): it resets the state and warns, and the state it
+    // leaves is finite, so only its warning tells.
+    let dof = sw.world.joint_address("o1_free").unwrap().dof;
+    sw.world.reset_coordinates(&[], &[(dof + 2, 1e11)]);
+    let run = execute(&mut sw, 0, &plan);
+    assert_eq!(
+        run.failure,
+        Some(Failure::UnstableSimulation),
+        "{}",
+        run.detail
+    );
+    assert!(
+        run.detail.contains("MuJoCo warning") && run.detail.contains("qvel"),
+        "{}",
+        run.detail
+    );
+    sw.world.restore(&start);
+    let again = execute(&mut sw, 0, &plan);
+    assert_eq!(again.failure, None, "{:?} {}", again.failure, again.detail);
 }

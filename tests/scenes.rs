@@ -127,8 +127,10 @@ fn broken_scene_files_fail_with_the_file_and_field() {
         "{err}"
     );
     let err = broken("overlap.json", |v| {
-        let p = v["objects"][0]["pose"]["position"].clone();
-        v["objects"][1]["pose"]["position"] = p;
+        for axis in 0..2 {
+            v["objects"][1]["pose"]["position"][axis] =
+                v["objects"][0]["pose"]["position"][axis].clone();
+        }
     });
     assert!(
         err.contains("objects[1].pose") && err.contains("overlaps"),

@@ -303,3 +303,137 @@ pub(crate) fn chosen_object(
         .max_by_key(|&(i, n)| (*n, usize::MAX - i))?;
     (n > 0).then_some(best)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::method::{Stages, named_methods};
+    use crate::objects::Library;
+    use proptest::prelude::*;
+
+    /// Scene 1's look and some methods' built stages.
+    type Prepared = (SceneRun<'static>, Vec<(String, Stages)>);
+
+    /// The object library and committed scene 1.
+    fn scene_01() -> (Library, crate::scene::SceneFile) {
+        let library = Library::load(&Library::default_dir()).unwrap();
+        let scenes =
+            super::super::run::load_scenes(&crate::scene::default_dir(), &library).unwrap();
+        let scene = scenes[0].1.clone();
+        (library, scene)
+    }
+
+    proptest! {
+        // 64 cases in `make test` (each grounds and plans twice); `make fuzz` sets PROPTEST_CASES.
+        #![proptest_config(ProptestConfig {
+            cases: std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(64),
+            ..ProptestConfig::default()
+        })]
+        /// Any text as the instruction: the grounders that read it (INGRESS-style and learned)
+        /// choose a proposal inside the image or record why not; none panics.
+        #[test]
+        fn fuzz_instructions_reach_grounding_without_panic(text in prop_oneof![
+            ".{0,80}",
+            "[a-z ]{0,300}",
+            proptest::collection::vec(
+                proptest::sample::select(vec![
+                    "the", "red", "mug", "left", "of", "bowl", "bottle", "behind", "me", "hand",
+                    "🍺", "ÄÖ", "\u{0}", "  ", "MUG", "cupp", "to", "between", "two",
+                ]),
+                0..40,
+            ).prop_map(|w| w.join(" ")),
+        ]) {
+            thread_local! {
+                // The scene's look and the two methods' stages, made once per test thread.
+                static READY: std::cell::RefCell<Option<Prepared>> =
+                    const { std::cell::RefCell::new(None) };
+            }
+            READY.with(|ready| {
+                let mut ready = ready.borrow_mut();
+                let (run, methods) = ready.get_or_insert_with(|| {
+                    let (library, scene) = scene_01();
+                    let library: &'static Library = Box::leak(Box::new(library));
+                    let scene: &'static crate::scene::SceneFile = Box::leak(Box::new(scene));
+                    let (run, _) = super::super::run::prepare_scene(
+                        library,
+                        &Library::default_dir(),
+                        "scene_01",
+                        scene,
+                    )
+                    .unwrap();
+                    let models = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+                    let methods = named_methods()
+                        .into_iter()
+                        .filter(|m| m.name == "ingress" || m.name == "ours-mask")
+                        .map(|m| (m.name.clone(), Stages::build(&m.composition, &models).unwrap()))
+                        .collect();
+                    (run, methods)
+                });
+                let k = run.observed.percept.intrinsics;
+                for (name, stages) in methods.iter_mut() {
+                    let obs = Observation::new(&run.observed.percept, &text);
+                    let out = stages.run(&obs, &run.truth(0));
+                    match (&out.grounding, &out.plan) {
+                        (Some(g), _) => prop_assert!(
+                            g.bbox.x1 <= k.width && g.bbox.y1 <= k.height,
+                            "{name}: a box outside the image"
+                        ),
+                        (None, Err(f)) => prop_assert!(
+                            matches!(f.failure, Failure::NoMatch | Failure::NoOutput),
+                            "{name}: {:?}", f
+                        ),
+                        (None, Ok(_)) => prop_assert!(false, "{name}: a plan without grounding"),
+                    }
+                }
+                Ok(())
+            })?;
+        }
+    }
+
+    /// A user's own sensor model or recorded frames may hand the stages depth that the
+    /// harness's D415 model never gives: NaN and negative values must come back as a recorded
+    /// failure or an estimate made of the valid pixels, never a panic or a non-finite number.
+    #[test]
+    fn nan_and_negative_depth_give_recorded_failures_or_finite_estimates() {
+        let library = Library::load(&Library::default_dir()).unwrap();
+        let scenes =
+            super::super::run::load_scenes(&crate::scene::default_dir(), &library).unwrap();
+        let (name, scene) = &scenes[0];
+        let (mut run, _) =
+            super::super::run::prepare_scene(&library, &Library::default_dir(), name, scene)
+                .unwrap();
+        for (i, z) in run.observed.percept.depth_m.iter_mut().enumerate() {
+            if i % 7 == 0 {
+                *z = f32::NAN;
+            } else if i % 11 == 0 {
+                *z = -1.0;
+            }
+        }
+        let models = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+        let instruction = &scene.instructions[0];
+        for method in named_methods() {
+            let mut stages = Stages::build(&method.composition, &models).unwrap();
+            let outcome = run_episode(&mut run, &mut stages, &method.name, instruction);
+            let r = &outcome.record;
+            assert!(
+                r.failure.is_some() || r.grasped,
+                "{}: no failure recorded",
+                method.name
+            );
+            if let Some(e) = &outcome.estimate {
+                let t = e.pose.translation.vector;
+                assert!(
+                    t.iter().all(|v| v.is_finite()) && e.size.iter().all(|v| v.is_finite()),
+                    "{}: a non-finite estimate",
+                    method.name
+                );
+            }
+            for v in [r.position_error_cm, r.rotation_error_deg]
+                .into_iter()
+                .flatten()
+            {
+                assert!(v.is_finite(), "{}: a non-finite error", method.name);
+            }
+        }
+    }
+}

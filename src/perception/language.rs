@@ -212,6 +212,10 @@ impl TextEncoder {
                 reason: format!("output shape {shape:?}, expected [1, {t}, {TOKEN_FEATURE_DIM}]"),
             });
         }
+        super::onnx::check_finite(data).map_err(|why| LanguageError::Model {
+            path: self.model_path.clone(),
+            reason: format!("the output {why}"),
+        })?;
         let mut tokens = encoding.get_tokens()[..t].to_vec();
         if whole > t {
             tokens[t - 1] = encoding.get_tokens()[whole - 1].clone();

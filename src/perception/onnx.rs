@@ -138,9 +138,7 @@ pub fn run_f32(
             let (_, data) = results[i]
                 .try_extract_tensor::<f32>()
                 .map_err(|e| e.to_string())?;
-            if data.iter().any(|v| !v.is_finite()) {
-                return Err(format!("output {i} holds NaN or infinite values"));
-            }
+            check_finite(data).map_err(|why| format!("output {i} {why}"))?;
             Ok(data.to_vec())
         })
         .collect()
@@ -160,10 +158,20 @@ pub fn run_one_f32(
     let (_, data) = outputs[0]
         .try_extract_tensor::<f32>()
         .map_err(|e| e.to_string())?;
-    if data.iter().any(|v| !v.is_finite()) {
-        return Err("the output holds NaN or infinite values".into());
-    }
+    check_finite(data).map_err(|why| format!("the output {why}"))?;
     Ok(data.to_vec())
+}
+
+/// A network's output is only used when every value is finite: a NaN would otherwise travel
+/// on into poses, masks and plans as silently wrong numbers.
+pub fn check_finite(data: &[f32]) -> Result<(), String> {
+    match data.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(format!(
+            "holds NaN or infinite values (first at {i}: {})",
+            data[i]
+        )),
+    }
 }
 
 fn check_contract(session: &Session, path: &Path, contract: &Contract) -> Result<(), ModelError> {

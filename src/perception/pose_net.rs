@@ -7,7 +7,7 @@ use super::crops::{
     CropKind, POSE_POINTS, SEG_POINTS, centroid, crop_points, normalise, pose_from_output,
     spread_indices,
 };
-use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session};
+use super::onnx::{Contract, Dtype, ModelError, TensorSpec, check_finite, load_session};
 use super::stages::{Estimate, Grounding, Observation, PoseEstimator, StageError};
 use crate::geometry::{Point3, Pose};
 use crate::objects::Category;
@@ -148,6 +148,7 @@ impl PointNetwork {
         let (_, data) = outputs[0]
             .try_extract_tensor::<f32>()
             .map_err(|e| fail(e.to_string()))?;
+        check_finite(data).map_err(|why| fail(format!("the output {why}")))?;
         Ok(data.to_vec())
     }
 }

@@ -4,8 +4,10 @@
 
 use super::parts::Parts;
 use crate::geometry::{Pose, PoseRecord};
+use crate::metrics::pose::{Box3, corners};
 use crate::objects::{Library, ObjectRecord};
 use crate::sim::Appearance;
+use crate::sim::TABLE;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -14,6 +16,9 @@ pub const SCENE_VERSION: u32 = 2;
 /// Two objects' footprints (circles) may not overlap by more than this, metres (settled
 /// objects can touch).
 pub const OVERLAP_TOLERANCE_M: f64 = 0.002;
+/// A settled object's lowest box corner is within this of the table top, metres (settled scenes
+/// put it within 0.3 mm; more is an object floating above the table or sunk into it).
+pub const RESTING_TOLERANCE_M: f64 = 0.01;
 
 /// One benchmark scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -141,6 +146,21 @@ pub enum SceneError {
     },
 }
 
+/// A message quoting a file's text stays one line: control characters (a newline in a key or
+/// an id) are written as escapes.
+fn one_line(message: &str) -> String {
+    message
+        .chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
 /// The seed a scene file records, whatever its version (what regenerating it needs).
 pub fn recorded_seed(path: &Path) -> Result<u64, SceneError> {
     #[derive(Deserialize)]
@@ -155,7 +175,7 @@ pub fn recorded_seed(path: &Path) -> Result<u64, SceneError> {
         .map(|s| s.seed)
         .map_err(|e| SceneError::Parse {
             path: path.to_path_buf(),
-            reason: e.to_string(),
+            reason: one_line(&e.to_string()),
         })
 }
 
@@ -168,14 +188,14 @@ impl SceneFile {
         })?;
         let scene: SceneFile = serde_json::from_str(&text).map_err(|e| SceneError::Parse {
             path: path.to_path_buf(),
-            reason: e.to_string(),
+            reason: one_line(&e.to_string()),
         })?;
         scene
             .validate(library)
             .map_err(|(field, reason)| SceneError::Invalid {
                 path: path.to_path_buf(),
-                field,
-                reason,
+                field: one_line(&field),
+                reason: one_line(&reason),
             })?;
         Ok(scene)
     }
@@ -216,7 +236,9 @@ impl SceneFile {
                         ),
                     )
                 })?;
-            check_pose(&o.pose).map_err(|r| (format!("objects[{i}].pose"), r))?;
+            check_pose(&o.pose)
+                .and_then(|()| check_on_table(&o.id, &Pose::from(&o.pose), record))
+                .map_err(|r| (format!("objects[{i}].pose"), r))?;
             records.push(record);
         }
         check_overlaps(&self.objects, &records)?;
@@ -275,6 +297,47 @@ fn check_pose(p: &PoseRecord) -> Result<(), String> {
     if (norm - 1.0).abs() > 1e-6 {
         return Err(format!(
             "quaternion_wxyz has norm {norm}: it must be a unit quaternion"
+        ));
+    }
+    Ok(())
+}
+
+/// A settled object stands on the table top: its centre over the top and its lowest box corner
+/// at the top's height.
+fn check_on_table(id: &str, pose: &Pose, record: &ObjectRecord) -> Result<(), String> {
+    let c = pose.translation.vector;
+    let [cx, cy] = TABLE.centre_xy;
+    let [hx, hy] = TABLE.half_xy;
+    if (c.x - cx).abs() > hx || (c.y - cy).abs() > hy {
+        return Err(format!(
+            "`{id}` at ({:.2}, {:.2}) is off the table top (x {:.2} to {:.2}, y {:.2} to {:.2} m): \
+             place it on the table",
+            c.x,
+            c.y,
+            cx - hx,
+            cx + hx,
+            cy - hy,
+            cy + hy
+        ));
+    }
+    let lowest = corners(&Box3 {
+        pose: *pose,
+        size: record.size,
+    })
+    .iter()
+    .map(|p| p.z)
+    .fold(f64::INFINITY, f64::min);
+    let above = lowest - TABLE.top_z;
+    if above.abs() > RESTING_TOLERANCE_M {
+        let (how, way) = if above > 0.0 {
+            ("above", "lower it onto")
+        } else {
+            ("into", "raise it onto")
+        };
+        return Err(format!(
+            "`{id}`'s lowest point is {:.1} cm {how} the table top: a scene holds settled poses \
+             ({way} the table, or write the scene with `langgrasp scenes generate`)",
+            above.abs() * 100.0
         ));
     }
     Ok(())

@@ -16,7 +16,8 @@ use std::num::NonZeroU32;
 
 /// An off-screen GL context with a pbuffer surface of the frame's size.
 pub struct GlContext {
-    context: PossiblyCurrentContext,
+    // Taken when dropped (see `Drop`); `Some` for the context's whole life.
+    context: Option<PossiblyCurrentContext>,
     surface: Surface<PbufferSurface>,
     gl_finish: GlFinish,
 }
@@ -57,8 +58,23 @@ impl GlContext {
     /// Makes this context current on the calling thread.
     pub fn make_current(&self) -> Result<(), NativeError> {
         self.context
+            .as_ref()
+            .expect("a live context")
             .make_current(&self.surface)
             .map_err(|e| NativeError::Egl(format!("make current failed: {e}")))
+    }
+}
+
+impl Drop for GlContext {
+    /// Releases the context from this thread before destroying it. EGL destroys a context that
+    /// is current only when its thread releases it, which for a worker is its exit, in a
+    /// thread-local destructor of Mesa's, where it could run while the process's exit handlers
+    /// tear the same driver down. Released first, it goes here and now.
+    fn drop(&mut self) {
+        if let Some(context) = self.context.take() {
+            // Not current any more, or never made so: either way dropping it destroys it.
+            let _ = context.make_not_current();
+        }
     }
 }
 
@@ -93,7 +109,7 @@ fn open_on(device: &Device, w: NonZeroU32, h: NonZeroU32) -> glutin::error::Resu
     // SAFETY: a non-null address of glFinish, which takes no arguments and returns nothing.
     let gl_finish = unsafe { std::mem::transmute::<*const std::ffi::c_void, GlFinish>(ptr) };
     Ok(GlContext {
-        context,
+        context: Some(context),
         surface,
         gl_finish,
     })

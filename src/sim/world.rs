@@ -276,6 +276,7 @@ impl WorldBuilder {
 
     /// Compiles the model and makes its state, settled to the first step's kinematics.
     pub fn build(&self) -> Result<World, SimError> {
+        quiet_mujoco_warnings();
         let xml = self.to_mjcf();
         let model = MjModel::from_xml_string(&xml).map_err(|e| SimError::Compile(e.to_string()))?;
         let model = Arc::new(model);
@@ -583,6 +584,22 @@ impl World {
     }
 
     fn check_stable(&self) -> Result<(), SimError> {
+        let unstable = |why: String| SimError::Unstable {
+            time: self.time(),
+            why,
+        };
+        // MuJoCo resets the state itself when it diverges, so a finite state alone proves
+        // nothing: its warning counters (fresh with every restore) say whether it happened.
+        let warnings = &self.data.ffi().warning;
+        for (warning, what, info) in DIVERGENCE_WARNINGS {
+            let stat = &warnings[warning as usize];
+            if stat.number > 0 {
+                return Err(unstable(format!(
+                    "MuJoCo warning: {what} ({info} {}, {} time(s))",
+                    stat.lastinfo, stat.number
+                )));
+            }
+        }
         if self
             .data
             .qpos()
@@ -592,13 +609,51 @@ impl World {
         {
             Ok(())
         } else {
-            Err(SimError::Unstable {
-                time: self.time(),
-                why: "non-finite state".into(),
-            })
+            Err(unstable("non-finite state".into()))
         }
     }
 }
+
+/// MuJoCo's default warning handler prints to stdout and appends to MUJOCO_LOG.TXT in the
+/// working directory; the harness reads the warnings from `mjData.warning` instead and records
+/// them with the episode ([`SimError::Unstable`]), so the handler does nothing.
+fn quiet_mujoco_warnings() {
+    unsafe extern "C" fn ignore(_message: *const std::os::raw::c_char) {}
+    static INSTALL: std::sync::Once = std::sync::Once::new();
+    INSTALL.call_once(|| {
+        // SAFETY: written once, before any world of this process steps, and only here.
+        unsafe { mujoco_rs::mujoco_c::mju_user_warning = Some(ignore) };
+    });
+}
+
+/// MuJoCo's warnings that mean the simulation can no longer be trusted: what each says, and
+/// what its `lastinfo` is.
+const DIVERGENCE_WARNINGS: [(mujoco_rs::mujoco_c::mjtWarning, &str, &str); 5] = {
+    use mujoco_rs::mujoco_c::mjtWarning::*;
+    [
+        (
+            mjWARN_BADQPOS,
+            "NaN, Inf or huge value in qpos, state reset",
+            "dof",
+        ),
+        (
+            mjWARN_BADQVEL,
+            "NaN, Inf or huge value in qvel, state reset",
+            "dof",
+        ),
+        (
+            mjWARN_BADQACC,
+            "NaN, Inf or huge value in qacc, state reset",
+            "dof",
+        ),
+        (mjWARN_CONTACTFULL, "the contact buffer is full", "contacts"),
+        (
+            mjWARN_CNSTRFULL,
+            "the constraint buffer is full",
+            "constraints",
+        ),
+    ]
+};
 
 /// Global solver settings (DESIGN.md "Grasping in MuJoCo"): elliptic friction cones with a
 /// raised impratio so that friction-held objects do not creep, noslip iterations, and

@@ -46,7 +46,7 @@ test-slurm: build
 	bash scripts/test_slurm.sh
 
 # Back-to-back dataset and bench runs under glibc's heap checks, outputs compared (issue 17's
-# heap abort; SOAK_RUNS, SOAK_IMAGES, SOAK_SCENES size it; about 10 minutes here).
+# heap abort; SOAK_RUNS, SOAK_IMAGES, SOAK_SCENES size it; about 12 minutes here).
 soak: build
 	bash scripts/soak.sh
 

@@ -209,31 +209,29 @@ fn an_out_folder_that_cannot_be_made() {
     assert_one_line_naming(&stderr, &["/proc/langgrasp-results"]);
 }
 
-#[test]
-fn an_empty_instruction_is_a_recorded_no_match() {
-    let scenes = scenes_with("empty-instruction", |v| one_instruction(v, ""));
+/// Scene 1 with the one instruction `text`: both grounders that read it record `no_match`
+/// with `why` in the detail.
+fn recorded_no_match(name: &str, text: &str, why: &str) {
+    let scenes = scenes_with(name, |v| one_instruction(v, text));
     for row in bench_records(&scenes, &["--method", "ours-mask", "--method", "ingress"]) {
         assert_eq!(row["failure"], "no_match", "{row:?}");
-        assert!(row["detail"].contains("has no words"), "{row:?}");
+        assert!(row["detail"].contains(why), "{row:?}");
     }
+}
+
+#[test]
+fn an_empty_instruction_is_a_recorded_no_match() {
+    recorded_no_match("empty-instruction", "", "has no words");
 }
 
 #[test]
 fn an_emoji_only_instruction_is_a_recorded_no_match() {
-    let scenes = scenes_with("emoji", |v| one_instruction(v, "🍺🍺 🥤"));
-    for row in bench_records(&scenes, &["--method", "ours-mask", "--method", "ingress"]) {
-        assert_eq!(row["failure"], "no_match", "{row:?}");
-        assert!(row["detail"].contains("has no words"), "{row:?}");
-    }
+    recorded_no_match("emoji", "🍺🍺 🥤", "has no words");
 }
 
 #[test]
 fn an_instruction_naming_a_category_the_library_lacks_is_a_recorded_no_match() {
-    let scenes = scenes_with("banana", |v| one_instruction(v, "Hand me the banana"));
-    for row in bench_records(&scenes, &["--method", "ours-mask", "--method", "ingress"]) {
-        assert_eq!(row["failure"], "no_match", "{row:?}");
-        assert!(row["detail"].contains("banana"), "{row:?}");
-    }
+    recorded_no_match("banana", "Hand me the banana", "banana");
 }
 
 #[test]

@@ -53,10 +53,13 @@ fn alone_on_table(
     (sw, observed, record, grounding)
 }
 
-/// Places library object `id` alone on the table at (x, y, yaw), plans with the true pose and
-/// runs the plan; returns the feature grasped.
-fn lift_alone(id: &str, x: f64, y: f64, yaw: f64) -> &'static str {
-    let (mut sw, observed, record, grounding) = alone_on_table(id, x, y, yaw);
+/// The 6-DoF planner's plan for the object alone on the table, given its true pose and size.
+fn plan_with_true_pose(
+    sw: &SceneWorld,
+    observed: &Observed,
+    record: &ObjectRecord,
+    grounding: &Grounding,
+) -> (Estimate, langgrasp::grasp::GraspPlan) {
     let obs = Observation::new(&observed.percept, "");
     let estimate = Estimate {
         category: record.category,
@@ -65,10 +68,18 @@ fn lift_alone(id: &str, x: f64, y: f64, yaw: f64) -> &'static str {
     };
     let input = PlanInput {
         observation: &obs,
-        grounding: &grounding,
+        grounding,
         estimate: Some(&estimate),
     };
     let plan = SixDofPlanner::default().plan(&input).unwrap();
+    (estimate, plan)
+}
+
+/// Places library object `id` alone on the table at (x, y, yaw), plans with the true pose and
+/// runs the plan; returns the feature grasped.
+fn lift_alone(id: &str, x: f64, y: f64, yaw: f64) -> &'static str {
+    let (mut sw, observed, record, grounding) = alone_on_table(id, x, y, yaw);
+    let (estimate, plan) = plan_with_true_pose(&sw, &observed, &record, &grounding);
     assert!(
         candidates(&estimate).iter().any(|c| c.grasp == plan.grasp),
         "the plan is a candidate"
@@ -132,18 +143,7 @@ fn the_ingress_style_planner_lifts_a_bottle_from_its_box() {
 #[test]
 fn a_diverging_simulation_is_recorded_as_unstable_and_the_next_run_starts_clean() {
     let (mut sw, observed, record, grounding) = alone_on_table("mug_bench_02", 0.60, 0.12, 1.0);
-    let obs = Observation::new(&observed.percept, "");
-    let estimate = Estimate {
-        category: record.category,
-        pose: sw.object_pose(0),
-        size: record.size,
-    };
-    let input = PlanInput {
-        observation: &obs,
-        grounding: &grounding,
-        estimate: Some(&estimate),
-    };
-    let plan = SixDofPlanner::default().plan(&input).unwrap();
+    let (_, plan) = plan_with_true_pose(&sw, &observed, &record, &grounding);
     let start = sw.world.snapshot();
     // A velocity past MuJoCo's limit (1e10): it resets the state and warns, and the state it
     // leaves is finite, so only its warning tells.

@@ -63,15 +63,7 @@ impl GraspPlanner for IngressPlanner {
                 what: "a cluster of depth points above the table in the box",
             });
         }
-        let mut sites = Vec::new();
-        for centre in surface_centres(&cluster) {
-            let near = pad_neighbourhood(&cluster, &grip_point(&centre));
-            for k in 0..YAWS {
-                let yaw = std::f64::consts::PI * k as f64 / YAWS as f64;
-                sites.push(closing_options(&near, &centre, yaw));
-            }
-        }
-        let mut ranked = BestFirst::new(sites, &cluster)
+        let mut ranked = BestFirst::new(closing_sites(&cluster), &cluster)
             .take(CANDIDATES_CHECKED)
             .peekable();
         if ranked.peek().is_none() {
@@ -185,6 +177,19 @@ fn pad_neighbourhood(cluster: &[Vector3], grip: &Vector3) -> Vec<Vector3> {
         })
         .copied()
         .collect()
+}
+
+/// Every candidate centre × yaw of the cluster, in grid and yaw order, with its closing options.
+fn closing_sites(cluster: &[Vector3]) -> Vec<Vec<ClosingOption>> {
+    let mut sites = Vec::new();
+    for centre in surface_centres(cluster) {
+        let near = pad_neighbourhood(cluster, &grip_point(&centre));
+        for k in 0..YAWS {
+            let yaw = std::f64::consts::PI * k as f64 / YAWS as f64;
+            sites.push(closing_options(&near, &centre, yaw));
+        }
+    }
+    sites
 }
 
 /// A top-down closing of one gripper at a centre and yaw, scored by how well the cluster fills
@@ -392,14 +397,7 @@ mod tests {
     #[test]
     fn best_first_gives_the_order_of_checking_every_site_and_sorting() {
         let cluster = cup();
-        let mut sites = Vec::new();
-        for centre in surface_centres(&cluster) {
-            let near = pad_neighbourhood(&cluster, &grip_point(&centre));
-            for k in 0..YAWS {
-                let yaw = std::f64::consts::PI * k as f64 / YAWS as f64;
-                sites.push(closing_options(&near, &centre, yaw));
-            }
-        }
+        let sites = closing_sites(&cluster);
         let mut every: Vec<(f64, Candidate)> =
             sites.iter().filter_map(|o| resolve(o, &cluster)).collect();
         assert!(every.len() > 20, "{} candidates", every.len());

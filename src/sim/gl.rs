@@ -14,6 +14,17 @@ use glutin::prelude::{GlDisplay, NotCurrentGlContext, PossiblyCurrentGlContext};
 use glutin::surface::{PbufferSurface, SurfaceAttributesBuilder};
 use std::num::NonZeroU32;
 
+/// The process's one GL lock: every call that makes, uses or frees a GL or MuJoCo render context
+/// holds it, so two threads never drive the driver at once. With two dataset workers, one
+/// making MuJoCo's render context (its fonts) while the other rendered crashed llvmpipe in 3 of
+/// 5 runs under `MALLOC_PERTURB_` (a use of freed memory, which without the perturbation can
+/// pass unnoticed or corrupt the heap: the rare "corrupted size vs. prev_size" abort).
+pub fn gl_lock() -> std::sync::MutexGuard<'static, ()> {
+    static GL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    // A panic while holding it leaves no GL state half-made that the next holder relies on.
+    GL.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
 /// An off-screen GL context with a pbuffer surface of the frame's size.
 pub struct GlContext {
     // Taken when dropped (see `Drop`); `Some` for the context's whole life.
@@ -37,6 +48,7 @@ impl GlContext {
                 )));
             }
         };
+        let _gl = gl_lock();
         let devices = Device::query_devices()
             .map_err(|e| NativeError::Egl(format!("no EGL devices: {e}")))?;
         let mut last = String::from("no EGL device found");
@@ -55,7 +67,7 @@ impl GlContext {
         unsafe { (self.gl_finish)() }
     }
 
-    /// Makes this context current on the calling thread.
+    /// Makes this context current on the calling thread (the caller holds [`gl_lock`]).
     pub fn make_current(&self) -> Result<(), NativeError> {
         self.context
             .as_ref()
@@ -71,6 +83,7 @@ impl Drop for GlContext {
     /// thread-local destructor of Mesa's, where it could run while the process's exit handlers
     /// tear the same driver down. Released first, it goes here and now.
     fn drop(&mut self) {
+        let _gl = gl_lock();
         if let Some(context) = self.context.take() {
             // Not current any more, or never made so: either way dropping it destroys it.
             let _ = context.make_not_current();

@@ -2,12 +2,13 @@
 //! own GL context (the id pass must render single-sampled, and an `mjrContext` must not be
 //! shared between two passes).
 
-use super::gl::GlContext;
+use super::gl::{GlContext, gl_lock};
 use super::world::World;
 use crate::geometry::{CameraPose, Intrinsics};
 use crate::native::NativeError;
 use mujoco_rs::mujoco_c::{mjtObj, mjtRndFlag};
 use mujoco_rs::prelude::*;
+use std::mem::ManuallyDrop;
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
@@ -100,8 +101,8 @@ impl RenderContexts {
 
 /// A MuJoCo scene + rendering context bound to a GL context.
 struct Pass {
-    // Field order matters: the MuJoCo context must be freed before the GL context goes.
-    context: MjrContext,
+    // Freed in `Drop`, with its GL context current, before the GL context can go.
+    context: ManuallyDrop<MjrContext>,
     scene: MjvScene,
     option: MjvOption,
     camera: MjvCamera,
@@ -115,6 +116,7 @@ impl Pass {
         camera_id: usize,
         flags: &[(mjtRndFlag, bool)],
     ) -> Result<Pass, RenderError> {
+        let _gl = gl_lock();
         gl.make_current()?;
         // SAFETY: `gl` is current on this thread.
         let mut context = unsafe { MjrContext::new(model) };
@@ -126,7 +128,7 @@ impl Pass {
             scene_flags[flag as usize] = on as u8;
         }
         Ok(Pass {
-            context,
+            context: ManuallyDrop::new(context),
             scene,
             option: MjvOption::default(),
             camera: MjvCamera::new_fixed(camera_id),
@@ -134,6 +136,7 @@ impl Pass {
         })
     }
 
+    /// Draws the world's current state (the caller holds [`gl_lock`] until it has read back).
     fn draw(&mut self, world: &mut World, k: &Intrinsics) -> Result<MjrRectangle, RenderError> {
         self.gl.make_current()?;
         self.scene.update(
@@ -151,8 +154,11 @@ impl Pass {
 
 impl Drop for Pass {
     fn drop(&mut self) {
+        let _gl = gl_lock();
         // mjr_freeContext needs this pass's GL context current.
         let _ = self.gl.make_current();
+        // SAFETY: dropped once, here; the field is not used again.
+        unsafe { ManuallyDrop::drop(&mut self.context) };
     }
 }
 
@@ -241,6 +247,7 @@ impl Renderer {
     /// The RGB image and metric z-depth (no sensor noise).
     pub fn render_rgbd(&mut self, world: &mut World) -> Result<(Vec<u8>, Vec<f32>), RenderError> {
         let k = self.intrinsics;
+        let gl = gl_lock();
         let start = Instant::now();
         let viewport = self.color.draw(world, &k)?;
         let drawn = Instant::now();
@@ -249,6 +256,7 @@ impl Renderer {
             .read_pixels(Some(&mut self.rgb), Some(&mut self.depth_raw), &viewport)
             .map_err(|e| RenderError::ReadBack(e.to_string()))?;
         let read = Instant::now();
+        drop(gl);
         let width = k.width as usize;
         let rgb = flip_rows(&self.rgb, 3 * width);
         let (near, far) = (self.near_far.0 as f32, self.near_far.1 as f32);
@@ -270,6 +278,7 @@ impl Renderer {
         world: &mut World,
     ) -> Result<(Vec<u16>, Vec<i32>), RenderError> {
         let k = self.intrinsics;
+        let gl = gl_lock();
         let start = Instant::now();
         let viewport = self.segment.draw(world, &k)?;
         let drawn = Instant::now();
@@ -278,6 +287,7 @@ impl Renderer {
             .read_pixels(Some(&mut self.ids_rgb), None, &viewport)
             .map_err(|e| RenderError::ReadBack(e.to_string()))?;
         let read = Instant::now();
+        drop(gl);
         let segid_to_geom = segment_table(&self.segment.scene);
         let bodies = world.model().geom_bodyid();
         let width = k.width as usize;

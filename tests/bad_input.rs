@@ -38,9 +38,8 @@ fn scenes_of_text(name: &str, text: &str) -> PathBuf {
     dir
 }
 
-/// `bench ARGS --scenes SCENES --out OUT` fails with one line naming `needles`, exit 1, and no
-/// results folder.
-fn bench_refuses(scenes: &Path, args: &[&str], needles: &[&str]) {
+/// Runs `bench ARGS --scenes SCENES --out OUT` (OUT beside SCENES): the exit code, stderr and OUT.
+fn bench(scenes: &Path, args: &[&str]) -> (i32, String, PathBuf) {
     let out = scenes.with_file_name("out");
     let mut all = vec![
         "bench",
@@ -51,6 +50,20 @@ fn bench_refuses(scenes: &Path, args: &[&str], needles: &[&str]) {
     ];
     all.extend_from_slice(args);
     let (code, stderr) = langgrasp(&all);
+    (code, stderr, out)
+}
+
+/// `langgrasp ARGS` fails with exit 1 and one line naming `needles`.
+fn refused(args: &[&str], needles: &[&str]) {
+    let (code, stderr) = langgrasp(args);
+    assert_eq!(code, 1, "{stderr}");
+    assert_one_line_naming(&stderr, needles);
+}
+
+/// `bench ARGS --scenes SCENES --out OUT` fails with one line naming `needles`, exit 1, and no
+/// results folder.
+fn bench_refuses(scenes: &Path, args: &[&str], needles: &[&str]) {
+    let (code, stderr, out) = bench(scenes, args);
     assert_eq!(code, 1, "{stderr}");
     assert_one_line_naming(&stderr, needles);
     assert!(!out.exists(), "a results folder was written");
@@ -58,16 +71,7 @@ fn bench_refuses(scenes: &Path, args: &[&str], needles: &[&str]) {
 
 /// Runs `bench ARGS` on `scenes` to the end and returns its episodes.csv rows as maps.
 fn bench_records(scenes: &Path, args: &[&str]) -> Vec<std::collections::HashMap<String, String>> {
-    let out = scenes.with_file_name("out");
-    let mut all = vec![
-        "bench",
-        "--scenes",
-        scenes.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    all.extend_from_slice(args);
-    let (code, stderr) = langgrasp(&all);
+    let (code, stderr, out) = bench(scenes, args);
     assert_eq!(code, 0, "{stderr}");
     let table = langgrasp::bench::report::parse_csv(
         &std::fs::read_to_string(out.join("episodes.csv")).unwrap(),
@@ -196,17 +200,18 @@ fn an_unknown_method() {
 #[test]
 fn an_out_folder_that_cannot_be_made() {
     let scenes = scenes_with("unwritable", |_| {});
-    let (code, stderr) = langgrasp(&[
-        "bench",
-        "--scenes",
-        scenes.to_str().unwrap(),
-        "--method",
-        "oracle",
-        "--out",
-        "/proc/langgrasp-results",
-    ]);
-    assert_eq!(code, 1, "{stderr}");
-    assert_one_line_naming(&stderr, &["/proc/langgrasp-results"]);
+    refused(
+        &[
+            "bench",
+            "--scenes",
+            scenes.to_str().unwrap(),
+            "--method",
+            "oracle",
+            "--out",
+            "/proc/langgrasp-results",
+        ],
+        &["/proc/langgrasp-results"],
+    );
 }
 
 /// Scene 1 with the one instruction `text`: both grounders that read it record `no_match`
@@ -427,53 +432,57 @@ fn walk(dir: &Path) -> Vec<PathBuf> {
 
 #[test]
 fn robot_fk_with_six_joints() {
-    let (code, stderr) = langgrasp(&["robot", "fk", "--arm", "left", "--joints", "0,0,0,0,0,0"]);
-    assert_eq!(code, 1, "{stderr}");
-    assert_one_line_naming(&stderr, &["--joints takes 7"]);
+    refused(
+        &["robot", "fk", "--arm", "left", "--joints", "0,0,0,0,0,0"],
+        &["--joints takes 7"],
+    );
 }
 
 #[test]
 fn robot_fk_with_a_nan_joint() {
-    let (code, stderr) = langgrasp(&[
-        "robot",
-        "fk",
-        "--arm",
-        "left",
-        "--joints",
-        "0,0,NaN,0,0,0,0",
-    ]);
-    assert_eq!(code, 1, "{stderr}");
-    assert_one_line_naming(&stderr, &["--joints", "NaN"]);
+    refused(
+        &[
+            "robot",
+            "fk",
+            "--arm",
+            "left",
+            "--joints",
+            "0,0,NaN,0,0,0,0",
+        ],
+        &["--joints", "NaN"],
+    );
 }
 
 #[test]
 fn robot_ik_with_a_zero_quaternion() {
-    let (code, stderr) = langgrasp(&[
-        "robot",
-        "ik",
-        "--arm",
-        "right",
-        "--position",
-        "0.6,-0.2,-0.1",
-        "--quaternion",
-        "0,0,0,0",
-    ]);
-    assert_eq!(code, 1, "{stderr}");
-    assert_one_line_naming(&stderr, &["unit quaternion"]);
+    refused(
+        &[
+            "robot",
+            "ik",
+            "--arm",
+            "right",
+            "--position",
+            "0.6,-0.2,-0.1",
+            "--quaternion",
+            "0,0,0,0",
+        ],
+        &["unit quaternion"],
+    );
 }
 
 #[test]
 fn robot_ik_for_a_pose_out_of_reach() {
-    let (code, stderr) = langgrasp(&[
-        "robot",
-        "ik",
-        "--arm",
-        "right",
-        "--position",
-        "2.5,-0.2,-0.1",
-        "--quaternion",
-        "0,1,0,0",
-    ]);
-    assert_eq!(code, 1, "{stderr}");
-    assert_one_line_naming(&stderr, &["beyond the arm's reach"]);
+    refused(
+        &[
+            "robot",
+            "ik",
+            "--arm",
+            "right",
+            "--position",
+            "2.5,-0.2,-0.1",
+            "--quaternion",
+            "0,1,0,0",
+        ],
+        &["beyond the arm's reach"],
+    );
 }

@@ -395,12 +395,9 @@ mod tests {
     /// failure or an estimate made of the valid pixels, never a panic or a non-finite number.
     #[test]
     fn nan_and_negative_depth_give_recorded_failures_or_finite_estimates() {
-        let library = Library::load(&Library::default_dir()).unwrap();
-        let scenes =
-            super::super::run::load_scenes(&crate::scene::default_dir(), &library).unwrap();
-        let (name, scene) = &scenes[0];
+        let (library, scene) = scene_01();
         let (mut run, _) =
-            super::super::run::prepare_scene(&library, &Library::default_dir(), name, scene)
+            super::super::run::prepare_scene(&library, &Library::default_dir(), "scene_01", &scene)
                 .unwrap();
         for (i, z) in run.observed.percept.depth_m.iter_mut().enumerate() {
             if i % 7 == 0 {

@@ -86,13 +86,15 @@ train: build
 	$(MAKE) eval-grounding
 
 # Grounding accuracy on the committed scenes (and their paraphrases) and on a fresh ten-scene
-# seed nobody tuned for, for each grounder with true and with learned proposals.
+# seed nobody tuned for (and its own paraphrases, scenes/paraphrases_seed3.json), for each
+# grounder with true and with learned proposals.
 GROUNDING_SEED ?= 3
+GROUNDING_PARAPHRASES = $(wildcard scenes/paraphrases_seed$(GROUNDING_SEED).json)
 eval-grounding: build
 	./target/release/langgrasp scenes generate --seed $(GROUNDING_SEED) --count 10 --out out/fresh-scenes
 	for g in learned ingress; do for p in truth learned; do \
 	  ./target/release/langgrasp eval-grounding --grounder $$g --proposals $$p --out models/eval_grounding_$${g}_$${p}.json > /dev/null && \
-	  ./target/release/langgrasp eval-grounding --scenes out/fresh-scenes --grounder $$g --proposals $$p --out models/eval_grounding_$${g}_$${p}_seed$(GROUNDING_SEED).json > /dev/null || exit 1; \
+	  ./target/release/langgrasp eval-grounding --scenes out/fresh-scenes --grounder $$g --proposals $$p $(if $(GROUNDING_PARAPHRASES),--paraphrases $(GROUNDING_PARAPHRASES),) --out models/eval_grounding_$${g}_$${p}_seed$(GROUNDING_SEED).json > /dev/null || exit 1; \
 	done; done
 
 # Stage 2 and the proposal network train on one core each, side by side; the proposal head and

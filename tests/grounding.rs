@@ -76,10 +76,10 @@ fn the_ingress_matcher_holds_its_floor_and_is_weakest_on_relations() {
 }
 
 /// Floors: what the committed models measured on the fixed set (78 instructions: learned
-/// grounder 92.3 with true and 93.6 with learned proposals, INGRESS-style 68.0 with true ones),
+/// grounder 92.3 with true and 92.3 with learned proposals, INGRESS-style 68.0 with true ones),
 /// less about 5 points.
 const FLOOR_LEARNED_TRUTH: f64 = 87.0;
-const FLOOR_LEARNED_LEARNED: f64 = 88.0;
+const FLOOR_LEARNED_LEARNED: f64 = 87.0;
 const FLOOR_INGRESS_TRUTH: f64 = 62.0;
 
 #[test]
@@ -140,8 +140,29 @@ fn the_paraphrases_fit_the_committed_scenes_and_are_not_the_generators_words() {
     let scenes = load_scenes(&dir, &library).unwrap();
     let paraphrases = read_paraphrases(&dir.join("paraphrases.json"), &scenes).unwrap();
     assert!(paraphrases.len() >= 80);
-    for p in &paraphrases {
-        for (_, s) in &scenes {
+    assert_not_generators_words(&paraphrases, &scenes);
+}
+
+/// The second, held-out set is written for the ten scenes of seed 3 (make eval-grounding).
+#[test]
+fn the_seed_3_paraphrases_fit_the_seed_3_scenes_and_are_not_the_generators_words() {
+    let library = Library::load(&Library::default_dir()).unwrap();
+    let dir = std::env::temp_dir().join(format!("langgrasp-seed3-{}", std::process::id()));
+    let made = generate_scene_set(&library, &Library::default_dir(), 3, 10, &dir, &|| {}).unwrap();
+    let scenes = load_scenes(&made, &library).unwrap();
+    let file = langgrasp::scene::default_dir().join("paraphrases_seed3.json");
+    let paraphrases = read_paraphrases(&file, &scenes).unwrap();
+    assert!(paraphrases.len() >= 60);
+    assert_not_generators_words(&paraphrases, &scenes);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+fn assert_not_generators_words(
+    paraphrases: &[langgrasp::bench::grounding::Paraphrase],
+    scenes: &[(String, langgrasp::scene::SceneFile)],
+) {
+    for p in paraphrases {
+        for (_, s) in scenes {
             assert!(
                 s.instructions
                     .iter()
@@ -151,4 +172,23 @@ fn the_paraphrases_fit_the_committed_scenes_and_are_not_the_generators_words() {
             );
         }
     }
+}
+
+#[test]
+fn the_generators_words_are_read_as_written_and_single_typos_of_nouns_corrected() {
+    use langgrasp::perception::grounding::sentences::Sentences;
+    let sentences = Sentences::load_default().unwrap();
+    let library = Library::load(&Library::default_dir()).unwrap();
+    let scenes = load_scenes(&langgrasp::scene::default_dir(), &library).unwrap();
+    for (_, s) in &scenes {
+        for i in &s.instructions {
+            assert_eq!(sentences.as_read(&i.text), (i.text.clone(), None));
+        }
+    }
+    let (text, note) = sentences.as_read("Could you bring me the botle and the mgu?");
+    assert_eq!(text, "Could you bring me the bottle and the mug?");
+    assert_eq!(
+        note.as_deref(),
+        Some("read \"botle\" as \"bottle\", \"mgu\" as \"mug\"")
+    );
 }

@@ -390,6 +390,43 @@ mod tests {
         }
     }
 
+    /// The grounder's 3D measurements of the true proposals agree with the scene: every opaque
+    /// object's height within 1.5 cm and its footprint within 5 cm of where the resolver puts
+    /// it (the visible surface's median lies nearer the camera than the centre).
+    #[test]
+    fn the_grounders_measurements_agree_with_the_scene() {
+        use crate::perception::grounding::matt_inputs::measure;
+        use crate::perception::proposals::truth_proposals;
+        let (library, scene) = scene_01();
+        let (run, _) =
+            super::super::run::prepare_scene(&library, &Library::default_dir(), "scene_01", &scene)
+                .unwrap();
+        let view = crate::scene::SceneView::of_scene(&scene, &library);
+        let obs = Observation::new(&run.observed.percept, "");
+        let proposals = truth_proposals(&obs, &run.observed.truth.instance, &run.labels);
+        assert_eq!(proposals.len(), scene.objects.len());
+        for (p, o) in proposals.iter().zip(&view.objects) {
+            let m = measure(
+                &obs,
+                p,
+                crate::perception::grounding::metric_extent(&obs, p),
+            );
+            if o.colour == "transparent" {
+                continue;
+            }
+            assert!(
+                (m.height - o.height).abs() < 0.015,
+                "{}: {m:?} against {o:?}",
+                o.id
+            );
+            assert!(
+                (m.forward - o.forward).hypot(m.sideways - o.sideways) < 0.05,
+                "{}: {m:?} against {o:?}",
+                o.id
+            );
+        }
+    }
+
     /// A user's own sensor model or recorded frames may hand the stages depth that the
     /// harness's D415 model never gives: NaN and negative values must come back as a recorded
     /// failure or an estimate made of the valid pixels, never a panic or a non-finite number.

@@ -163,6 +163,12 @@ impl TextEncoder {
         })
     }
 
+    /// Whether `word` (lower-cased) is one whole token of the model's vocabulary: a word it
+    /// knows, so not a typo to correct.
+    pub fn knows_word(&self, word: &str) -> bool {
+        self.tokenizer.token_to_id(&word.to_lowercase()).is_some()
+    }
+
     /// Tokenises `text` and returns per-token features.
     pub fn encode(&mut self, text: &str) -> Result<TokenFeatures, LanguageError> {
         let encoding = self

@@ -28,7 +28,8 @@ pub fn nouns(category: Category) -> &'static [&'static str] {
     }
 }
 
-fn colour_words(colour: &str) -> Vec<&str> {
+/// Ways to say a colour name.
+pub fn colour_words(colour: &str) -> Vec<&str> {
     match colour {
         "transparent" => vec!["transparent", "clear", "glass"],
         "gray" => vec!["gray", "grey"],

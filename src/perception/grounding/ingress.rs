@@ -14,7 +14,7 @@
 //! a no-match ([`super::sentences::Sentences::no_match`]).
 
 use super::captions::{Seen, caption, relational_captions};
-use super::sentences::Sentences;
+use super::sentences::{Sentences, joined};
 use crate::perception::language::LanguageError;
 use crate::perception::proposals::Proposal;
 use crate::perception::stages::{Choice, Grounder, Observation, StageError};
@@ -45,16 +45,17 @@ impl IngressGrounder {
 
 impl Grounder for IngressGrounder {
     fn choose(&mut self, obs: &Observation, proposals: &[Proposal]) -> Result<Choice, StageError> {
-        let note = self.sentences.cut_note(obs.instruction)?;
+        let (text, spelled) = self.sentences.as_read(obs.instruction);
+        let note = joined(spelled, self.sentences.cut_note(&text)?);
         let in_view: Vec<_> = proposals.iter().map(|p| p.category).collect();
-        if let Some(why) = self.sentences.no_match(obs.instruction, &in_view)? {
+        if let Some(why) = self.sentences.no_match(&text, &in_view)? {
             return Ok(Choice {
                 scores: vec![0.0; proposals.len()],
                 chosen: Err(why),
                 note,
             });
         }
-        let expression = self.sentences.vector(obs.instruction)?.to_vec();
+        let expression = self.sentences.vector(&text)?.to_vec();
         let seen = Seen::all(obs, proposals);
         let captions: Vec<String> = seen.iter().map(caption).collect();
         let mut scores = Vec::with_capacity(captions.len());

@@ -3,25 +3,31 @@
 //! at (Yu et al., CVPR 2018, compact):
 //!
 //! - **subject** ([`VISUAL`] values): category probabilities, colour probabilities (clear glass
-//!   is the last colour), the box's width and height in metres at the object's depth, and its
-//!   area and height relative to the largest and the smallest proposal of its category (what
-//!   "the small mug" and "the taller bottle" compare; MAttNet predicts such attributes from its
-//!   visual feature, here they are measured);
+//!   is the last colour), the box's width and height in metres at the object's depth, the
+//!   object's height over the table and its width across the view measured in 3D
+//!   ([`measure`]), and its volume and height relative to the largest and the smallest
+//!   proposal of its category (what "the small mug" and "the taller bottle" compare; MAttNet
+//!   predicts such attributes from its visual feature, here they are measured);
 //! - **location** ([`LOCATION`]): the box normalised to the image, `[x0/W, y0/H, x1/W, y1/H,
 //!   area/(W·H)]`, then up to [`NEIGHBOURS`] nearest proposals of the same category, each as
 //!   [`OFFSET`] values: the box's corners relative to this one's centre in its widths and
-//!   heights, and the metric area and height ratios (what "leftmost" and "taller" compare);
+//!   heights, the volume and height ratios, the footprints' offset along and across the
+//!   table in the view's table frame and the gap between them (what "leftmost", "closest to
+//!   you", "next to" and "taller" compare);
 //! - **relationship** ([`CONTEXT`] per neighbour): up to [`NEIGHBOURS`] nearest other proposals
 //!   of any category, each its subject values and its offset, with a mask of which are there.
 //!
 //! At most [`MAX_OBJECTS`] proposals are scored (the best by proposal score) and
 //! [`MAX_WORDS`] tokens read.
 
-use crate::geometry::PixelRect;
+use crate::geometry::{PixelRect, Vector3};
+use crate::grasp::clearance::TABLE_BAND_M;
 use crate::objects::COLOUR_NAMES;
 use crate::perception::language::{TOKEN_FEATURE_DIM, TokenFeatures};
 use crate::perception::proposals::Proposal;
 use crate::perception::stages::Observation;
+use crate::scene::resolve::table_axes;
+use crate::sim::TABLE;
 
 /// Proposals scored per frame.
 pub const MAX_OBJECTS: usize = 8;
@@ -30,9 +36,9 @@ pub const MAX_WORDS: usize = 24;
 /// Neighbours per proposal, in the location and in the relationship module.
 pub const NEIGHBOURS: usize = 5;
 /// Subject values per proposal.
-pub const VISUAL: usize = 4 + COLOUR_NAMES.len() + 2 + 4;
+pub const VISUAL: usize = 4 + COLOUR_NAMES.len() + 2 + 2 + 4;
 /// Values per neighbour offset.
-pub const OFFSET: usize = 6;
+pub const OFFSET: usize = 9;
 /// Location values per proposal.
 pub const LOCATION: usize = 5 + NEIGHBOURS * OFFSET;
 /// Relationship values per neighbour.
@@ -41,6 +47,9 @@ pub const CONTEXT: usize = VISUAL + OFFSET;
 const EXTENT_SCALE: f64 = 5.0;
 /// Offsets and ratios are clipped to this magnitude.
 const OFFSET_CLIP: f64 = 5.0;
+/// A proposal is measured in 3D when at least this many of its mask's points stand above the
+/// table; with fewer (glass returns the surface behind it) its box stands in.
+const MIN_POINTS_ABOVE_TABLE: usize = 30;
 
 /// The word inputs: `[MAX_WORDS, TOKEN_FEATURE_DIM]` features and `[MAX_WORDS]` mask (1 on a
 /// token), and whether the instruction was longer.
@@ -92,8 +101,28 @@ struct Described {
     visual: [f32; VISUAL],
     category: usize,
     bbox: PixelRect,
-    /// Width and height in metres.
-    extent: (f64, f64),
+    /// Measured in 3D.
+    measured: Measured,
+}
+
+/// A proposal measured from its mask's depth points in the view's table frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measured {
+    /// Height of its top over the table, metres.
+    pub height: f64,
+    /// Width across the view, metres.
+    pub width: f64,
+    /// Its footprint's distance along the table from the camera, metres.
+    pub forward: f64,
+    /// Its footprint's distance across the table, positive to the image's right, metres.
+    pub sideways: f64,
+}
+
+impl Measured {
+    /// The volume the size words compare (the resolver's bounding box, round objects assumed).
+    fn volume(&self) -> f64 {
+        self.width * self.width * self.height
+    }
 }
 
 /// The object inputs of `proposals` in `obs`.
@@ -149,26 +178,83 @@ pub fn object_inputs(obs: &Observation, proposals: &[Proposal]) -> ObjectInputs 
 
 fn describe(obs: &Observation, p: &Proposal) -> Described {
     let extent = super::metric_extent(obs, p);
+    let measured = measure(obs, p, extent);
     let mut visual = [0.0f32; VISUAL];
     visual[..4].copy_from_slice(&p.category_probs);
     visual[4..4 + COLOUR_NAMES.len()].copy_from_slice(&p.colour_probs);
     let metric = 4 + COLOUR_NAMES.len();
-    visual[metric] = (extent.0 * EXTENT_SCALE) as f32;
-    visual[metric + 1] = (extent.1 * EXTENT_SCALE) as f32;
+    visual[metric..metric + 4].copy_from_slice(&[
+        (extent.0 * EXTENT_SCALE) as f32,
+        (extent.1 * EXTENT_SCALE) as f32,
+        (measured.height * EXTENT_SCALE) as f32,
+        (measured.width * EXTENT_SCALE) as f32,
+    ]);
     Described {
         visual,
         category: crate::perception::proposals::category_slot(p.category),
         bbox: p.bbox,
-        extent,
+        measured,
     }
 }
 
-/// Fills the last four subject values: area and height over the largest and over the smallest
-/// of the category (1 when alone), clipped.
+/// `p` measured from its mask's depth points above the table (the calibrated camera puts them
+/// in the world): the top's height (95th percentile), the width across the view (5th to 95th
+/// percentile) and the footprint (median). With too few such points its box stands in: the
+/// box's metric `extent`, and the footprint where the ray through the box's bottom centre meets
+/// the table.
+pub fn measure(obs: &Observation, p: &Proposal, extent: (f64, f64)) -> Measured {
+    let (ahead, right) = table_axes(&obs.camera);
+    let eye = obs.camera.position().coords.xy();
+    let on_table = |w: &Vector3| {
+        let from_eye = w.xy() - eye;
+        (from_eye.dot(&ahead), from_eye.dot(&right))
+    };
+    let points: Vec<Vector3> =
+        crate::geometry::backproject(&obs.intrinsics, obs.depth_m, p.bbox, |i| p.mask[i])
+            .iter()
+            .map(|c| obs.camera.to_world(c).coords)
+            .filter(|w| w.z > TABLE.top_z + TABLE_BAND_M)
+            .collect();
+    if points.len() < MIN_POINTS_ABOVE_TABLE {
+        let b = &p.bbox;
+        let ray = obs.camera.world_from_camera.rotation
+            * obs.intrinsics.ray((b.x0 + b.x1) as f64 / 2.0, b.y1 as f64);
+        let eye3 = obs.camera.position().coords;
+        let t = if ray.z < -1e-6 {
+            (TABLE.top_z - eye3.z) / ray.z
+        } else {
+            0.0
+        };
+        let (forward, sideways) = on_table(&(eye3 + ray * t));
+        return Measured {
+            height: extent.1,
+            width: extent.0,
+            forward,
+            sideways,
+        };
+    }
+    let mut heights: Vec<f64> = points.iter().map(|w| w.z - TABLE.top_z).collect();
+    let (mut forwards, mut sideways): (Vec<f64>, Vec<f64>) = points.iter().map(on_table).unzip();
+    Measured {
+        height: quantile(&mut heights, 0.95),
+        width: quantile(&mut sideways, 0.95) - quantile(&mut sideways, 0.05),
+        forward: quantile(&mut forwards, 0.5),
+        sideways: quantile(&mut sideways, 0.5),
+    }
+}
+
+/// The `q` quantile (nearest rank) of non-empty `values`, which it reorders.
+fn quantile(values: &mut [f64], q: f64) -> f64 {
+    let at = ((values.len() - 1) as f64 * q).round() as usize;
+    *values.select_nth_unstable_by(at, f64::total_cmp).1
+}
+
+/// Fills the last four subject values: volume and height over the largest and over the
+/// smallest of the category (1 when alone), clipped.
 fn add_relative_sizes(described: &mut [Described]) {
     let sizes: Vec<(usize, f64, f64)> = described
         .iter()
-        .map(|d| (d.category, d.extent.0 * d.extent.1, d.extent.1))
+        .map(|d| (d.category, d.measured.volume(), d.measured.height))
         .collect();
     for (d, &(category, area, height)) in described.iter_mut().zip(&sizes) {
         let same = sizes.iter().filter(|s| s.0 == category);
@@ -205,8 +291,9 @@ fn nearest(all: &[Described], s: usize, keep: impl Fn(&Described) -> bool) -> Ve
         .collect()
 }
 
-/// `other`'s box relative to `me`'s (MAttNet's 5-d offset, the area ratio in metres), and the
-/// metric height ratio.
+/// `other`'s box relative to `me`'s (MAttNet's 5-d offset, with the measured volume ratio for
+/// the area's), the measured height ratio, `other`'s footprint relative to `me`'s along and
+/// across the table, and the gap between the two footprints (metres × [`EXTENT_SCALE`]).
 fn offset(me: &Described, other: &Described) -> [f32; OFFSET] {
     let (a, b) = (&me.bbox, &other.bbox);
     let (cx, cy) = ((a.x0 + a.x1) as f64 / 2.0, (a.y0 + a.y1) as f64 / 2.0);
@@ -216,13 +303,20 @@ fn offset(me: &Described, other: &Described) -> [f32; OFFSET] {
     );
     let ratio = |x: f64, y: f64| (x / y.max(1e-6)).min(OFFSET_CLIP);
     let clip = |x: f64| x.clamp(-OFFSET_CLIP, OFFSET_CLIP);
+    let (m, o) = (&me.measured, &other.measured);
+    let (forward, sideways) = (o.forward - m.forward, o.sideways - m.sideways);
+    // What "next to" measures: the space between the two footprints.
+    let gap = forward.hypot(sideways) - (m.width + o.width) / 2.0;
     [
         clip((b.x0 as f64 - cx) / w) as f32,
         clip((b.y0 as f64 - cy) / h) as f32,
         clip((b.x1 as f64 - cx) / w) as f32,
         clip((b.y1 as f64 - cy) / h) as f32,
-        ratio(other.extent.0 * other.extent.1, me.extent.0 * me.extent.1) as f32,
-        ratio(other.extent.1, me.extent.1) as f32,
+        ratio(other.measured.volume(), me.measured.volume()) as f32,
+        ratio(other.measured.height, me.measured.height) as f32,
+        clip(forward * EXTENT_SCALE) as f32,
+        clip(sideways * EXTENT_SCALE) as f32,
+        clip(gap * EXTENT_SCALE) as f32,
     ]
 }
 

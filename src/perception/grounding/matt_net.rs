@@ -7,7 +7,7 @@
 use super::matt_inputs::{
     CONTEXT, LOCATION, MAX_OBJECTS, MAX_WORDS, NEIGHBOURS, VISUAL, object_inputs, word_inputs,
 };
-use super::sentences::Sentences;
+use super::sentences::{Sentences, joined};
 use crate::perception::language::TOKEN_FEATURE_DIM;
 use crate::perception::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session, run_f32};
 use crate::perception::proposals::Proposal;
@@ -139,23 +139,25 @@ impl MattGrounder {
 
 impl Grounder for MattGrounder {
     fn choose(&mut self, obs: &Observation, proposals: &[Proposal]) -> Result<Choice, StageError> {
+        let (text, spelled) = self.sentences.as_read(obs.instruction);
         // Token features first: the gate's sentence vector then comes from the same run.
-        self.sentences.token_features(obs.instruction)?;
-        let mut note = self.sentences.cut_note(obs.instruction)?;
+        self.sentences.token_features(&text)?;
+        let mut cut = self.sentences.cut_note(&text)?;
         let in_view: Vec<_> = proposals.iter().map(|p| p.category).collect();
-        if let Some(why) = self.sentences.no_match(obs.instruction, &in_view)? {
+        if let Some(why) = self.sentences.no_match(&text, &in_view)? {
             return Ok(Choice {
                 scores: vec![UNSCORED; proposals.len()],
                 chosen: Err(why),
-                note,
+                note: joined(spelled, cut),
             });
         }
-        let words = word_inputs(self.sentences.token_features(obs.instruction)?);
-        if let (None, Some(n)) = (&note, words.cut_from) {
-            note = Some(format!(
+        let words = word_inputs(self.sentences.token_features(&text)?);
+        if let (None, Some(n)) = (&cut, words.cut_from) {
+            cut = Some(format!(
                 "the instruction is {n} tokens long; the grounder read its first {MAX_WORDS}"
             ));
         }
+        let note = joined(spelled, cut);
         let objects = object_inputs(obs, proposals);
         let out = self.net.run([
             words.words,

@@ -13,6 +13,7 @@ pub mod ingress;
 pub mod matt_inputs;
 pub mod matt_net;
 pub mod sentences;
+pub mod spelling;
 pub mod vocabulary;
 
 pub use ingress::IngressGrounder;

@@ -2,6 +2,7 @@
 //! across a scene's instructions, and instructions across methods), compared by cosine, and
 //! the no-match gate of [`super::vocabulary`].
 
+use super::spelling::{corrected, known_words};
 use super::vocabulary::{gate_phrases, has_words};
 use crate::objects::Category;
 use crate::perception::language::{LanguageError, MAX_TOKENS, TextEncoder, TokenFeatures, cosine};
@@ -16,6 +17,8 @@ pub struct Sentences {
     encoder: TextEncoder,
     vectors: HashMap<String, (Vec<f32>, Option<usize>)>,
     tokens: HashMap<String, TokenFeatures>,
+    /// What typos are corrected to.
+    known: Vec<String>,
 }
 
 impl Sentences {
@@ -30,6 +33,22 @@ impl Sentences {
             encoder,
             vectors: HashMap::new(),
             tokens: HashMap::new(),
+            known: known_words(),
+        }
+    }
+
+    /// `instruction` as the grounders read it: typos of the gate's words corrected
+    /// ([`super::spelling`]), with a note of what was read as what.
+    pub fn as_read(&self, instruction: &str) -> (String, Option<String>) {
+        match corrected(instruction, &self.known, |w| self.encoder.knows_word(w)) {
+            Some((text, changes)) => {
+                let read: Vec<String> = changes
+                    .iter()
+                    .map(|(typed, read)| format!("\"{typed}\" as \"{read}\""))
+                    .collect();
+                (text, Some(format!("read {}", read.join(", "))))
+            }
+            None => (instruction.to_string(), None),
         }
     }
 
@@ -117,6 +136,14 @@ impl Sentences {
                 seen[i_in]
             )
         }))
+    }
+}
+
+/// Two notes as one.
+pub fn joined(a: Option<String>, b: Option<String>) -> Option<String> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(format!("{a}; {b}")),
+        (a, b) => a.or(b),
     }
 }
 

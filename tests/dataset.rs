@@ -47,6 +47,15 @@ fn images_hold_their_split_and_meta_matches_the_pixels() {
                 assert!(x0 < x1 && x1 <= k.width && y0 < y1 && y1 <= k.height);
             }
             assert!((0.0..=1.0).contains(&inst.visible_fraction));
+            // Hiding the robot from the render alone and cutting off what lies outside the
+            // frame only ever lowers the fraction (the robot is drawn in both renders).
+            assert!(
+                inst.seen_fraction <= inst.visible_fraction + 1e-9,
+                "{}: seen {} visible {}",
+                inst.object,
+                inst.seen_fraction,
+                inst.visible_fraction
+            );
             // The object stands in front of the camera.
             let pose = Pose::from(&inst.pose_in_camera);
             assert!(pose.translation.z > 0.2, "{}", inst.object);

@@ -16,20 +16,20 @@ use std::path::PathBuf;
 const IMAGES: usize = 8;
 const SEED: u64 = 515151;
 
-/// Floors of the first stage alone: what it measured on this set (mask AP50 55.2, recall50
-/// 93.8, category accuracy 70.0), less 5 points.
-const FLOOR_MASK_AP50: f64 = 50.0;
-const FLOOR_RECALL50: f64 = 88.0;
-const FLOOR_CATEGORY_ACC: f64 = 65.0;
-/// Floors of both stages: what they measured on this set (mask AP50 and AP75 92.8, recall50
-/// 96.9, category accuracy 96.8, colour accuracy 90.3 — one of the 32 instances is 3 points),
-/// less about 5 points.
+/// Floors of the first stage alone: what it measured on this set (mask AP50 58.1, recall50
+/// 96.6, category accuracy 71.4 of 29 instances to find), less 5 points.
+const FLOOR_MASK_AP50: f64 = 53.0;
+const FLOOR_RECALL50: f64 = 91.0;
+const FLOOR_CATEGORY_ACC: f64 = 66.0;
+/// Floors of both stages: what they measured on this set (mask AP50, AP75, recall50 and
+/// category accuracy 100, colour accuracy 93.1 — one of the 29 instances is 3.4 points), less
+/// about 5 points.
 const TWO_STAGE_FLOORS: Floors = Floors {
-    mask_ap50: 87.0,
-    mask_ap75: 87.0,
-    recall50: 90.0,
-    category_acc: 90.0,
-    colour_acc: 85.0,
+    mask_ap50: 95.0,
+    mask_ap75: 95.0,
+    recall50: 95.0,
+    category_acc: 95.0,
+    colour_acc: 88.0,
 };
 
 struct Floors {

@@ -15,7 +15,8 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// An instance must be found (counts toward recall and AP) when at least this much of it is
-/// visible; less visible instances are "ignore" regions (COCO's crowd rule).
+/// seen (`InstanceMeta::seen_fraction`: neither covered, by objects or the robot, nor cut off
+/// by the frame's border); less visible instances are "ignore" regions (COCO's crowd rule).
 pub const MUST_FIND_VISIBLE: f64 = 0.6;
 /// The IoU of a match for recall, accuracy and false positives.
 pub const MATCH_IOU: f64 = 0.5;
@@ -54,8 +55,8 @@ pub struct TruthResult {
     pub category: Category,
     /// Colour name.
     pub colour: String,
-    /// Visible fraction.
-    pub visible_fraction: f64,
+    /// How much of it the camera sees (`InstanceMeta::seen_fraction`).
+    pub seen_fraction: f64,
     /// Mask IoU of the matching proposal (class-agnostic, ≥ 0.5), `null` if none.
     pub mask_iou: Option<f64>,
     /// The matching proposal's category.
@@ -238,14 +239,14 @@ pub fn labels_of(
 struct Truth {
     object: String,
     label: LabelledInstance,
-    visible_fraction: f64,
+    seen_fraction: f64,
     mask: Vec<bool>,
     bbox: PixelRect,
 }
 
 impl Truth {
     fn ignored(&self) -> bool {
-        self.visible_fraction < MUST_FIND_VISIBLE
+        self.seen_fraction < MUST_FIND_VISIBLE
     }
 }
 
@@ -268,7 +269,7 @@ fn truths_of(image: &LoadedImage, labels: Vec<LabelledInstance>) -> Vec<Truth> {
             Some(Truth {
                 object: inst.object.clone(),
                 label,
-                visible_fraction: inst.visible_fraction,
+                seen_fraction: inst.seen_fraction,
                 mask,
                 bbox: PixelRect { x0, y0, x1, y1 },
             })
@@ -315,7 +316,7 @@ fn truth_results(frame: &Frame) -> Vec<TruthResult> {
             object: t.object.clone(),
             category: t.label.category,
             colour: t.label.colour.clone(),
-            visible_fraction: t.visible_fraction,
+            seen_fraction: t.seen_fraction,
             mask_iou: m.map(|(_, iou)| iou),
             predicted_category: m.map(|(d, _)| frame.proposals[d].category),
             predicted_colour: m.map(|(d, _)| frame.proposals[d].colour().to_string()),
@@ -493,7 +494,7 @@ mod tests {
                 category: Category::Mug,
                 colour: "red".into(),
             },
-            visible_fraction: 1.0,
+            seen_fraction: 1.0,
             mask: square(&k, r),
             bbox: r,
         };

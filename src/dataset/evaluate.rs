@@ -120,7 +120,7 @@ pub fn evaluate(
                 Some(p.propose(&obs).unwrap_or_default())
             }
         };
-        for (inst, mask, rect) in image.croppable() {
+        for (inst, mask, rect) in image.evaluable() {
             let (mask, rect, category) = match &proposals {
                 None => (mask, rect, Some(inst.category)),
                 Some(found) => match best_match(found, &mask) {

@@ -10,7 +10,7 @@ use crate::imaging::{depth_to_millimetres, write_gray16_png, write_rgb_png};
 use crate::metrics::handle_visible;
 use crate::objects::{Category, Library, ObjectRecord, Split, upright_pose};
 use crate::scene::file::footprint_radius;
-use crate::scene::generate::{random_appearance, visible_fractions};
+use crate::scene::generate::{Alone, random_appearance, visible_fractions};
 use crate::scene::world::{assemble, numbered};
 use crate::sim::{Camera, CameraRig, DepthSensor, Observed, RenderContexts, RenderQuality, TABLE};
 use rand::seq::IndexedRandom;
@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Dataset format version.
-pub const DATASET_VERSION: u32 = 1;
+pub const DATASET_VERSION: u32 = 2;
 /// Objects per image: at least…
 pub const MIN_OBJECTS: usize = 3;
 /// …and at most.
@@ -52,10 +52,42 @@ pub struct InstanceMeta {
     pub size: [f64; 3],
     /// 2D box [x0, y0, x1, y1) in pixels, if visible.
     pub bbox: Option<[u32; 4]>,
-    /// Visible pixels over the pixels it would cover alone.
+    /// Visible pixels over the pixels it would cover alone with the robot (the scenes' rule;
+    /// it decides which instances training crops are cut from).
     pub visible_fraction: f64,
+    /// How much of it the camera sees: visible pixels over the pixels it would cover alone
+    /// without the robot, times [`InstanceMeta::in_frame_fraction`] (the evaluations' rule).
+    pub seen_fraction: f64,
     /// For mugs: whether the handle shows (decides its symmetry in evaluation).
     pub handle_visible: bool,
+}
+
+/// Samples per box axis for [`InstanceMeta::in_frame_fraction`].
+const IN_FRAME_SAMPLES: usize = 8;
+
+impl InstanceMeta {
+    /// Share of its 3D box's volume that projects into the frame (`k`): the part the frame's
+    /// border cuts off, which `visible_fraction` (measured against a render of it alone in the
+    /// same frame) does not count as hidden.
+    pub fn in_frame_fraction(&self, k: &Intrinsics) -> f64 {
+        let pose = Pose::from(&self.pose_in_camera);
+        let n = IN_FRAME_SAMPLES;
+        let at = |i: usize, axis: usize| ((i as f64 + 0.5) / n as f64 - 0.5) * self.size[axis];
+        let mut inside = 0;
+        for ix in 0..n {
+            for iy in 0..n {
+                for iz in 0..n {
+                    let p = pose.transform_point(&Point3::new(at(ix, 0), at(iy, 1), at(iz, 2)));
+                    let seen = k.project(&p).is_some_and(|(u, v)| {
+                        (-0.5..k.width as f64 - 0.5).contains(&u)
+                            && (-0.5..k.height as f64 - 0.5).contains(&v)
+                    });
+                    inside += usize::from(seen);
+                }
+            }
+        }
+        inside as f64 / (n * n * n) as f64
+    }
 }
 
 /// meta.json of one image.
@@ -240,8 +272,11 @@ fn render_image_in(
     };
     let mut camera = Camera::in_contexts(&sw.world, DepthSensor::d415(image_seed), contexts)
         .map_err(|e| fail(e.to_string()))?;
-    let visible =
-        visible_fractions(&mut sw, camera.renderer_mut()).map_err(|e| fail(e.to_string()))?;
+    let mut fractions = |alone| {
+        visible_fractions(&mut sw, camera.renderer_mut(), alone).map_err(|e| fail(e.to_string()))
+    };
+    let visible = fractions(Alone::WithRobot)?;
+    let unhidden = fractions(Alone::WithoutRobot)?;
     let Observed { percept, truth } = camera
         .observe(&mut sw.world)
         .map_err(|e| fail(e.to_string()))?;
@@ -274,8 +309,11 @@ fn render_image_in(
             size: record.size,
             bbox,
             visible_fraction: visible[i],
+            seen_fraction: 0.0,
             handle_visible,
         });
+        let inst = instances.last_mut().expect("just pushed");
+        inst.seen_fraction = unhidden[i] * inst.in_frame_fraction(&k);
     }
     let meta = ImageMeta {
         version: DATASET_VERSION,
@@ -399,10 +437,25 @@ pub fn read_meta(dir: &Path, index: usize) -> Result<ImageMeta, DatasetError> {
         path: path.clone(),
         why: e.to_string(),
     })?;
-    serde_json::from_str(&text).map_err(|e| DatasetError::File {
-        path,
-        why: e.to_string(),
-    })
+    #[derive(Deserialize)]
+    struct Versioned {
+        version: u32,
+    }
+    let file_error = |why: String| DatasetError::File {
+        path: path.clone(),
+        why,
+    };
+    let version = serde_json::from_str::<Versioned>(&text)
+        .map_err(|e| file_error(e.to_string()))?
+        .version;
+    if version != DATASET_VERSION {
+        return Err(file_error(format!(
+            "dataset version {version}, and this build reads version {DATASET_VERSION}: render \
+             the folder again with `langgrasp dataset` (the same --split, --seed and --images; \
+             it re-renders only the images that are out of date)"
+        )));
+    }
+    serde_json::from_str(&text).map_err(|e| file_error(e.to_string()))
 }
 
 /// One rendered image read back: its meta, the sensor depth in metres and the instance image.
@@ -417,12 +470,25 @@ pub struct LoadedImage {
 }
 
 impl LoadedImage {
-    /// The instances crops are cut from (in view and at least [`MIN_CROP_VISIBLE`] visible),
-    /// each with its mask and 2D box.
+    /// The instances training crops are cut from (in view and at least [`MIN_CROP_VISIBLE`]
+    /// visible), each with its mask and 2D box.
     pub fn croppable(&self) -> impl Iterator<Item = (&InstanceMeta, Vec<bool>, PixelRect)> + '_ {
-        self.meta.instances.iter().filter_map(|inst| {
+        self.crops_where(|inst| inst.visible_fraction >= MIN_CROP_VISIBLE)
+    }
+
+    /// The instances evaluation crops are cut from: in view and at least [`MIN_CROP_VISIBLE`]
+    /// seen (`seen_fraction`: what the robot hides or the frame cuts off is not seen).
+    pub fn evaluable(&self) -> impl Iterator<Item = (&InstanceMeta, Vec<bool>, PixelRect)> + '_ {
+        self.crops_where(|inst| inst.seen_fraction >= MIN_CROP_VISIBLE)
+    }
+
+    fn crops_where(
+        &self,
+        keep: fn(&InstanceMeta) -> bool,
+    ) -> impl Iterator<Item = (&InstanceMeta, Vec<bool>, PixelRect)> + '_ {
+        self.meta.instances.iter().filter_map(move |inst| {
             let [x0, y0, x1, y1] = inst.bbox?;
-            if inst.visible_fraction < MIN_CROP_VISIBLE {
+            if !keep(inst) {
                 return None;
             }
             let mask = self.instances.iter().map(|&v| v == inst.index).collect();
@@ -472,4 +538,38 @@ pub fn image_count(dir: &Path) -> usize {
     (0..)
         .take_while(|&i| image_dir(dir, i).join("meta.json").exists())
         .count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn can_at(x: f64, z: f64) -> InstanceMeta {
+        InstanceMeta {
+            index: 1,
+            object: "can_bench_01".into(),
+            category: Category::Can,
+            pose_in_camera: PoseRecord {
+                position: [x, 0.0, z],
+                quaternion_wxyz: [1.0, 0.0, 0.0, 0.0],
+            },
+            size: [0.06, 0.12, 0.06],
+            bbox: Some([0, 0, 1, 1]),
+            visible_fraction: 1.0,
+            seen_fraction: 1.0,
+            handle_visible: false,
+        }
+    }
+
+    #[test]
+    fn the_frame_border_hides_what_it_cuts_off() {
+        let k = Intrinsics::D415_640X480;
+        assert_eq!(can_at(0.0, 0.7).in_frame_fraction(&k), 1.0);
+        // The frame's right edge at 0.7 m is x = 319.5 / 615 × 0.7 ≈ 0.364 m: a can centred
+        // there is half in the frame.
+        let edge = 320.0 / 615.0 * 0.7;
+        assert!((can_at(edge, 0.7).in_frame_fraction(&k) - 0.5).abs() < 0.01);
+        assert_eq!(can_at(edge + 0.1, 0.7).in_frame_fraction(&k), 0.0);
+        assert_eq!(can_at(0.0, -0.7).in_frame_fraction(&k), 0.0);
+    }
 }

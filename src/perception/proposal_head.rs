@@ -351,7 +351,8 @@ impl TwoStageProposals {
 }
 
 impl TwoStageProposals {
-    /// `candidate` refined by the head; None if the head calls it background.
+    /// `candidate` refined by the head; None if the head calls it background. Its score is the
+    /// head's objectness times its [`agreement`] with the candidate.
     pub fn refine(
         &mut self,
         obs: &Observation,
@@ -359,8 +360,21 @@ impl TwoStageProposals {
     ) -> Result<Option<Proposal>, StageError> {
         let window = Window::around(&candidate.bbox);
         let raw = self.head.run(head_input(obs, &candidate.mask, &window))?;
-        Ok(refined(&obs.intrinsics, &raw, &window))
+        let mut refined = refined(&obs.intrinsics, &raw, &window);
+        if let Some(p) = refined.as_mut() {
+            p.score *= agreement(candidate, p, obs.intrinsics.width as usize);
+        }
+        Ok(refined)
     }
+}
+
+/// Mask IoU of a candidate and the proposal the head made of it. The head's objectness
+/// saturates near 1 for every object-like crop, but a candidate that spans two objects comes
+/// back as one of them, and a fragment comes back as the whole: weighting the score by this
+/// ranks the clean candidates first, so that the duplicate rule keeps them.
+pub fn agreement(candidate: &Proposal, refined: &Proposal, width: usize) -> f32 {
+    let a = (&candidate.mask[..], &candidate.bbox);
+    mask_iou_in_boxes(a, (&refined.mask, &refined.bbox), width) as f32
 }
 
 /// The candidates less those that repeat an earlier one of the later sources (mask IoU above
@@ -489,27 +503,43 @@ mod tests {
         assert_eq!(kept[0].score, 0.9);
     }
 
-    #[test]
-    fn a_fragment_inside_an_equally_sure_proposal_is_dropped_and_a_neighbour_is_not() {
+    /// A proposal covering the pixel rectangle [x0, x1) × [y0, y1) of the D415 frame.
+    fn rectangle(x0: u32, y0: u32, x1: u32, y1: u32) -> Proposal {
         let k = Intrinsics::D415_640X480;
         let w = k.width as usize;
-        let proposal = |x0: u32, y0: u32, x1: u32, y1: u32| {
-            let mask = (0..w * k.height as usize)
-                .map(|i| {
-                    let (u, v) = ((i % w) as u32, (i / w) as u32);
-                    (x0..x1).contains(&u) && (y0..y1).contains(&v)
-                })
-                .collect();
-            Proposal {
-                bbox: PixelRect { x0, y0, x1, y1 },
-                mask,
-                category: Category::Bottle,
-                category_probs: [1.0, 0.0, 0.0, 0.0],
-                score: 1.0,
-                colour_probs: [0.0; COLOUR_NAMES.len()],
-                feature: Vec::new(),
-            }
-        };
+        let mask = (0..w * k.height as usize)
+            .map(|i| {
+                let (u, v) = ((i % w) as u32, (i / w) as u32);
+                (x0..x1).contains(&u) && (y0..y1).contains(&v)
+            })
+            .collect();
+        Proposal {
+            bbox: PixelRect { x0, y0, x1, y1 },
+            mask,
+            category: Category::Bottle,
+            category_probs: [1.0, 0.0, 0.0, 0.0],
+            score: 1.0,
+            colour_probs: [0.0; COLOUR_NAMES.len()],
+            feature: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_candidate_spanning_two_objects_agrees_less_than_a_clean_one() {
+        let w = Intrinsics::D415_640X480.width as usize;
+        let can = rectangle(200, 200, 240, 280);
+        let clean_candidate = rectangle(201, 200, 240, 281);
+        let spanning_candidate = rectangle(120, 200, 240, 300);
+        let clean = agreement(&clean_candidate, &can, w);
+        let spanning = agreement(&spanning_candidate, &can, w);
+        assert!(clean > 0.95, "{clean}");
+        assert!(spanning < 0.3, "{spanning}");
+    }
+
+    #[test]
+    fn a_fragment_inside_an_equally_sure_proposal_is_dropped_and_a_neighbour_is_not() {
+        let w = Intrinsics::D415_640X480.width as usize;
+        let proposal = rectangle;
         let whole = proposal(100, 100, 140, 300);
         let neck = proposal(105, 100, 135, 150);
         let neighbour = proposal(150, 100, 190, 300);

@@ -31,6 +31,9 @@ pub const PAD_SOLIMP: [f64; 5] = [0.95, 0.99, 0.001, 0.5, 2.0];
 /// Pad contacts take the pads' parameters whatever they touch (MuJoCo's geom priority), so that
 /// thin walls do not go soft under the squeeze.
 pub const PAD_PRIORITY: u32 = 1;
+/// MuJoCo geom group of the robot's visual geoms: its own (the objects' are in group 1), so
+/// that a render can leave the robot out. MuJoCo draws groups 0–2 by default.
+pub const ROBOT_VISUAL_GROUP: usize = 2;
 /// Pads resist twisting as well as sliding (torsional friction).
 pub const PAD_CONDIM: u32 = 6;
 /// Robot geoms collide with the world (table, objects) but not with each other: contype 2
@@ -190,7 +193,7 @@ fn link_geoms(spec: &LinkSpec) -> Vec<Element> {
     let visuals = spec.visuals.iter().enumerate().map(|(i, s)| {
         let mut g = shape_geom(s)
             .attr("name", format!("{}_visual{i}", spec.name))
-            .attr("group", 1)
+            .attr("group", ROBOT_VISUAL_GROUP)
             .attr("contype", 0)
             .attr("conaffinity", 0)
             .attr("mass", 0);

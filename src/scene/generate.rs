@@ -170,7 +170,7 @@ pub fn generate_scene(
             continue;
         }
         let mut renderer = Renderer::new(&sw.world)?;
-        let visible = visible_fractions(&mut sw, &mut renderer)?;
+        let visible = visible_fractions(&mut sw, &mut renderer, Alone::WithRobot)?;
         if let Some(i) = visible.iter().position(|&v| v < MIN_VISIBLE) {
             why = format!("{} is {:.0}% visible", records[i].id, visible[i] * 100.0);
             continue;
@@ -331,13 +331,35 @@ fn tilt(pose: &Pose) -> f64 {
     up.z.clamp(-1.0, 1.0).acos()
 }
 
+/// What the render of an object alone keeps besides it and the table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Alone {
+    /// The robot stays: what it hides counts as out of reach of the view (the scenes' rule).
+    WithRobot,
+    /// The robot goes too: what it hides counts as hidden (the evaluations' rule).
+    WithoutRobot,
+}
+
 /// For each object, the fraction of its pixels visible in the full scene, against a render
-/// with the other objects moved out of view.
+/// with the other objects moved out of view (and the robot hidden too, with `alone`
+/// [`Alone::WithoutRobot`]).
 pub fn visible_fractions(
     sw: &mut SceneWorld,
     renderer: &mut Renderer,
+    alone: Alone,
 ) -> Result<Vec<f64>, GenerateError> {
     let (full, _) = renderer.render_instances(&mut sw.world)?;
+    renderer.show_robot_instances(alone == Alone::WithRobot);
+    let fractions = fractions_against_alone(sw, renderer, &full);
+    renderer.show_robot_instances(true);
+    fractions
+}
+
+fn fractions_against_alone(
+    sw: &mut SceneWorld,
+    renderer: &mut Renderer,
+    full: &[u16],
+) -> Result<Vec<f64>, GenerateError> {
     let saved: Vec<(usize, f64)> = sw.world.qpos().iter().copied().enumerate().collect();
     let mut fractions = Vec::new();
     for (i, &(_, body)) in sw.bodies.iter().enumerate() {
@@ -357,7 +379,7 @@ pub fn visible_fractions(
         fractions.push(if unoccluded == 0 {
             0.0
         } else {
-            count(&full) as f64 / unoccluded as f64
+            count(full) as f64 / unoccluded as f64
         });
         sw.world.reset_coordinates(&saved, &[]);
         sw.world.forward();

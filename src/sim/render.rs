@@ -313,6 +313,11 @@ impl Renderer {
         Ok((instance, geom))
     }
 
+    /// Shows or hides the robot in the instance pass (it stays in the world and the colour pass).
+    pub fn show_robot_instances(&mut self, on: bool) {
+        self.segment.option.geomgroup[crate::robot::mjcf::ROBOT_VISUAL_GROUP] = u8::from(on);
+    }
+
     /// How long the last passes took.
     pub fn timings(&self) -> RenderTimings {
         self.timings

@@ -2,7 +2,9 @@
 //! agrees with the images, the same seed renders the same bytes (in fresh GL contexts or in a
 //! worker's reused ones), and a rerun keeps what is done.
 
-use langgrasp::dataset::render::{already_rendered, image_dir, load_image, render_image};
+use langgrasp::dataset::render::{
+    DATASET_VERSION, already_rendered, image_dir, load_image, render_image,
+};
 use langgrasp::geometry::Pose;
 use langgrasp::objects::{DEFAULT_SEED, Library, Split, generate_library, write_library};
 use std::path::{Path, PathBuf};
@@ -117,6 +119,22 @@ fn the_same_seed_renders_the_same_bytes_and_reruns_keep_done_images() {
     assert!(stdout.contains("wrote 1 train images"), "{stdout}");
     assert!(stdout.contains("(1 were already there)"), "{stdout}");
     assert!(already_rendered(&a, Split::Train, 5, 0));
+    // An image of an older dataset version is out of date: reading it says how to bring it up
+    // to date, and a rerun renders it again.
+    let meta = image_dir(&a, 1).join("meta.json");
+    let text = std::fs::read_to_string(&meta).unwrap();
+    let old = text.replacen(
+        &format!("\"version\": {DATASET_VERSION}"),
+        "\"version\": 1",
+        1,
+    );
+    assert_ne!(old, text);
+    std::fs::write(&meta, old).unwrap();
+    assert!(!already_rendered(&a, Split::Train, 5, 1));
+    let why = load_image(&a, 1).err().expect("an old version").to_string();
+    assert!(why.contains("000001/meta.json"), "{why}");
+    assert!(why.contains("dataset version 1"), "{why}");
+    assert!(why.contains("langgrasp dataset"), "{why}");
     let _ = std::fs::remove_dir_all(&a);
     let _ = std::fs::remove_dir_all(&b);
     let _ = std::fs::remove_dir_all(&lib_dir);

@@ -131,7 +131,10 @@ fn the_same_seed_renders_the_same_bytes_and_reruns_keep_done_images() {
     assert_ne!(old, text);
     std::fs::write(&meta, old).unwrap();
     assert!(!already_rendered(&a, Split::Train, 5, 1));
-    let why = load_image(&a, 1).err().expect("an old version").to_string();
+    let Err(why) = load_image(&a, 1) else {
+        panic!("an image of dataset version 1 loaded");
+    };
+    let why = why.to_string();
     assert!(why.contains("000001/meta.json"), "{why}");
     assert!(why.contains("dataset version 1"), "{why}");
     assert!(why.contains("langgrasp dataset"), "{why}");

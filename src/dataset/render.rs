@@ -66,28 +66,33 @@ pub struct InstanceMeta {
 const IN_FRAME_SAMPLES: usize = 8;
 
 impl InstanceMeta {
-    /// Share of its 3D box's volume that projects into the frame (`k`): the part the frame's
-    /// border cuts off, which `visible_fraction` (measured against a render of it alone in the
-    /// same frame) does not count as hidden.
+    /// Share of its 3D box's volume that projects into the frame (`k`; see
+    /// [`box_in_frame_fraction`]).
     pub fn in_frame_fraction(&self, k: &Intrinsics) -> f64 {
-        let pose = Pose::from(&self.pose_in_camera);
-        let n = IN_FRAME_SAMPLES;
-        let at = |i: usize, axis: usize| ((i as f64 + 0.5) / n as f64 - 0.5) * self.size[axis];
-        let mut inside = 0;
-        for ix in 0..n {
-            for iy in 0..n {
-                for iz in 0..n {
-                    let p = pose.transform_point(&Point3::new(at(ix, 0), at(iy, 1), at(iz, 2)));
-                    let seen = k.project(&p).is_some_and(|(u, v)| {
-                        (-0.5..k.width as f64 - 0.5).contains(&u)
-                            && (-0.5..k.height as f64 - 0.5).contains(&v)
-                    });
-                    inside += usize::from(seen);
-                }
+        box_in_frame_fraction(&Pose::from(&self.pose_in_camera), &self.size, k)
+    }
+}
+
+/// Share of the volume of a box (camera from canonical `pose`, extents `size`) that projects
+/// into the frame `k`: the part the frame's border cuts off, which a render of the object alone
+/// in the same frame cannot count as hidden.
+pub fn box_in_frame_fraction(pose: &Pose, size: &[f64; 3], k: &Intrinsics) -> f64 {
+    let n = IN_FRAME_SAMPLES;
+    let at = |i: usize, axis: usize| ((i as f64 + 0.5) / n as f64 - 0.5) * size[axis];
+    let mut inside = 0;
+    for ix in 0..n {
+        for iy in 0..n {
+            for iz in 0..n {
+                let p = pose.transform_point(&Point3::new(at(ix, 0), at(iy, 1), at(iz, 2)));
+                let seen = k.project(&p).is_some_and(|(u, v)| {
+                    (-0.5..k.width as f64 - 0.5).contains(&u)
+                        && (-0.5..k.height as f64 - 0.5).contains(&v)
+                });
+                inside += usize::from(seen);
             }
         }
-        inside as f64 / (n * n * n) as f64
     }
+    inside as f64 / (n * n * n) as f64
 }
 
 /// meta.json of one image.
@@ -309,11 +314,9 @@ fn render_image_in(
             size: record.size,
             bbox,
             visible_fraction: visible[i],
-            seen_fraction: 0.0,
+            seen_fraction: unhidden[i] * box_in_frame_fraction(&in_camera, &record.size, &k),
             handle_visible,
         });
-        let inst = instances.last_mut().expect("just pushed");
-        inst.seen_fraction = unhidden[i] * inst.in_frame_fraction(&k);
     }
     let meta = ImageMeta {
         version: DATASET_VERSION,

@@ -1,5 +1,11 @@
 //! The one summary of measured times (benchmarks and `--profile` runs).
 
+/// Where the `q` quantile of `len` sorted values lies by the nearest-rank rule (the one rule
+/// for the summaries here and for the grounder's measured heights and widths).
+pub fn nearest_rank_index(len: usize, q: f64) -> usize {
+    ((len - 1) as f64 * q).round() as usize
+}
+
 /// Mean, median, 90th percentile and maximum of a set of measurements (in their own unit).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Spread {
@@ -26,7 +32,7 @@ impl Spread {
         }
         let mut sorted = values.to_vec();
         sorted.sort_by(f64::total_cmp);
-        let at = |f: f64| sorted[((sorted.len() - 1) as f64 * f).round() as usize];
+        let at = |f: f64| sorted[nearest_rank_index(sorted.len(), f)];
         Spread {
             mean: sorted.iter().sum::<f64>() / sorted.len() as f64,
             median: at(0.5),

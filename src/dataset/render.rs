@@ -277,11 +277,12 @@ fn render_image_in(
     };
     let mut camera = Camera::in_contexts(&sw.world, DepthSensor::d415(image_seed), contexts)
         .map_err(|e| fail(e.to_string()))?;
-    let mut fractions = |alone| {
-        visible_fractions(&mut sw, camera.renderer_mut(), alone).map_err(|e| fail(e.to_string()))
-    };
-    let visible = fractions(Alone::WithRobot)?;
-    let unhidden = fractions(Alone::WithoutRobot)?;
+    let alones = [Alone::WithRobot, Alone::WithoutRobot];
+    let [visible, unhidden]: [Vec<f64>; 2] =
+        visible_fractions(&mut sw, camera.renderer_mut(), &alones)
+            .map_err(|e| fail(e.to_string()))?
+            .try_into()
+            .expect("one list per kind of render alone");
     let Observed { percept, truth } = camera
         .observe(&mut sw.world)
         .map_err(|e| fail(e.to_string()))?;

@@ -170,7 +170,7 @@ pub fn generate_scene(
             continue;
         }
         let mut renderer = Renderer::new(&sw.world)?;
-        let visible = visible_fractions(&mut sw, &mut renderer, Alone::WithRobot)?;
+        let visible = visible_fractions(&mut sw, &mut renderer, &[Alone::WithRobot])?.remove(0);
         if let Some(i) = visible.iter().position(|&v| v < MIN_VISIBLE) {
             why = format!("{} is {:.0}% visible", records[i].id, visible[i] * 100.0);
             continue;
@@ -340,28 +340,18 @@ pub enum Alone {
     WithoutRobot,
 }
 
-/// For each object, the fraction of its pixels visible in the full scene, against a render
-/// with the other objects moved out of view (and the robot hidden too, with `alone`
-/// [`Alone::WithoutRobot`]).
+/// For each kind of render alone in `alones`, each object's fraction of its pixels visible in
+/// the full scene, against a render with the other objects moved out of view (and the robot
+/// hidden too, for [`Alone::WithoutRobot`]): `result[a][object]`. The full scene is rendered
+/// once, and the others are moved away once per object for every kind.
 pub fn visible_fractions(
     sw: &mut SceneWorld,
     renderer: &mut Renderer,
-    alone: Alone,
-) -> Result<Vec<f64>, GenerateError> {
+    alones: &[Alone],
+) -> Result<Vec<Vec<f64>>, GenerateError> {
     let (full, _) = renderer.render_instances(&mut sw.world)?;
-    renderer.show_robot_instances(alone == Alone::WithRobot);
-    let fractions = fractions_against_alone(sw, renderer, &full);
-    renderer.show_robot_instances(true);
-    fractions
-}
-
-fn fractions_against_alone(
-    sw: &mut SceneWorld,
-    renderer: &mut Renderer,
-    full: &[u16],
-) -> Result<Vec<f64>, GenerateError> {
     let saved: Vec<(usize, f64)> = sw.world.qpos().iter().copied().enumerate().collect();
-    let mut fractions = Vec::new();
+    let mut fractions = vec![Vec::new(); alones.len()];
     for (i, &(_, body)) in sw.bodies.iter().enumerate() {
         // The others behind the robot, out of the camera's view.
         let away: Vec<(usize, f64)> = sw
@@ -373,14 +363,18 @@ fn fractions_against_alone(
             .collect();
         sw.world.reset_coordinates(&away, &[]);
         sw.world.forward();
-        let (alone, _) = renderer.render_instances(&mut sw.world)?;
         let count = |img: &[u16]| img.iter().filter(|&&b| b as usize == body).count();
-        let unoccluded = count(&alone);
-        fractions.push(if unoccluded == 0 {
-            0.0
-        } else {
-            count(full) as f64 / unoccluded as f64
-        });
+        for (&alone, out) in alones.iter().zip(&mut fractions) {
+            renderer.show_robot_instances(alone == Alone::WithRobot);
+            let rendered = renderer.render_instances(&mut sw.world);
+            renderer.show_robot_instances(true);
+            let unoccluded = count(&rendered?.0);
+            out.push(if unoccluded == 0 {
+                0.0
+            } else {
+                count(&full) as f64 / unoccluded as f64
+            });
+        }
         sw.world.reset_coordinates(&saved, &[]);
         sw.world.forward();
     }

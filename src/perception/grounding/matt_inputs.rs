@@ -245,7 +245,7 @@ pub fn measure(obs: &Observation, p: &Proposal, extent: (f64, f64)) -> Measured 
 
 /// The `q` quantile (nearest rank) of non-empty `values`, which it reorders.
 fn quantile(values: &mut [f64], q: f64) -> f64 {
-    let at = ((values.len() - 1) as f64 * q).round() as usize;
+    let at = crate::timing::nearest_rank_index(values.len(), q);
     *values.select_nth_unstable_by(at, f64::total_cmp).1
 }
 

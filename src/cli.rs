@@ -103,10 +103,12 @@ struct BenchArgs {
     /// Also run a composition of stages of your own (repeat for several, each with a --name):
     /// comma-separated key=value among proposals=learned|truth|depth,
     /// grounding=oracle|ingress|learned, crop=mask|bbox, seg=on|off, pose=none|oracle|learned,
-    /// planner=six-dof|ingress|box-centre, and segmenter=FILE / estimator=FILE for your own ONNX
-    /// networks. Keys left out take defaults (grounding=oracle with no proposals, or learned
-    /// proposals for a grounder that reads the instruction; crop=mask, pose=learned, seg=on with
-    /// a learned pose, planner=six-dof with a pose stage). Example: --compose
+    /// glass=silhouette|points (a see-through target's pose from its silhouette on the table, or
+    /// from its few depth points as the paper's pipeline does), planner=six-dof|ingress|box-centre,
+    /// and segmenter=FILE / estimator=FILE for your own ONNX networks. Keys left out take
+    /// defaults (grounding=oracle with no proposals, or learned proposals for a grounder that
+    /// reads the instruction; crop=mask, pose=learned, seg=on and glass=silhouette with a learned
+    /// pose, planner=six-dof with a pose stage). Example: --compose
     /// proposals=depth,grounding=learned,crop=bbox,seg=off --name depth-box-noseg
     #[arg(long = "compose")]
     compositions: Vec<String>,

@@ -192,3 +192,48 @@ fn the_transit_is_checked_against_the_target_too() {
     // only against the other objects' points.
     oracle_grasps(2022, 6, "o5");
 }
+
+#[test]
+fn a_glass_bottle_cut_by_the_frame_is_placed_from_its_silhouette() {
+    // Scene 9 of master seed 3: the glass bottle o4 stands at the frame's right border. Its few
+    // depth returns are the table behind it, so the estimator on its points placed it 6.7 cm
+    // off and the fingers closed on nothing; its silhouette on the table places it within 2 cm.
+    use langgrasp::method::{composed_method, method};
+    let library = Library::load(&Library::default_dir()).unwrap();
+    let scene = langgrasp::scene::generate_scene(
+        langgrasp::scene::scene_seed(3, 9),
+        &library,
+        &Library::default_dir(),
+    )
+    .unwrap();
+    let dir = std::env::temp_dir().join(format!("langgrasp-glass-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("scene_09.json"),
+        serde_json::to_string_pretty(&scene).unwrap(),
+    )
+    .unwrap();
+    let mut o = options(&dir, "glass", 1);
+    o.methods = vec![
+        method("oracle-grounding").unwrap(),
+        composed_method("points", "grounding=oracle,glass=points").unwrap(),
+    ];
+    let episodes = run_bench(&o, &|| {}).unwrap().episodes;
+    let of = |name: &str| -> Vec<_> {
+        episodes
+            .iter()
+            .filter(|e| e.method == name && e.target == "o4")
+            .collect()
+    };
+    assert!(!of("points").is_empty());
+    for (silhouette, points) in of("oracle-grounding").iter().zip(of("points")) {
+        let (s, p) = (silhouette.position_error_cm, points.position_error_cm);
+        assert!(s.is_some_and(|s| s < 2.0), "silhouette {s:?}");
+        assert!(p.is_some_and(|p| p > 4.0), "points {p:?}");
+        assert!(
+            silhouette.localized && silhouette.grasped,
+            "{}",
+            silhouette.detail
+        );
+    }
+}

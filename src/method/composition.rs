@@ -80,6 +80,10 @@ pub struct Composition {
     pub segmenter: Option<PathBuf>,
     /// The estimator's ONNX file, instead of the run's models folder's.
     pub estimator: Option<PathBuf>,
+    /// With `pose=learned`: a see-through target (glass) is estimated from its silhouette on
+    /// the table (`glass=silhouette`) rather than from the few depth points it returns, which
+    /// are the surface behind it (`glass=points`, the paper's pipeline).
+    pub silhouette_for_glass: bool,
 }
 
 /// Why a composition is not valid.
@@ -109,12 +113,12 @@ pub enum ComposeError {
     Conflict(String),
 }
 
-const KEYS: &str = "proposals, grounding, crop, seg, pose, planner, segmenter, estimator";
+const KEYS: &str = "proposals, grounding, crop, seg, pose, glass, planner, segmenter, estimator";
 
 /// Parses `key=value,...`; keys left out take their defaults (grounding=oracle, proposals none
 /// for the oracle and learned for a grounder that reads the instruction, crop=mask,
-/// pose=learned, seg=on with a learned pose and off otherwise, planner=six-dof with a pose stage
-/// and ingress without), and the result is checked.
+/// pose=learned, seg=on and glass=silhouette with a learned pose and off and points otherwise,
+/// planner=six-dof with a pose stage and ingress without), and the result is checked.
 pub fn parse_composition(spec: &str) -> Result<Composition, ComposeError> {
     let mut given: Vec<(&str, &str)> = Vec::new();
     for part in spec.split(',').map(str::trim).filter(|p| !p.is_empty()) {
@@ -166,6 +170,12 @@ pub fn parse_composition(spec: &str) -> Result<Composition, ComposeError> {
         Some("off") => false,
         Some(v) => return Err(unknown("seg", v, "on or off")),
     };
+    let silhouette_for_glass = match value("glass") {
+        None => pose == PoseChoice::Learned,
+        Some("silhouette") => true,
+        Some("points") => false,
+        Some(v) => return Err(unknown("glass", v, "silhouette or points")),
+    };
     let planner = match value("planner") {
         None if pose == PoseChoice::None => PlannerChoice::Ingress,
         None | Some("six-dof") => PlannerChoice::SixDof,
@@ -182,6 +192,7 @@ pub fn parse_composition(spec: &str) -> Result<Composition, ComposeError> {
         planner,
         segmenter: value("segmenter").map(PathBuf::from),
         estimator: value("estimator").map(PathBuf::from),
+        silhouette_for_glass,
     };
     composition.check()?;
     Ok(composition)
@@ -203,6 +214,11 @@ impl Composition {
             && self.pose != PoseChoice::Learned
         {
             return conflict("segmenter= and estimator= need pose=learned");
+        }
+        if self.silhouette_for_glass && self.pose != PoseChoice::Learned {
+            return conflict(
+                "glass=silhouette needs pose=learned (it stands in for the estimator)",
+            );
         }
         if self.segmenter.is_some() && !self.segment {
             return conflict("segmenter= needs seg=on");
@@ -234,10 +250,19 @@ impl fmt::Display for Composition {
         };
         write!(
             f,
-            "grounding={grounding},crop={},seg={},pose={pose},planner={planner}",
+            "grounding={grounding},crop={},seg={},pose={pose},",
             self.crop.name(),
             if self.segment { "on" } else { "off" }
         )?;
+        if self.pose == PoseChoice::Learned {
+            let glass = if self.silhouette_for_glass {
+                "silhouette"
+            } else {
+                "points"
+            };
+            write!(f, "glass={glass},")?;
+        }
+        write!(f, "planner={planner}")?;
         if let Some(p) = &self.segmenter {
             write!(f, ",segmenter={}", p.display())?;
         }
@@ -264,6 +289,10 @@ mod tests {
         let t = parse_composition("proposals=depth,grounding=oracle").unwrap();
         assert_eq!(t.proposals, Some(ProposalsChoice::Depth));
         assert_eq!(parse_composition(&t.to_string()).unwrap(), t);
+        assert!(c.silhouette_for_glass);
+        let paper = parse_composition("glass=points").unwrap();
+        assert!(!paper.silhouette_for_glass);
+        assert_eq!(parse_composition(&paper.to_string()).unwrap(), paper);
         let two_d = parse_composition("pose=none").unwrap();
         assert_eq!(
             (two_d.planner, two_d.segment),
@@ -283,5 +312,9 @@ mod tests {
         assert!(err("pose=none,planner=six-dof").contains("needs a pose stage"));
         assert!(err("pose=oracle,seg=on").contains("seg=on needs pose=learned"));
         assert!(err("crop=bbox,crop=mask").contains("given twice"));
+        assert!(
+            err("pose=oracle,glass=silhouette").contains("glass=silhouette needs pose=learned")
+        );
+        assert!(err("glass=magic").contains("choose silhouette or points"));
     }
 }

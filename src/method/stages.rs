@@ -69,11 +69,9 @@ impl Stages {
                 if let Some(f) = &composition.estimator {
                     files.estimator = f.clone();
                 }
-                PoseStage::Perceives(Box::new(LearnedPose::load(
-                    &files,
-                    composition.crop,
-                    composition.segment,
-                )?))
+                let mut pose = LearnedPose::load(&files, composition.crop, composition.segment)?;
+                pose.silhouette_for_glass = composition.silhouette_for_glass;
+                PoseStage::Perceives(Box::new(pose))
             }
         };
         let planner: Box<dyn GraspPlanner> = match composition.planner {

@@ -7,6 +7,7 @@
 //! - [`oracle`]: the ground-truth stages;
 //! - [`crops`]: stage 2's crops, point draws, normalisation and output decoding;
 //! - [`pose_net`]: the learned stage 2 (point segmenter + pose/size estimator) through ort;
+//! - [`silhouette`]: stage 2 for glass, from the silhouette standing on the table;
 //! - [`proposal_net`], [`proposal_head`]: the learned proposals, first and second stage;
 //! - [`proposals`]: every object in the frame (box, mask, category, colour, feature);
 //! - [`onnx`]: loading a network and checking it against its stage's contract;
@@ -21,6 +22,7 @@ pub mod pose_net;
 pub mod proposal_head;
 pub mod proposal_net;
 pub mod proposals;
+pub mod silhouette;
 pub mod stages;
 
 pub use language::{TextEncoder, TokenFeatures};

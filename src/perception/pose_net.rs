@@ -8,6 +8,7 @@ use super::crops::{
     spread_indices,
 };
 use super::onnx::{Contract, Dtype, ModelError, TensorSpec, check_finite, load_session};
+use super::silhouette;
 use super::stages::{Estimate, Grounding, Observation, PoseEstimator, StageError};
 use crate::geometry::{Point3, Pose};
 use crate::objects::Category;
@@ -179,6 +180,9 @@ pub struct LearnedPose {
     estimator: PointNetwork,
     /// Crop by the grounding's box or its mask.
     pub crop: CropKind,
+    /// A see-through target (too few depth returns, [`silhouette::SEE_THROUGH_SHARE`]) is
+    /// estimated from its silhouette on the table instead of from its points.
+    pub silhouette_for_glass: bool,
 }
 
 impl LearnedPose {
@@ -196,6 +200,7 @@ impl LearnedPose {
             segmenter,
             estimator: PointNetwork::load(&files.estimator, &ESTIMATOR_CONTRACT)?,
             crop,
+            silhouette_for_glass: false,
         })
     }
 
@@ -256,6 +261,11 @@ impl PoseEstimator for LearnedPose {
         obs: &Observation,
         grounding: &Grounding,
     ) -> Result<Estimate, StageError> {
+        if self.silhouette_for_glass
+            && silhouette::depth_share(obs, grounding) < silhouette::SEE_THROUGH_SHARE
+        {
+            return silhouette::upright_estimate(obs, grounding);
+        }
         let mask = match self.crop {
             CropKind::Mask => grounding.mask.as_deref(),
             CropKind::Bbox => None,

@@ -260,6 +260,20 @@ struct EvalPoseArgs {
     /// matches each instance (models/proposals.onnx; an unmatched instance is a miss).
     #[arg(long, value_enum, default_value = "truth")]
     proposals: CropFrom,
+    /// How a see-through instance (glass) is estimated: from its few depth points, as the
+    /// paper's Table II does (`points`), or from its silhouette on the table, as the benchmark's
+    /// learned methods do by default (`silhouette`).
+    #[arg(long, value_enum, default_value = "points")]
+    glass: GlassArg,
+}
+
+/// `eval-pose --glass`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum GlassArg {
+    /// The estimator on the crop's depth points.
+    Points,
+    /// The silhouette standing on the table (perception::silhouette).
+    Silhouette,
 }
 
 /// Where eval-pose's crops come from.
@@ -1324,6 +1338,7 @@ fn eval_pose(args: EvalPoseArgs) -> Result<()> {
         &args.data,
         args.images,
         &mut source,
+        args.glass == GlassArg::Silhouette,
     )?;
     print!("{}", ablation_table(&rows));
     let crop = match args.crop {

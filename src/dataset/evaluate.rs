@@ -9,11 +9,11 @@ use crate::metrics::mask_iou;
 use crate::metrics::pose::{Box3, PoseScore, PoseSummary, score, summarise};
 use crate::metrics::symmetry_of;
 use crate::objects::Category;
-use crate::perception::crops::{CropKind, crop_points};
+use crate::perception::crops::CropKind;
 use crate::perception::onnx::ModelError;
 use crate::perception::pose_net::{LearnedPose, PoseModelFiles};
 use crate::perception::proposals::{Proposal, ProposalSource};
-use crate::perception::stages::StageError;
+use crate::perception::stages::{Grounding, PoseEstimator, StageError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -111,14 +111,11 @@ pub fn evaluate(
     let mut inference_s = Vec::new();
     for index in 0..n {
         let image = load_image(dir, index)?;
-        let k = image.meta.intrinsics;
+        let rgb = load_rgb(dir, index)?;
+        let obs = observation(&image.meta, &image, &rgb);
         let proposals = match source {
             CropSource::Truth => None,
-            CropSource::Proposals(p) => {
-                let rgb = load_rgb(dir, index)?;
-                let obs = observation(&image.meta, &image, &rgb);
-                Some(p.propose(&obs).unwrap_or_default())
-            }
+            CropSource::Proposals(p) => Some(p.propose(&obs).unwrap_or_default()),
         };
         for (inst, mask, rect) in image.evaluable() {
             let (mask, rect, category) = match &proposals {
@@ -128,14 +125,22 @@ pub fn evaluate(
                     None => (mask, rect, None),
                 },
             };
-            let mask = match pose.crop {
-                CropKind::Mask => Some(mask.as_slice()),
-                CropKind::Bbox => None,
-            };
-            let points = crop_points(&k, &image.depth_m, rect, mask);
             let started = std::time::Instant::now();
             let estimate = match category {
-                Some(c) => pose.estimate_in_camera(&points, c),
+                // Stage 2 as the benchmark runs it (the crop, and glass from its silhouette when
+                // asked), its world estimate put back in the camera frame.
+                Some(category) => pose
+                    .estimate(
+                        &obs,
+                        &Grounding {
+                            bbox: rect,
+                            mask: Some(mask),
+                            category,
+                            score: 1.0,
+                            note: None,
+                        },
+                    )
+                    .map(|e| (obs.camera.world_from_camera.inverse() * e.pose, e.size)),
                 None => Err(StageError {
                     stage: "proposals",
                     why: format!("no proposal matches at mask IoU {MATCH_IOU}"),
@@ -219,17 +224,20 @@ pub struct AblationRow {
 }
 
 /// The paper's Table II ablation: box and mask crops, each without and with segmentation, on
-/// the first `images` images of `dir`, the crops cut from `source`.
+/// the first `images` images of `dir`, the crops cut from `source`; glass from its silhouette
+/// when `silhouette_for_glass`.
 pub fn ablation(
     files: &PoseModelFiles,
     dir: &Path,
     images: Option<usize>,
     source: &mut CropSource,
+    silhouette_for_glass: bool,
 ) -> Result<Vec<AblationRow>, EvaluateError> {
     let mut rows = Vec::new();
     for crop in [CropKind::Bbox, CropKind::Mask] {
         for segment in [false, true] {
             let mut pose = LearnedPose::load(files, crop, segment)?;
+            pose.silhouette_for_glass = silhouette_for_glass;
             rows.push(AblationRow {
                 crop,
                 segment,

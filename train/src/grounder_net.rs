@@ -9,7 +9,10 @@
 //! - each module: the object side and the phrase side each through Linear + ReLU + Linear to a
 //!   unit vector, matched by cosine; the relationship module takes the best of the proposal's
 //!   neighbours (masked);
-//! - score = Σ module weight × module match.
+//! - score = Σ module weight × module match, less, in the relationship module, how well the
+//!   proposal itself fits the relationship phrase as a subject (its own subject embedding
+//!   against the phrase through the subject branch), weighted by a sigmoid of the sentence
+//!   state: the target of "the bowl next to the pink bowl" is not the pink bowl.
 
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
@@ -111,6 +114,7 @@ pub struct GrounderNet {
     attend_location: Linear,
     attend_relation: Linear,
     module_weights: Linear,
+    anchor_weight: Linear,
     subject_object: Branch,
     subject_phrase: Branch,
     location_object: Branch,
@@ -138,6 +142,7 @@ impl GrounderNet {
             attend_location: LinearConfig::new(states, 1).init(device),
             attend_relation: LinearConfig::new(states, 1).init(device),
             module_weights: LinearConfig::new(states, 3).init(device),
+            anchor_weight: LinearConfig::new(states, 1).init(device),
             subject_object: Branch::new(VISUAL, device),
             subject_phrase: Branch::new(EMBED, device),
             location_object: Branch::new(LOCATION, device),
@@ -182,7 +187,7 @@ impl GrounderNet {
             2,
         );
         let last = Tensor::cat(vec![forward_last, h], 1);
-        let weights = softmax_rows(self.module_weights.forward(last));
+        let weights = softmax_rows(self.module_weights.forward(last.clone()));
         let masking = (word_mask.clone() - 1.0) * 1e9;
         let phrase = |attend: &Linear| -> Tensor<2> {
             let s: Tensor<2> = attend.forward(states.clone()).reshape([b, t]);
@@ -190,8 +195,9 @@ impl GrounderNet {
             (a * embedded.clone()).sum_dim(1).reshape([b, EMBED])
         };
         let (n, k) = (MAX_OBJECTS, NEIGHBOURS);
+        let own = self.subject_object.unit(visual);
         let subject = matched(
-            self.subject_object.unit(visual),
+            own.clone(),
             self.subject_phrase.unit(phrase(&self.attend_subject)),
             b,
         );
@@ -203,17 +209,17 @@ impl GrounderNet {
         let around = self
             .relation_object
             .unit(context.reshape([b, n * k, CONTEXT]));
-        let related: Tensor<3> = matched(
-            around,
-            self.relation_phrase.unit(phrase(&self.attend_relation)),
-            b,
-        )
-        .reshape([b, n, k]);
+        let relation_words = phrase(&self.attend_relation);
+        let related: Tensor<3> =
+            matched(around, self.relation_phrase.unit(relation_words.clone()), b)
+                .reshape([b, n, k]);
+        let is_anchor = relu(matched(own, self.subject_phrase.unit(relation_words), b));
+        let anchor_weight = sigmoid(self.anchor_weight.forward(last.clone()));
         // Missing neighbours score −2 (below any cosine); a proposal with none scores 0.
         let masked = related * context_mask.clone() + (context_mask.clone() - 1.0) * 2.0;
         let best: Tensor<2> = masked.max_dim_with_indices(2).0.reshape([b, n]);
         let any: Tensor<2> = context_mask.max_dim_with_indices(2).0.reshape([b, n]);
-        let relation = best * any;
+        let relation = best * any - is_anchor * anchor_weight;
         let w = |i: usize| weights.clone().slice([0..b, i..i + 1]);
         let scores = subject * w(0) + located * w(1) + relation * w(2);
         (scores, weights)

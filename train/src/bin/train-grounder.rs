@@ -48,8 +48,9 @@ struct Args {
     /// stages (`two-stage`).
     #[arg(long, value_enum, default_value = "first-stage")]
     proposals: Proposals,
-    /// Seed of the instructions, the initial weights and the shuffling.
-    #[arg(long, default_value_t = 11)]
+    /// Seed of the instructions, the initial weights and the shuffling (the committed model's
+    /// 12: of seeds 11 and 12 it did better on both tuning sets of scenes).
+    #[arg(long, default_value_t = 12)]
     seed: u64,
 }
 

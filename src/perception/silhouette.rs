@@ -9,7 +9,9 @@
 //! table and r and h are found by damped Gauss–Newton on the four box edges (edges cut by the
 //! frame's border are left out); when the border cuts a side, or the top or the bottom, the
 //! radius or the height is pulled toward the category's typical one instead. The yaw of a body
-//! of revolution is not observable and not needed.
+//! of revolution is not observable and not needed. The box is that of the mask's largest piece
+//! less its opaque margins (rows and columns that return depth: the table or a neighbour a
+//! predicted mask spills onto beside the glass).
 
 use super::stages::{Estimate, Grounding, Observation, StageError};
 use crate::geometry::{Matrix3, PixelRect, Point3, Pose, Vector3};
@@ -444,6 +446,17 @@ mod tests {
         }
     }
 
+    /// A grounding of `bbox` (and `mask`) as stage 1 would give it.
+    fn grounded(bbox: PixelRect, mask: Option<Vec<bool>>, category: Category) -> Grounding {
+        Grounding {
+            bbox,
+            mask,
+            category,
+            score: 1.0,
+            note: None,
+        }
+    }
+
     /// The box a model projects to, as a mask's tight box would give it.
     fn pixel_box(model: &Upright, obs: &Observation, category: Category) -> PixelRect {
         let [u0, u1, v0, v1] = model.projected_box(obs, category).unwrap();
@@ -481,13 +494,7 @@ mod tests {
             ),
         ] {
             let bbox = pixel_box(&truth, &obs, category);
-            let grounding = Grounding {
-                bbox,
-                mask: None,
-                category,
-                score: 1.0,
-                note: None,
-            };
+            let grounding = grounded(bbox, None, category);
             let e = upright_estimate(&obs, &grounding).unwrap();
             let c = e.centre();
             // Half-pixel rounding of the box is all the error there is.
@@ -527,13 +534,7 @@ mod tests {
             bbox.x1 == 640 && u1 > 660.0,
             "the bottle must leave the frame: {u1}"
         );
-        let grounding = Grounding {
-            bbox,
-            mask: None,
-            category: Category::Bottle,
-            score: 1.0,
-            note: None,
-        };
+        let grounding = grounded(bbox, None, Category::Bottle);
         let e = upright_estimate(&obs, &grounding).unwrap();
         let off = (e.centre().xy() - Vector3::new(truth.x, truth.y, 0.0).xy()).norm();
         assert!(off < 0.015, "centre {off} m off, size {:?}", e.size);
@@ -565,13 +566,8 @@ mod tests {
             }
         }
         let obs = observation(&depth, &rgb);
-        let grounding = Grounding {
-            bbox: PixelRect::of_mask(&mask, &obs.intrinsics).unwrap(),
-            mask: Some(mask),
-            category: Category::Bottle,
-            score: 1.0,
-            note: None,
-        };
+        let bbox = PixelRect::of_mask(&mask, &obs.intrinsics).unwrap();
+        let grounding = grounded(bbox, Some(mask), Category::Bottle);
         assert_eq!(
             see_through_box(&obs, &grounding),
             PixelRect {
@@ -596,13 +592,8 @@ mod tests {
         }
         depth[101 * 640 + 100] = 0.5;
         let obs = observation(&depth, &rgb);
-        let grounding = Grounding {
-            bbox: PixelRect::of_mask(&mask, &obs.intrinsics).unwrap(),
-            mask: Some(mask),
-            category: Category::Bottle,
-            score: 1.0,
-            note: None,
-        };
+        let bbox = PixelRect::of_mask(&mask, &obs.intrinsics).unwrap();
+        let grounding = grounded(bbox, Some(mask), Category::Bottle);
         assert!((depth_share(&obs, &grounding) - 0.2).abs() < 1e-12);
     }
 }

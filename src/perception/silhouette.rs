@@ -13,7 +13,7 @@
 //! less its opaque margins (rows and columns that return depth: the table or a neighbour a
 //! predicted mask spills onto beside the glass).
 
-use super::stages::{Estimate, Grounding, Observation, StageError};
+use super::stages::{Estimate, Grounding, Observation, StageError, pixel_on_table};
 use crate::geometry::{Matrix3, PixelRect, Point3, Pose, Vector3};
 use crate::grasp::six_dof::NECK_DIAMETER_PRIOR;
 use crate::objects::Category;
@@ -289,13 +289,6 @@ fn box_edges(b: &PixelRect, obs: &Observation) -> ([f64; 4], [bool; 4]) {
     )
 }
 
-/// Where the ray through pixel (u, v) meets the table top, in the world.
-fn on_table(obs: &Observation, u: f64, v: f64) -> Option<Vector3> {
-    let eye = obs.camera.position().coords;
-    let ray = obs.camera.world_from_camera.rotation * obs.intrinsics.ray(u, v);
-    (ray.z < -1e-6).then(|| eye + ray * ((TABLE.top_z - eye.z) / ray.z))
-}
-
 /// A first guess from the box: the bottom edge's middle is the base's nearest point, the width
 /// at that distance gives the radius (the typical one when the frame cuts a side, whose middle
 /// then lies that far from the side that is seen), and the top edge's ray passing over the axis
@@ -309,7 +302,7 @@ fn first_guess(
     let fx = obs.intrinsics.fx;
     let mut mid = (edges[0] + edges[1]) / 2.0;
     let depth_at = |u: f64| {
-        let front = on_table(obs, u, edges[3])?;
+        let front = pixel_on_table(obs, u, edges[3])?;
         Some((front, obs.camera.to_camera(&Point3::from(front)).z))
     };
     let (mut front, z) = depth_at(mid)?;

@@ -319,6 +319,14 @@ impl PoseStage {
     }
 }
 
+/// Where the ray through pixel (u, v) meets the table top, in the world (`None` when it does
+/// not head down toward it).
+pub fn pixel_on_table(obs: &Observation, u: f64, v: f64) -> Option<Vector3> {
+    let eye = obs.camera.position().coords;
+    let ray = obs.camera.world_from_camera.rotation * obs.intrinsics.ray(u, v);
+    (ray.z < -1e-6).then(|| eye + ray * ((crate::sim::TABLE.top_z - eye.z) / ray.z))
+}
+
 /// The 3D point a 2D method takes for its target: the centre pixel of the box back-projected
 /// at the median depth of the valid pixels in the box's central fifth (the one definition,
 /// shared by the INGRESS-style planner and the localization metric).

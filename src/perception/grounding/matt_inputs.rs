@@ -25,7 +25,7 @@ use crate::grasp::clearance::TABLE_BAND_M;
 use crate::objects::COLOUR_NAMES;
 use crate::perception::language::{TOKEN_FEATURE_DIM, TokenFeatures};
 use crate::perception::proposals::Proposal;
-use crate::perception::stages::Observation;
+use crate::perception::stages::{Observation, pixel_on_table};
 use crate::scene::resolve::table_axes;
 use crate::sim::TABLE;
 
@@ -217,15 +217,9 @@ pub fn measure(obs: &Observation, p: &Proposal, extent: (f64, f64)) -> Measured 
             .collect();
     if points.len() < MIN_POINTS_ABOVE_TABLE {
         let b = &p.bbox;
-        let ray = obs.camera.world_from_camera.rotation
-            * obs.intrinsics.ray((b.x0 + b.x1) as f64 / 2.0, b.y1 as f64);
-        let eye3 = obs.camera.position().coords;
-        let t = if ray.z < -1e-6 {
-            (TABLE.top_z - eye3.z) / ray.z
-        } else {
-            0.0
-        };
-        let (forward, sideways) = on_table(&(eye3 + ray * t));
+        let foot = pixel_on_table(obs, (b.x0 + b.x1) as f64 / 2.0, b.y1 as f64)
+            .unwrap_or(obs.camera.position().coords);
+        let (forward, sideways) = on_table(&foot);
         return Measured {
             height: extent.1,
             width: extent.0,

@@ -1175,7 +1175,7 @@ fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
         ProposalsArg::FirstStage => {
             ProposalStage::Perceives(Box::new(LearnedProposals::load(&args.model)?))
         }
-        ProposalsArg::Depth => ProposalStage::Perceives(Box::new(DepthProposals)),
+        ProposalsArg::Depth => ProposalStage::Perceives(Box::new(DepthProposals::default())),
         ProposalsArg::Truth => ProposalStage::Truth,
     };
     let evaluation: ProposalEvaluation = evaluate_proposals(

@@ -86,7 +86,7 @@ fn the_committed_proposal_network_and_the_baselines_score_on_a_fixed_set() {
     assert!(t.colour_acc.unwrap() >= f.colour_acc, "{t:?}");
 
     let depth = score(
-        &mut ProposalStage::Perceives(Box::new(DepthProposals)),
+        &mut ProposalStage::Perceives(Box::new(DepthProposals::default())),
         &dir,
     );
     let d = &depth.report["all"];

@@ -28,9 +28,16 @@ impl PixelRect {
 
     /// The tight box of a row-major mask of an image of `k`'s size; `None` if it is empty.
     pub fn of_mask(mask: &[bool], k: &Intrinsics) -> Option<PixelRect> {
+        let pixels = mask.iter().enumerate().filter(|(_, m)| **m).map(|(i, _)| i);
+        PixelRect::of_pixels(pixels, k)
+    }
+
+    /// The tight box of row-major pixel indices of an image of `k`'s size; `None` if there are
+    /// none.
+    pub fn of_pixels(pixels: impl IntoIterator<Item = usize>, k: &Intrinsics) -> Option<PixelRect> {
         let w = k.width as usize;
         let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
-        for (i, _) in mask.iter().enumerate().filter(|(_, m)| **m) {
+        for i in pixels {
             let (x, y) = (i % w, i / w);
             x0 = x0.min(x);
             y0 = y0.min(y);

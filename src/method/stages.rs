@@ -147,7 +147,7 @@ pub fn build_grounding(
         ProposalsChoice::Learned => {
             ProposalStage::Perceives(Box::new(TwoStageProposals::in_dir(models_dir)?))
         }
-        ProposalsChoice::Depth => ProposalStage::Perceives(Box::new(DepthProposals)),
+        ProposalsChoice::Depth => ProposalStage::Perceives(Box::new(DepthProposals::default())),
     };
     let chooser = match composition.grounding {
         GroundingChoice::Oracle => Chooser::Truth,

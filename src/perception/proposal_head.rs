@@ -313,7 +313,7 @@ pub fn candidate_sources(
 ) -> Result<Vec<Box<dyn ProposalSource>>, ModelError> {
     Ok(vec![
         Box::new(LearnedProposals::load(first)?),
-        Box::new(DepthProposals),
+        Box::new(DepthProposals::default()),
     ])
 }
 

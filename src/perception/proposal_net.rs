@@ -59,12 +59,12 @@ pub fn network_input(k: &Intrinsics, rgb: &[u8], depth_m: &[f32]) -> Vec<f32> {
         for x in 0..w {
             let (mut c, mut z, mut valid) = ([0.0f32; 3], 0.0f32, 0.0f32);
             for dy in 0..DOWNSAMPLE {
-                for dx in 0..DOWNSAMPLE {
-                    let i = (y * DOWNSAMPLE + dy) * full_w + x * DOWNSAMPLE + dx;
-                    for (ch, v) in c.iter_mut().enumerate() {
-                        *v += rgb[3 * i + ch] as f32;
+                let i0 = (y * DOWNSAMPLE + dy) * full_w + x * DOWNSAMPLE;
+                let colours = &rgb[3 * i0..3 * (i0 + DOWNSAMPLE)];
+                for (pixel, &d) in colours.chunks_exact(3).zip(&depth_m[i0..i0 + DOWNSAMPLE]) {
+                    for (v, &byte) in c.iter_mut().zip(pixel) {
+                        *v += byte as f32;
                     }
-                    let d = depth_m[i];
                     if d > 0.0 && d.is_finite() {
                         z += d;
                         valid += 1.0;
@@ -200,25 +200,28 @@ fn peaks(heat: &[f32], w: usize, h: usize) -> Vec<(usize, usize, f32)> {
     found
 }
 
-/// The four values of plane `p` (w × h) that [`bilinear`] mixes at (x, y).
-fn corners(p: &[f32], w: usize, h: usize, x: f32, y: f32) -> [f32; 4] {
-    let x = x.clamp(0.0, (w - 1) as f32);
-    let y = y.clamp(0.0, (h - 1) as f32);
-    let (x0, y0) = (x as usize, y as usize);
-    let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
-    [
-        p[y0 * w + x0],
-        p[y0 * w + x1],
-        p[y1 * w + x0],
-        p[y1 * w + x1],
-    ]
+/// Per pixel (x0, y0) of the probability plane `p` (w × h): whether any of the four values that
+/// [`bilinear`] mixes with (x0, y0) as the top-left corner is at least 0.5.
+fn near_foreground(p: &[f32], w: usize, h: usize) -> Vec<bool> {
+    let mut near = vec![false; w * h];
+    for y0 in 0..h {
+        let y1 = (y0 + 1).min(h - 1);
+        for x0 in 0..w {
+            let x1 = (x0 + 1).min(w - 1);
+            near[y0 * w + x0] = [y0 * w + x0, y0 * w + x1, y1 * w + x0, y1 * w + x1]
+                .iter()
+                .any(|&i| p[i] >= 0.5);
+        }
+    }
+    near
 }
 
 /// Bilinear sample of plane `p` (w × h) at input-pixel coordinates (x, y), clamped at the edges.
 pub(crate) fn bilinear(p: &[f32], w: usize, h: usize, x: f32, y: f32) -> f32 {
     let x = x.clamp(0.0, (w - 1) as f32);
     let y = y.clamp(0.0, (h - 1) as f32);
-    let (x0, y0) = (x.floor() as usize, y.floor() as usize);
+    // Clamped to at least 0, the truncation is the floor (and needs no call to libm's floorf).
+    let (x0, y0) = (x as usize, y as usize);
     let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
     let (fx, fy) = (x - x0 as f32, y - y0 as f32);
     let top = p[y0 * w + x0] * (1.0 - fx) + p[y0 * w + x1] * fx;
@@ -244,7 +247,10 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
     }
     let mut categories = vec![0.0f32; CATEGORY_CHANNELS * plane];
     for i in 0..plane {
-        let mut l: Vec<f32> = (0..CATEGORY_CHANNELS).map(|c| channel(c)[i]).collect();
+        let mut l = [0.0f32; CATEGORY_CHANNELS];
+        l.iter_mut()
+            .enumerate()
+            .for_each(|(c, v)| *v = channel(c)[i]);
         softmax(&mut l);
         for c in 0..CATEGORY_CHANNELS {
             categories[c * plane + i] = l[c];
@@ -274,9 +280,11 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
             for c in 1..CATEGORY_CHANNELS {
                 sums[j][c] += categories[c * plane + i];
             }
-            let mut colour: Vec<f32> = (0..COLOUR_NAMES.len())
-                .map(|c| channel(COLOUR_CHANNEL + c)[i])
-                .collect();
+            let mut colour = [0.0f32; COLOUR_NAMES.len()];
+            colour
+                .iter_mut()
+                .enumerate()
+                .for_each(|(c, v)| *v = channel(COLOUR_CHANNEL + c)[i]);
             softmax(&mut colour);
             for (c, v) in colour.iter().enumerate() {
                 sums[j][COLOUR_CHANNEL + c] += v;
@@ -293,15 +301,17 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
     let mut pixels = vec![0usize; n];
     let mut boxes = vec![(usize::MAX, usize::MAX, 0usize, 0usize); n];
     let scale = DOWNSAMPLE as f32;
+    // Most of a frame is table: where all four input pixels that a full-resolution pixel mixes
+    // are background, so is the bilinear mix of them. Whether any of them is, per input pixel
+    // (as the top-left of the four), is found once.
+    let near_object = near_foreground(&foreground, w, h);
+    let corner = |x: f32, n: usize| x.clamp(0.0, (n - 1) as f32) as usize;
     for v in 0..fh {
+        let y = (v as f32 + 0.5) / scale - 0.5;
+        let row = corner(y, h) * w;
         for u in 0..fw {
             let x = (u as f32 + 0.5) / scale - 0.5;
-            let y = (v as f32 + 0.5) / scale - 0.5;
-            // Most of a frame is table: where all four input pixels around are background, so
-            // is the bilinear mix of them.
-            if corners(&foreground, w, h, x, y).iter().all(|&f| f < 0.5)
-                || bilinear(&foreground, w, h, x, y) < 0.5
-            {
+            if !near_object[row + corner(x, w)] || bilinear(&foreground, w, h, x, y) < 0.5 {
                 continue;
             }
             let j = nearest(x + bilinear(dx, w, h, x, y), y + bilinear(dy, w, h, x, y));

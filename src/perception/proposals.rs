@@ -125,7 +125,7 @@ pub fn truth_proposals(
             if let Some(i) = crate::objects::colour_index(&l.colour) {
                 colour_probs[i] = 1.0;
             }
-            let feature = plain_features(obs, &mask, None);
+            let feature = plain_features(obs, &pixels_of(&mask), None);
             Some(Proposal {
                 bbox,
                 mask,
@@ -167,7 +167,11 @@ const BOWL_RATIO: f64 = 0.55;
 /// [`JOIN_M`] in 3D; the category from the shape's height-to-width ratio, the colour the
 /// nearest name to the mean RGB. It cannot see what returns no depth (glass).
 #[derive(Clone, Debug, Default)]
-pub struct DepthProposals;
+pub struct DepthProposals {
+    /// Each pixel's point above the table, kept between frames: a fresh frame-sized buffer cost
+    /// more in page faults than filling it.
+    points: Vec<Option<Point3>>,
+}
 
 impl ProposalSource for DepthProposals {
     fn propose(&mut self, obs: &Observation) -> Result<Vec<Proposal>, StageError> {
@@ -178,16 +182,15 @@ impl ProposalSource for DepthProposals {
         let plane = table_plane(obs).ok_or_else(|| fail("no plane in the depth"))?;
         let k = &obs.intrinsics;
         let (w, h) = (k.width as usize, k.height as usize);
-        let points: Vec<Option<Point3>> = (0..h * w)
-            .map(|i| {
-                backproject_pixel(k, obs.depth_m, (i % w) as u32, (i / w) as u32)
-                    .filter(|p| plane.height(p) > PLANE_BAND_M)
-            })
-            .collect();
-        let labels = connected_surfaces(&points, w, h);
-        Ok(labels
+        self.points.clear();
+        self.points.extend((0..h * w).map(|i| {
+            backproject_pixel(k, obs.depth_m, (i % w) as u32, (i / w) as u32)
+                .filter(|p| plane.height(p) > PLANE_BAND_M)
+        }));
+        let points = &self.points;
+        Ok(connected_surfaces(points, w, h)
             .into_iter()
-            .filter_map(|mask| depth_proposal(obs, mask, &points, &plane))
+            .filter_map(|pixels| depth_proposal(obs, pixels, points, &plane))
             .collect())
     }
 }
@@ -203,6 +206,20 @@ impl Plane {
     /// Height of `p` above the plane (toward the camera).
     fn height(&self, p: &Point3) -> f64 {
         self.normal.dot(&p.coords) - self.offset
+    }
+
+    /// How many of the points (by coordinate) lie within [`PLANE_BAND_M`] of the plane; the
+    /// same sum as [`Plane::height`]'s, term by term.
+    fn inliers(&self, xs: &[f64], ys: &[f64], zs: &[f64]) -> usize {
+        let n = self.normal;
+        xs.iter()
+            .zip(ys)
+            .zip(zs)
+            .map(|((x, y), z)| {
+                let h = n.x * x + n.y * y + n.z * z - self.offset;
+                usize::from(h.abs() < PLANE_BAND_M)
+            })
+            .sum()
     }
 }
 
@@ -221,6 +238,8 @@ fn table_plane(obs: &Observation) -> Option<Plane> {
     if pts.len() < 3 {
         return None;
     }
+    // The points by coordinate, so that the inlier count below vectorises.
+    let [xs, ys, zs] = [0, 1, 2].map(|c| pts.iter().map(|p| p[c]).collect::<Vec<f64>>());
     let mut rng = ChaCha8Rng::seed_from_u64(0x7ab1e);
     let mut best: Option<(usize, Plane)> = None;
     for _ in 0..PLANE_TRIES {
@@ -238,10 +257,7 @@ fn table_plane(obs: &Observation) -> Option<Plane> {
             normal: n,
             offset: n.dot(&a.coords),
         };
-        let inliers = pts
-            .iter()
-            .filter(|p| plane.height(p).abs() < PLANE_BAND_M)
-            .count();
+        let inliers = plane.inliers(&xs, &ys, &zs);
         if best.as_ref().is_none_or(|(count, _)| inliers > *count) {
             best = Some((inliers, plane));
         }
@@ -250,11 +266,12 @@ fn table_plane(obs: &Observation) -> Option<Plane> {
 }
 
 /// The 4-connected groups of at least [`MIN_PIXELS`] pixels with points whose neighbours lie
-/// within [`JOIN_M`], as masks. (Groups are gathered as pixel lists first: the depth noise
-/// leaves hundreds of specks, and a frame-sized mask for each cost a frame's time.)
-fn connected_surfaces(points: &[Option<Point3>], w: usize, h: usize) -> Vec<Vec<bool>> {
+/// within [`JOIN_M`], each as its pixels' indices in row-major order. (Pixel lists, not masks:
+/// the depth noise leaves hundreds of specks, and walking a frame-sized mask for each cost a
+/// frame's time.)
+fn connected_surfaces(points: &[Option<Point3>], w: usize, h: usize) -> Vec<Vec<usize>> {
     let mut labelled = vec![false; w * h];
-    let mut masks = Vec::new();
+    let mut surfaces = Vec::new();
     let mut stack = Vec::new();
     for start in 0..w * h {
         if points[start].is_none() || labelled[start] {
@@ -286,22 +303,21 @@ fn connected_surfaces(points: &[Option<Point3>], w: usize, h: usize) -> Vec<Vec<
             }
         }
         if group.len() >= MIN_PIXELS {
-            let mut mask = vec![false; w * h];
-            group.into_iter().for_each(|i| mask[i] = true);
-            masks.push(mask);
+            group.sort_unstable();
+            surfaces.push(group);
         }
     }
-    masks
+    surfaces
 }
 
 fn depth_proposal(
     obs: &Observation,
-    mask: Vec<bool>,
+    pixels: Vec<usize>,
     points: &[Option<Point3>],
     plane: &Plane,
 ) -> Option<Proposal> {
-    let bbox = PixelRect::of_mask(&mask, &obs.intrinsics)?;
-    let feature = plain_features(obs, &mask, Some((points, plane)));
+    let bbox = PixelRect::of_pixels(pixels.iter().copied(), &obs.intrinsics)?;
+    let feature = plain_features(obs, &pixels, Some((points, plane)));
     let (height, width) = (feature[6] as f64, feature[7] as f64);
     let ratio = height / width.max(1e-3);
     let category = if ratio > BOTTLE_RATIO {
@@ -315,7 +331,9 @@ fn depth_proposal(
     category_probs[category_slot(category)] = 1.0;
     let mut colour_probs = [0.0; COLOUR_NAMES.len()];
     colour_probs[nearest_colour([feature[0], feature[1], feature[2]])] = 1.0;
-    let area = mask.iter().filter(|m| **m).count();
+    let area = pixels.len();
+    let mut mask = vec![false; obs.depth_m.len()];
+    pixels.into_iter().for_each(|i| mask[i] = true);
     Some(Proposal {
         bbox,
         mask,
@@ -328,17 +346,27 @@ fn depth_proposal(
     })
 }
 
-/// Mean and spread of the mask's RGB (0–1) and, given the back-projected points and the table
-/// plane, the object's height above it and its largest width across the mask's points (else 0).
+/// The indices of a mask's pixels, in row-major order.
+fn pixels_of(mask: &[bool]) -> Vec<usize> {
+    mask.iter()
+        .enumerate()
+        .filter(|(_, m)| **m)
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// Mean and spread of the RGB (0–1) of `pixels` (row-major indices, in order) and, given the
+/// back-projected points and the table plane, the object's height above it and its largest
+/// width across their points (else 0).
 fn plain_features(
     obs: &Observation,
-    mask: &[bool],
+    pixels: &[usize],
     geometry: Option<(&[Option<Point3>], &Plane)>,
 ) -> Vec<f32> {
     let mut sum = [0.0f64; 3];
     let mut sq = [0.0f64; 3];
     let mut n = 0.0;
-    for (i, _) in mask.iter().enumerate().filter(|(_, m)| **m) {
+    for &i in pixels {
         for c in 0..3 {
             let x = obs.rgb[3 * i + c] as f64 / 255.0;
             sum[c] += x;
@@ -352,7 +380,7 @@ fn plain_features(
         .map(|c| (sq[c] / n - mean[c] * mean[c]).max(0.0).sqrt())
         .collect();
     let (height, width) =
-        geometry.map_or((0.0, 0.0), |(points, plane)| extent(mask, points, plane));
+        geometry.map_or((0.0, 0.0), |(points, plane)| extent(pixels, points, plane));
     let mut f: Vec<f32> = mean.iter().chain(&spread).map(|&x| x as f32).collect();
     f.push(height as f32);
     f.push(width as f32);
@@ -361,14 +389,9 @@ fn plain_features(
 }
 
 /// The highest point's height above `plane` and the widest horizontal spread (along the plane)
-/// of the mask's points, metres.
-fn extent(mask: &[bool], points: &[Option<Point3>], plane: &Plane) -> (f64, f64) {
-    let pts: Vec<Point3> = mask
-        .iter()
-        .zip(points)
-        .filter(|(m, _)| **m)
-        .filter_map(|(_, p)| *p)
-        .collect();
+/// of the points of `pixels`, metres.
+fn extent(pixels: &[usize], points: &[Option<Point3>], plane: &Plane) -> (f64, f64) {
+    let pts: Vec<Point3> = pixels.iter().filter_map(|&i| points[i]).collect();
     if pts.is_empty() {
         return (0.0, 0.0);
     }
@@ -431,7 +454,7 @@ mod tests {
             camera: CameraPose::looking_at(Point3::origin(), Point3::new(0.0, 0.0, 1.0)),
             instruction: "",
         };
-        let found = DepthProposals.propose(&obs).unwrap();
+        let found = DepthProposals::default().propose(&obs).unwrap();
         assert_eq!(found.len(), 1);
         let p = &found[0];
         assert_eq!(

@@ -113,15 +113,49 @@ fn relation_phrase<R: Rng>(rng: &mut R, word: RelationWord, anchors: &[Anchor]) 
         return format!("between {a} and {b}");
     }
     let a = anchor_phrase(rng, &anchors[0]);
-    let words: &[&str] = match word {
+    format!("{} {a}", pick(rng, relation_words(word)))
+}
+
+/// Ways to say a relation word, before its anchor (for "between", the word that
+/// [`relation_phrase`] puts before its two anchors).
+fn relation_words(word: RelationWord) -> &'static [&'static str] {
+    match word {
         RelationWord::Behind => &["behind"],
         RelationWord::InFrontOf => &["in front of"],
         RelationWord::LeftOf => &["to the left of", "left of", "on the left of"],
         RelationWord::RightOf => &["to the right of", "right of", "on the right of"],
         RelationWord::NextTo => &["next to", "beside", "by"],
-        RelationWord::Between => unreachable!("handled above"),
-    };
-    format!("{} {a}", pick(rng, words))
+        RelationWord::Between => &["between"],
+    }
+}
+
+/// Every word the generator uses to say a size, a location or a relation (the words, besides
+/// the nouns and colours, that decide which object is meant), each once.
+pub fn spatial_and_size_words() -> Vec<&'static str> {
+    let sizes = [
+        Attribute::Big,
+        Attribute::Small,
+        Attribute::Tall,
+        Attribute::Short,
+    ]
+    .into_iter()
+    .flat_map(|a| [2, 3].into_iter().flat_map(move |n| size_words(&a, n)));
+    let locations = Location::ALL.into_iter().flat_map(|l| {
+        let (before, after) = location_phrases(l);
+        before.iter().chain(after).copied()
+    });
+    let relations = RelationWord::SINGLE
+        .into_iter()
+        .chain([RelationWord::Between])
+        .flat_map(|r| relation_words(r).iter().copied());
+    let mut words: Vec<&'static str> = sizes
+        .chain(locations)
+        .chain(relations)
+        .flat_map(|phrase| phrase.split(' '))
+        .collect();
+    let mut seen = std::collections::HashSet::new();
+    words.retain(|w| seen.insert(*w));
+    words
 }
 
 /// A location either before the noun ("leftmost") or after it ("on the far left").
@@ -129,7 +163,17 @@ fn location_words<R: Rng>(
     rng: &mut R,
     location: Location,
 ) -> (Option<&'static str>, Option<&'static str>) {
-    let (before, after): (&[&str], &[&str]) = match location {
+    let (before, after) = location_phrases(location);
+    if rng.random_bool(0.5) {
+        (Some(pick(rng, before)), None)
+    } else {
+        (None, Some(pick(rng, after)))
+    }
+}
+
+/// Ways to say a location before the noun and after it.
+fn location_phrases(location: Location) -> (&'static [&'static str], &'static [&'static str]) {
+    match location {
         Location::Leftmost => (
             &["leftmost"],
             &["on the far left", "furthest to the left", "on the left"],
@@ -147,11 +191,6 @@ fn location_words<R: Rng>(
             &["farthest", "furthest"],
             &["farthest from you", "at the back"],
         ),
-    };
-    if rng.random_bool(0.5) {
-        (Some(pick(rng, before)), None)
-    } else {
-        (None, Some(pick(rng, after)))
     }
 }
 
@@ -204,6 +243,21 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn the_spatial_and_size_words_are_every_such_word_once() {
+        let words = spatial_and_size_words();
+        for w in [
+            "behind", "beside", "leftmost", "furthest", "smallest", "taller", "between",
+        ] {
+            assert!(words.contains(&w), "{w} missing from {words:?}");
+        }
+        let mut unique = words.clone();
+        unique.sort_unstable();
+        unique.dedup();
+        assert_eq!(unique.len(), words.len());
+        assert!(!words.contains(&"mug"), "nouns are not spatial words");
+    }
 
     #[test]
     fn definite_parts_never_take_the_indefinite_prefix() {

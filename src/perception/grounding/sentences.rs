@@ -37,7 +37,7 @@ impl Sentences {
         }
     }
 
-    /// `instruction` as the grounders read it: typos of the gate's words corrected
+    /// `instruction` as the grounders read it: typos of the known words corrected
     /// ([`super::spelling`]), with a note of what was read as what.
     pub fn as_read(&self, instruction: &str) -> (String, Option<String>) {
         match corrected(instruction, &self.known, |w| self.encoder.knows_word(w)) {

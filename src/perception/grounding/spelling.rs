@@ -1,21 +1,26 @@
-//! Typos in the words that decide whether anything in view is meant: "the botle" and "the
-//! mgu" would otherwise read closer to something the library lacks and be refused as a
-//! no-match. A word is corrected only when the language model does not know it as a whole word
-//! and it is one edit (a letter dropped, added, swapped with its neighbour, or — in words of four
-//! letters or more — replaced) from exactly one of the words the gate compares: the library's
-//! nouns, its colour words and the household things it lacks (so "the lpatop" still reads as a
-//! laptop and matches nothing).
+//! Typos in the words that decide which object is meant: "the botle" and "the mgu" would
+//! otherwise read closer to something the library lacks and be refused as a no-match, and "the
+//! bottle besdie the mug" reaches the grounder as word pieces it never learnt from. A word is
+//! corrected only when the language model does not know it as a whole word and it is one edit
+//! (a letter dropped, added, swapped with its neighbour, or — in words of four letters or more —
+//! replaced) from exactly one of the known words: the library's nouns, its colour words, the
+//! household things it lacks (so "the lpatop" still reads as a laptop and matches nothing), and
+//! the generator's longer words for sizes, locations and relations.
 
 use super::vocabulary::OTHER_THINGS;
 use crate::objects::{COLOUR_NAMES, Category};
-use crate::scene::wording::{colour_words, nouns};
+use crate::scene::wording::{colour_words, nouns, spatial_and_size_words};
 
 /// Words shorter than this are never corrected.
 const MIN_LETTERS: usize = 3;
 /// A letter may be replaced only in words at least this long.
 const MIN_LETTERS_TO_REPLACE: usize = 4;
+/// The spatial and size words typos are corrected to are at least this long: the short ones
+/// ("to", "of", "the", "by") are an edit from too many real words ("two", "off", "thy").
+const MIN_SPATIAL_LETTERS: usize = 4;
 
-/// The words typos are corrected to: the nouns (and their plurals) and colour words.
+/// The words typos are corrected to: the nouns (and their plurals), colour words, and the longer
+/// words of sizes, locations and relations.
 pub fn known_words() -> Vec<String> {
     let nouns = Category::ALL
         .iter()
@@ -28,6 +33,12 @@ pub fn known_words() -> Vec<String> {
             COLOUR_NAMES
                 .iter()
                 .flat_map(|c| colour_words(c))
+                .map(str::to_string),
+        )
+        .chain(
+            spatial_and_size_words()
+                .into_iter()
+                .filter(|w| w.len() >= MIN_SPATIAL_LETTERS)
                 .map(str::to_string),
         )
         .collect();
@@ -123,6 +134,11 @@ mod tests {
         assert_eq!(fix("the bule mug").unwrap(), "the blue mug");
         assert_eq!(fix("the bwol").unwrap(), "the bowl");
         assert_eq!(fix("the lpatop").unwrap(), "the laptop");
+        assert_eq!(
+            fix("the mug besdie the bowl").unwrap(),
+            "the mug beside the bowl"
+        );
+        assert_eq!(fix("the smalest cup").unwrap(), "the smallest cup");
         // Known words, plurals, words the model knows and short ones stay as they are.
         assert_eq!(fix("the two mugs"), None);
         assert_eq!(fix("the cap"), None);

@@ -418,6 +418,29 @@ mod tests {
     }
 
     #[test]
+    fn a_pixel_the_foreground_test_skips_mixes_to_below_one_half() {
+        // A plane with foreground specks of every height, and full-resolution sample points
+        // across it, the frame's edges included (where the mix is clamped).
+        let (w, h) = (16, 12);
+        let p: Vec<f32> = (0..w * h)
+            .map(|i| ((i * 37 % 23) as f32 / 22.0).powi(3))
+            .collect();
+        let near = near_foreground(&p, w, h);
+        let corner = |x: f32, n: usize| x.clamp(0.0, (n - 1) as f32) as usize;
+        let mut skipped = 0;
+        for v in 0..4 * h {
+            for u in 0..4 * w {
+                let (x, y) = ((u as f32 + 0.5) / 4.0 - 0.5, (v as f32 + 0.5) / 4.0 - 0.5);
+                if !near[corner(y, h) * w + corner(x, w)] {
+                    skipped += 1;
+                    assert!(bilinear(&p, w, h, x, y) < 0.5, "({u}, {v})");
+                }
+            }
+        }
+        assert!(skipped > 0, "the test skips some pixels");
+    }
+
+    #[test]
     fn a_frame_without_peaks_has_no_proposals() {
         let k = Intrinsics::D415_640X480;
         let mut heads = two_objects();

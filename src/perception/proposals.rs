@@ -436,6 +436,31 @@ mod tests {
     use crate::geometry::{CameraPose, Intrinsics};
 
     #[test]
+    fn the_inlier_count_by_coordinate_is_the_count_by_height() {
+        let plane = Plane {
+            normal: Vector3::new(0.1, -0.7, -0.3).normalize(),
+            offset: -0.6,
+        };
+        // Points on a grid around the plane, some exactly at the band's edge.
+        let pts: Vec<Point3> = (0..400)
+            .map(|i| {
+                let (a, b) = ((i % 20) as f64 * 0.05 - 0.5, (i / 20) as f64 * 0.05 - 0.5);
+                let on = Point3::new(a, b, 0.0);
+                let lift = (i % 7) as f64 * 0.004 - 0.012;
+                let h = plane.height(&on);
+                on + plane.normal * (lift - h)
+            })
+            .collect();
+        let [xs, ys, zs] = [0, 1, 2].map(|c| pts.iter().map(|p| p[c]).collect::<Vec<f64>>());
+        let by_height = pts
+            .iter()
+            .filter(|p| plane.height(p).abs() < PLANE_BAND_M)
+            .count();
+        assert_eq!(plane.inliers(&xs, &ys, &zs), by_height);
+        assert!(by_height > 0 && by_height < pts.len());
+    }
+
+    #[test]
     fn a_box_on_a_plane_is_one_proposal_and_the_plane_is_none() {
         let k = Intrinsics::D415_640X480;
         let (w, h) = (k.width as usize, k.height as usize);

@@ -216,12 +216,22 @@ fn near_foreground(p: &[f32], w: usize, h: usize) -> Vec<bool> {
     near
 }
 
+/// The input pixel whose value [`bilinear`] mixes first (the top-left of its four) along an
+/// axis of `n` pixels, at coordinate `x`.
+fn lower_corner(x: f32, n: usize) -> usize {
+    // Clamped to at least 0, the truncation is the floor (and needs no call to libm's floorf).
+    clamped(x, n) as usize
+}
+
+/// `x` clamped to an axis of `n` input pixels.
+fn clamped(x: f32, n: usize) -> f32 {
+    x.clamp(0.0, (n - 1) as f32)
+}
+
 /// Bilinear sample of plane `p` (w × h) at input-pixel coordinates (x, y), clamped at the edges.
 pub(crate) fn bilinear(p: &[f32], w: usize, h: usize, x: f32, y: f32) -> f32 {
-    let x = x.clamp(0.0, (w - 1) as f32);
-    let y = y.clamp(0.0, (h - 1) as f32);
-    // Clamped to at least 0, the truncation is the floor (and needs no call to libm's floorf).
-    let (x0, y0) = (x as usize, y as usize);
+    let (x0, y0) = (lower_corner(x, w), lower_corner(y, h));
+    let (x, y) = (clamped(x, w), clamped(y, h));
     let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
     let (fx, fy) = (x - x0 as f32, y - y0 as f32);
     let top = p[y0 * w + x0] * (1.0 - fx) + p[y0 * w + x1] * fx;
@@ -305,13 +315,12 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
     // are background, so is the bilinear mix of them. Whether any of them is, per input pixel
     // (as the top-left of the four), is found once.
     let near_object = near_foreground(&foreground, w, h);
-    let corner = |x: f32, n: usize| x.clamp(0.0, (n - 1) as f32) as usize;
     for v in 0..fh {
         let y = (v as f32 + 0.5) / scale - 0.5;
-        let row = corner(y, h) * w;
+        let row = lower_corner(y, h) * w;
         for u in 0..fw {
             let x = (u as f32 + 0.5) / scale - 0.5;
-            if !near_object[row + corner(x, w)] || bilinear(&foreground, w, h, x, y) < 0.5 {
+            if !near_object[row + lower_corner(x, w)] || bilinear(&foreground, w, h, x, y) < 0.5 {
                 continue;
             }
             let j = nearest(x + bilinear(dx, w, h, x, y), y + bilinear(dy, w, h, x, y));
@@ -426,12 +435,11 @@ mod tests {
             .map(|i| ((i * 37 % 23) as f32 / 22.0).powi(3))
             .collect();
         let near = near_foreground(&p, w, h);
-        let corner = |x: f32, n: usize| x.clamp(0.0, (n - 1) as f32) as usize;
         let mut skipped = 0;
         for v in 0..4 * h {
             for u in 0..4 * w {
                 let (x, y) = ((u as f32 + 0.5) / 4.0 - 0.5, (v as f32 + 0.5) / 4.0 - 0.5);
-                if !near[corner(y, h) * w + corner(x, w)] {
+                if !near[lower_corner(y, h) * w + lower_corner(x, w)] {
                     skipped += 1;
                     assert!(bilinear(&p, w, h, x, y) < 0.5, "({u}, {v})");
                 }

@@ -13,6 +13,12 @@ use crate::scene::wording::{colour_words, nouns, spatial_and_size_words};
 
 /// Words shorter than this are never corrected.
 const MIN_LETTERS: usize = 3;
+/// Contractions typed without their apostrophe: not typos, though the language model does not
+/// know them as whole words and some are an edit from a known word ("thats" from "hats").
+const CONTRACTIONS: [&str; 16] = [
+    "thats", "whats", "wheres", "theres", "heres", "dont", "doesnt", "didnt", "isnt", "arent",
+    "cant", "wont", "youre", "theyre", "ive", "youll",
+];
 /// A letter may be replaced only in words at least this long.
 const MIN_LETTERS_TO_REPLACE: usize = 4;
 /// The spatial and size words typos are corrected to are at least this long: the short ones
@@ -60,10 +66,11 @@ pub fn corrected(
     let mut word = String::new();
     let mut flush = |word: &mut String, out: &mut String| {
         let lower = word.to_lowercase();
-        let fix =
-            (word.chars().count() >= MIN_LETTERS && !known.contains(&lower) && !is_word(&lower))
-                .then(|| only_one_edit_away(&lower, known))
-                .flatten();
+        let typo = word.chars().count() >= MIN_LETTERS
+            && !known.contains(&lower)
+            && !CONTRACTIONS.contains(&lower.as_str())
+            && !is_word(&lower);
+        let fix = typo.then(|| only_one_edit_away(&lower, known)).flatten();
         match fix {
             Some(k) => {
                 changes.push((word.clone(), k.to_string()));
@@ -139,7 +146,9 @@ mod tests {
             "the mug beside the bowl"
         );
         assert_eq!(fix("the smalest cup").unwrap(), "the smallest cup");
-        // Known words, plurals, words the model knows and short ones stay as they are.
+        // Known words, plurals, words the model knows, contractions without their apostrophe
+        // and short words stay as they are.
+        assert_eq!(fix("the mug thats left of the bowl"), None);
         assert_eq!(fix("the two mugs"), None);
         assert_eq!(fix("the cap"), None);
         assert_eq!(fix("the dish to me"), None);

@@ -104,17 +104,20 @@ fn relation_phrase<R: Rng>(rng: &mut R, word: RelationWord, anchors: &[Anchor]) 
                 .as_ref()
                 .map(|a| format!("{} ", adjective(rng, a, 2)))
                 .unwrap_or_default();
-            return format!("between the two {adjective}{}", plural(noun));
+            return format!("{BETWEEN} the two {adjective}{}", plural(noun));
         }
         let (a, b) = (
             anchor_phrase(rng, &anchors[0]),
             anchor_phrase(rng, &anchors[1]),
         );
-        return format!("between {a} and {b}");
+        return format!("{BETWEEN} {a} and {b}");
     }
     let a = anchor_phrase(rng, &anchors[0]);
     format!("{} {a}", pick(rng, relation_words(word)))
 }
+
+/// The word of a relation to two anchors.
+const BETWEEN: &str = "between";
 
 /// Ways to say a relation word, before its anchor (for "between", the word that
 /// [`relation_phrase`] puts before its two anchors).
@@ -125,7 +128,7 @@ fn relation_words(word: RelationWord) -> &'static [&'static str] {
         RelationWord::LeftOf => &["to the left of", "left of", "on the left of"],
         RelationWord::RightOf => &["to the right of", "right of", "on the right of"],
         RelationWord::NextTo => &["next to", "beside", "by"],
-        RelationWord::Between => &["between"],
+        RelationWord::Between => &[BETWEEN],
     }
 }
 

@@ -85,16 +85,20 @@ train: build
 	./target/release/langgrasp eval-pose --data out/eval-data --models models --proposals learned --out models/eval_learned_crops.json
 	$(MAKE) eval-grounding
 
-# Grounding accuracy on the committed scenes (and their paraphrases) and on a fresh ten-scene
-# seed nobody tuned for (and its own paraphrases, scenes/paraphrases_seed3.json), for each
-# grounder with true and with learned proposals.
-GROUNDING_SEED ?= 3
-GROUNDING_PARAPHRASES = $(wildcard scenes/paraphrases_seed$(GROUNDING_SEED).json)
+# Grounding accuracy on the committed scenes (and their paraphrases) and on two fresh ten-scene
+# seeds nobody tuned for (each with its own paraphrases, scenes/paraphrases_seedS.json; seed 4's
+# were written by someone who saw only its scene files), for each grounder with true and with
+# learned proposals.
+GROUNDING_SEEDS ?= 3 4
 eval-grounding: build
-	./target/release/langgrasp scenes generate --seed $(GROUNDING_SEED) --count 10 --out out/fresh-scenes
+	for s in $(GROUNDING_SEEDS); do \
+	  ./target/release/langgrasp scenes generate --seed $$s --count 10 --out out/fresh-scenes-$$s > /dev/null || exit 1; \
+	done
 	for g in learned ingress; do for p in truth learned; do \
-	  ./target/release/langgrasp eval-grounding --grounder $$g --proposals $$p --out models/eval_grounding_$${g}_$${p}.json > /dev/null && \
-	  ./target/release/langgrasp eval-grounding --scenes out/fresh-scenes --grounder $$g --proposals $$p $(if $(GROUNDING_PARAPHRASES),--paraphrases $(GROUNDING_PARAPHRASES),) --out models/eval_grounding_$${g}_$${p}_seed$(GROUNDING_SEED).json > /dev/null || exit 1; \
+	  ./target/release/langgrasp eval-grounding --grounder $$g --proposals $$p --out models/eval_grounding_$${g}_$${p}.json > /dev/null || exit 1; \
+	  for s in $(GROUNDING_SEEDS); do \
+	    ./target/release/langgrasp eval-grounding --scenes out/fresh-scenes-$$s --grounder $$g --proposals $$p $$(test -f scenes/paraphrases_seed$$s.json && echo --paraphrases scenes/paraphrases_seed$$s.json) --out models/eval_grounding_$${g}_$${p}_seed$$s.json > /dev/null || exit 1; \
+	  done; \
 	done; done
 
 # Stage 2 and the proposal network train on one core each, side by side; the proposal head and

@@ -51,6 +51,12 @@ pub const CONTAINED_SHARE: f64 = 0.7;
 /// Candidates of different sources whose masks overlap more than this are one object, and the
 /// head runs on one of them only.
 pub const SAME_CANDIDATE_IOU: f64 = 0.5;
+/// When the head's category is less sure than this (its top category's share of the object
+/// probability), it reads the crop's mirror image too and the class logits of the two are
+/// averaged (test-time flip; the head was trained on flipped crops). Chosen on 150 benchmark
+/// images of seed 2: mask AP50 97.4 → 98.4, the same as mirroring every crop, at a fraction of
+/// its time.
+pub const MIRROR_BELOW: f32 = 0.9;
 
 /// The head's ONNX contract.
 pub const HEAD_CONTRACT: Contract = Contract {
@@ -359,13 +365,35 @@ impl TwoStageProposals {
         candidate: &Proposal,
     ) -> Result<Option<Proposal>, StageError> {
         let window = Window::around(&candidate.bbox);
-        let raw = self.head.run(head_input(obs, &candidate.mask, &window))?;
+        let input = head_input(obs, &candidate.mask, &window);
+        let mut raw = self.head.run(input.clone())?;
+        if top_category_share(&raw) < MIRROR_BELOW {
+            let mirror = self.head.run(mirrored(input))?;
+            for (a, b) in raw[..CATEGORY_CHANNELS].iter_mut().zip(&mirror) {
+                *a = 0.5 * (*a + b);
+            }
+        }
         let mut refined = refined(&obs.intrinsics, &raw, &window);
         if let Some(p) = refined.as_mut() {
             p.score *= agreement(candidate, p, obs.intrinsics.width as usize);
         }
         Ok(refined)
     }
+}
+
+/// The head's most likely category's share of its object probability, from its output `out`.
+fn top_category_share(out: &[f32]) -> f32 {
+    softmax(&out[1..CATEGORY_CHANNELS])
+        .into_iter()
+        .fold(0.0, f32::max)
+}
+
+/// A head input ([`head_input`]) mirrored left to right.
+fn mirrored(mut input: Vec<f32>) -> Vec<f32> {
+    input
+        .chunks_exact_mut(HEAD_SIZE)
+        .for_each(|row| row.reverse());
+    input
 }
 
 /// Mask IoU of a candidate and the proposal the head made of it. The head's objectness
@@ -405,6 +433,27 @@ impl ProposalSource for TwoStageProposals {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_mirrored_crop_swaps_its_columns_in_every_channel_and_twice_is_itself() {
+        let n = HEAD_SIZE * HEAD_SIZE;
+        let input: Vec<f32> = (0..HEAD_CHANNELS * n).map(|i| i as f32).collect();
+        let m = mirrored(input.clone());
+        for c in [0, HEAD_CHANNELS - 1] {
+            let row = c * n + 3 * HEAD_SIZE;
+            assert_eq!(m[row], input[row + HEAD_SIZE - 1]);
+            assert_eq!(m[row + HEAD_SIZE - 1], input[row]);
+        }
+        assert_eq!(mirrored(m), input);
+    }
+
+    #[test]
+    fn the_category_share_ignores_the_background_logit() {
+        let mut out = vec![0.0f32; HEAD_OUTPUTS];
+        out[0] = 9.0;
+        out[1] = 3.0_f32.ln();
+        assert!((top_category_share(&out) - 0.5).abs() < 1e-6);
+    }
 
     #[test]
     fn a_window_around_a_box_is_square_centred_and_grown() {

@@ -388,11 +388,17 @@ fn top_category_share(out: &[f32]) -> f32 {
         .fold(0.0, f32::max)
 }
 
-/// A head input ([`head_input`]) mirrored left to right.
-fn mirrored(mut input: Vec<f32>) -> Vec<f32> {
-    input
+/// Mirrors crop planes left to right in place: every [`HEAD_SIZE`]-long row of `planes` (a head
+/// input's channels, or a mask), reversed. Training's flips and the mirrored read are this one.
+pub fn mirror_rows(planes: &mut [f32]) {
+    planes
         .chunks_exact_mut(HEAD_SIZE)
         .for_each(|row| row.reverse());
+}
+
+/// A head input ([`head_input`]) mirrored left to right.
+fn mirrored(mut input: Vec<f32>) -> Vec<f32> {
+    mirror_rows(&mut input);
     input
 }
 

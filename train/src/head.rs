@@ -20,7 +20,7 @@ use langgrasp::geometry::PixelRect;
 use langgrasp::objects::{COLOUR_NAMES, Library, colour_index};
 use langgrasp::perception::proposal_head::candidates_of;
 use langgrasp::perception::proposal_head::{
-    HEAD_CHANNELS, HEAD_COLOUR, HEAD_FEATURE, HEAD_MASK, HEAD_SIZE, Window, head_input,
+    HEAD_CHANNELS, HEAD_COLOUR, HEAD_FEATURE, HEAD_MASK, HEAD_SIZE, Window, head_input, mirror_rows,
 };
 use langgrasp::perception::proposal_net::{CATEGORY_CHANNELS, DOWNSAMPLE};
 use langgrasp::perception::proposals::{ProposalSource, category_slot};
@@ -218,15 +218,8 @@ fn augmented(s: &HeadSample, rng: &mut ChaCha8Rng) -> HeadSample {
     let mut out = s.clone();
     let n = HEAD_SIZE;
     if rng.random::<bool>() {
-        let flip = |plane: &mut [f32]| {
-            for row in plane.chunks_mut(n) {
-                row.reverse();
-            }
-        };
-        for c in 0..HEAD_CHANNELS {
-            flip(&mut out.input[c * n * n..(c + 1) * n * n]);
-        }
-        flip(&mut out.mask);
+        mirror_rows(&mut out.input);
+        mirror_rows(&mut out.mask);
     }
     let shift: f32 = rng.random_range(-0.05..0.05);
     for c in 0..3 {

@@ -133,6 +133,37 @@ fn free_form_text_is_grounded_or_a_recorded_no_match() {
     }
 }
 
+/// The generator's own words for a scene with clear bottles pass the gate: against the plain
+/// nouns, "glass" alone once drew "Hand the brown bowl … the glass bottle" to "a wine glass".
+#[test]
+fn a_request_naming_glass_is_not_taken_for_a_wine_glass() {
+    let texts: Vec<String> = [
+        "Hand the brown bowl on the right of the glass bottle to me",
+        "Please give me a glass bottle in front of the brown bowl",
+        "Grasp the yellow cup to the right of the glass bottle",
+        "Hand me the red glass vase",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let asked = ground_texts(
+        &parse_composition("grounding=learned,pose=none").unwrap(),
+        &langgrasp::scene::default_dir().join("scene_06.json"),
+        &Library::default_dir(),
+        &default_models_dir(),
+        &texts,
+    )
+    .unwrap();
+    for (t, a) in texts.iter().zip(&asked).take(3) {
+        assert!(a.outcome.is_ok(), "{t:?} → {:?}", a.outcome);
+    }
+    assert!(
+        matches!(&asked[3].outcome, Err(GroundingFailure::NoMatch(why)) if why.contains("vase")),
+        "{:?}",
+        asked[3].outcome
+    );
+}
+
 #[test]
 fn the_paraphrases_fit_the_committed_scenes_and_are_not_the_generators_words() {
     let library = Library::load(&Library::default_dir()).unwrap();

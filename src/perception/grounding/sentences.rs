@@ -3,12 +3,14 @@
 //! the no-match gate of [`super::vocabulary`].
 
 use super::spelling::{corrected, known_words};
-use super::vocabulary::{gate_phrases, has_words};
+use super::vocabulary::{colour_words_in, gate_nouns, has_words, with_article};
 use crate::objects::Category;
 use crate::perception::language::{LanguageError, MAX_TOKENS, TextEncoder, TokenFeatures, cosine};
 use crate::perception::stages::StageError;
 use std::collections::HashMap;
 
+/// How many of the closest things on either side of the gate are also named in colour.
+const GATE_COLOURED: usize = 4;
 /// How much of an instruction a message quotes, in characters.
 const QUOTED_CHARS: usize = 60;
 
@@ -125,17 +127,44 @@ impl Sentences {
             return Ok(Some("the proposal stage found no objects in view".into()));
         }
         let expression = self.vector(instruction)?.to_vec();
-        let (seen, unseen) = gate_phrases(in_view);
-        let (s_in, i_in) = self.best_match(&expression, &seen)?;
-        let (s_out, i_out) = self.best_match(&expression, &unseen)?;
+        let (seen, unseen) = gate_nouns(in_view);
+        let (mut s_in, mut seen_as) = self.closest_named(&expression, &seen, &[])?;
+        let (mut s_out, mut unseen_as) = self.closest_named(&expression, &unseen, &[])?;
+        let colours = colour_words_in(instruction);
+        // A second look, named in colour, only where the plain nouns say no: it is the only
+        // place it can change the answer from no to yes, and the plain look is cached.
+        if s_out > s_in && !colours.is_empty() {
+            (s_in, seen_as) = self.closest_named(&expression, &seen, &colours)?;
+            (s_out, unseen_as) = self.closest_named(&expression, &unseen, &colours)?;
+        }
+        let (seen, unseen) = (seen_as, unseen_as);
         Ok((s_out > s_in).then(|| {
             format!(
-                "\"{}\" reads closest to \"{}\" ({s_out:.2}), which is not in view; the closest thing in view is \"{}\" ({s_in:.2})",
-                quoted(instruction),
-                unseen[i_out],
-                seen[i_in]
+                "\"{}\" reads closest to \"{unseen}\" ({s_out:.2}), which is not in view; the closest thing in view is \"{seen}\" ({s_in:.2})",
+                quoted(instruction)
             )
         }))
+    }
+
+    /// The best cosine of `vector` with "a {noun}" over `nouns`, and with "a {colour} {noun}"
+    /// over each of `colours` and the [`GATE_COLOURED`] closest nouns; and that phrase.
+    fn closest_named(
+        &mut self,
+        vector: &[f32],
+        nouns: &[&str],
+        colours: &[&str],
+    ) -> Result<(f32, String), StageError> {
+        let mut plain = Vec::with_capacity(nouns.len());
+        for n in nouns {
+            plain.push((cosine(vector, self.vector(&with_article(n))?), *n));
+        }
+        plain.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut phrases: Vec<String> = vec![with_article(plain[0].1)];
+        for (_, n) in plain.iter().take(GATE_COLOURED) {
+            phrases.extend(colours.iter().map(|c| with_article(&format!("{c} {n}"))));
+        }
+        let (score, i) = self.best_match(vector, &phrases)?;
+        Ok((score, phrases.swap_remove(i)))
     }
 }
 

@@ -7,9 +7,14 @@
 //! and for [`OTHER_THINGS`], common household objects (COCO's object names, less those that
 //! are the library's or its synonyms). When something not in view reads closer, nothing
 //! matches. Text with no letters or digits at all matches nothing either.
+//!
+//! When the bare nouns say no and the expression has colour words, the closest few things on
+//! either side are named again with each of them ("a glass bottle" beside "a glass vase"):
+//! against bare nouns a colour word could outweigh the thing it names, so that "the bowl right
+//! of the glass bottle" read closer to "a wine glass" than to "a bowl".
 
-use crate::objects::Category;
-use crate::scene::wording::nouns;
+use crate::objects::{COLOUR_NAMES, Category};
+use crate::scene::wording::{colour_words, nouns};
 
 /// Things a person might ask a tabletop robot for that the library does not have.
 pub const OTHER_THINGS: [&str; 36] = [
@@ -51,17 +56,9 @@ pub const OTHER_THINGS: [&str; 36] = [
     "potted plant",
 ];
 
-/// What the gate compares an expression with, given the categories in view: the phrases of
-/// things in view and of things not in view.
-pub fn gate_phrases(in_view: &[Category]) -> (Vec<String>, Vec<String>) {
-    let phrase = |noun: &str| {
-        let article = if noun.starts_with(['a', 'e', 'i', 'o', 'u']) {
-            "an"
-        } else {
-            "a"
-        };
-        format!("{article} {noun}")
-    };
+/// The things the gate compares an expression with, given the categories in view: the nouns
+/// of things in view and of things not in view.
+pub fn gate_nouns(in_view: &[Category]) -> (Vec<&'static str>, Vec<&'static str>) {
     let (mut seen, mut unseen) = (Vec::new(), Vec::new());
     for c in Category::ALL {
         let side = if in_view.contains(&c) {
@@ -69,10 +66,33 @@ pub fn gate_phrases(in_view: &[Category]) -> (Vec<String>, Vec<String>) {
         } else {
             &mut unseen
         };
-        side.extend(nouns(c).iter().map(|n| phrase(n)));
+        side.extend(nouns(c));
     }
-    unseen.extend(OTHER_THINGS.iter().map(|n| phrase(n)));
+    unseen.extend(OTHER_THINGS);
     (seen, unseen)
+}
+
+/// The library's colour words that `text` uses, in the library's order.
+pub fn colour_words_in(text: &str) -> Vec<&'static str> {
+    let words: Vec<String> = text
+        .split(|c: char| !c.is_alphanumeric())
+        .map(str::to_lowercase)
+        .collect();
+    COLOUR_NAMES
+        .iter()
+        .flat_map(|c| colour_words(c))
+        .filter(|w| words.iter().any(|t| t == w))
+        .collect()
+}
+
+/// "a mug", "an apple".
+pub fn with_article(noun: &str) -> String {
+    let article = if noun.starts_with(['a', 'e', 'i', 'o', 'u']) {
+        "an"
+    } else {
+        "a"
+    };
+    format!("{article} {noun}")
 }
 
 /// Whether `text` has any word at all (a letter or a digit in any script).
@@ -86,11 +106,16 @@ mod tests {
 
     #[test]
     fn the_gate_sorts_phrases_by_what_is_in_view() {
-        let (seen, unseen) = gate_phrases(&[Category::Mug]);
-        assert!(seen.contains(&"a cup".to_string()), "{seen:?}");
-        assert!(unseen.contains(&"a bowl".to_string()));
-        assert!(unseen.contains(&"a laptop".to_string()));
-        assert!(unseen.contains(&"an apple".to_string()));
+        let (seen, unseen) = gate_nouns(&[Category::Mug]);
+        assert!(seen.contains(&"cup"), "{seen:?}");
+        assert!(unseen.contains(&"bowl"));
+        assert!(unseen.contains(&"laptop"));
+        assert_eq!(with_article("apple"), "an apple");
+        assert_eq!(
+            colour_words_in("Give me the Red cup, not the glass one"),
+            ["red", "glass"]
+        );
+        assert!(colour_words_in("the redder mug").is_empty());
         assert!(!has_words("🍎 🍎 !!"));
         assert!(has_words("Gib mir die Tasse"));
     }

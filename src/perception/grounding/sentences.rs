@@ -131,16 +131,15 @@ impl Sentences {
         let (mut s_in, mut seen_as) = self.closest_named(&expression, &seen, &[])?;
         let (mut s_out, mut unseen_as) = self.closest_named(&expression, &unseen, &[])?;
         let colours = colour_words_in(instruction);
-        // A second look, named in colour, only where the plain nouns say no: it is the only
-        // place it can change the answer from no to yes, and the plain look is cached.
+        // The second look is there to rescue a colour word that outweighed its noun, so it is
+        // taken only on a no; it also costs new sentence vectors, which most texts never need.
         if s_out > s_in && !colours.is_empty() {
             (s_in, seen_as) = self.closest_named(&expression, &seen, &colours)?;
             (s_out, unseen_as) = self.closest_named(&expression, &unseen, &colours)?;
         }
-        let (seen, unseen) = (seen_as, unseen_as);
         Ok((s_out > s_in).then(|| {
             format!(
-                "\"{}\" reads closest to \"{unseen}\" ({s_out:.2}), which is not in view; the closest thing in view is \"{seen}\" ({s_in:.2})",
+                "\"{}\" reads closest to \"{unseen_as}\" ({s_out:.2}), which is not in view; the closest thing in view is \"{seen_as}\" ({s_in:.2})",
                 quoted(instruction)
             )
         }))
@@ -159,7 +158,10 @@ impl Sentences {
             plain.push((cosine(vector, self.vector(&with_article(n))?), *n));
         }
         plain.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let mut phrases: Vec<String> = vec![with_article(plain[0].1)];
+        let Some(&(_, closest)) = plain.first() else {
+            return Ok((f32::NEG_INFINITY, String::new()));
+        };
+        let mut phrases: Vec<String> = vec![with_article(closest)];
         for (_, n) in plain.iter().take(GATE_COLOURED) {
             phrases.extend(colours.iter().map(|c| with_article(&format!("{c} {n}"))));
         }

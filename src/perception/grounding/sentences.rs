@@ -128,14 +128,16 @@ impl Sentences {
         }
         let expression = self.vector(instruction)?.to_vec();
         let (seen, unseen) = gate_nouns(in_view);
-        let (mut s_in, mut seen_as) = self.closest_named(&expression, &seen, &[])?;
-        let (mut s_out, mut unseen_as) = self.closest_named(&expression, &unseen, &[])?;
+        let seen = self.ranked(&expression, &seen)?;
+        let unseen = self.ranked(&expression, &unseen)?;
+        let (mut s_in, mut seen_as) = closest(&seen);
+        let (mut s_out, mut unseen_as) = closest(&unseen);
         let colours = colour_words_in(instruction);
         // The second look is there to rescue a colour word that outweighed its noun, so it is
         // taken only on a no; it also costs new sentence vectors, which most texts never need.
         if s_out > s_in && !colours.is_empty() {
-            (s_in, seen_as) = self.closest_named(&expression, &seen, &colours)?;
-            (s_out, unseen_as) = self.closest_named(&expression, &unseen, &colours)?;
+            (s_in, seen_as) = self.closest_in_colour(&expression, &seen, &colours)?;
+            (s_out, unseen_as) = self.closest_in_colour(&expression, &unseen, &colours)?;
         }
         Ok((s_out > s_in).then(|| {
             format!(
@@ -145,29 +147,49 @@ impl Sentences {
         }))
     }
 
-    /// The best cosine of `vector` with "a {noun}" over `nouns`, and with "a {colour} {noun}"
-    /// over each of `colours` and the [`GATE_COLOURED`] closest nouns; and that phrase.
-    fn closest_named(
+    /// The cosine of `vector` with "a {noun}" for each of `nouns`, closest first.
+    fn ranked<'a>(
         &mut self,
         vector: &[f32],
-        nouns: &[&str],
+        nouns: &[&'a str],
+    ) -> Result<Vec<(f32, &'a str)>, StageError> {
+        let mut ranked = Vec::with_capacity(nouns.len());
+        for n in nouns {
+            ranked.push((cosine(vector, self.vector(&with_article(n))?), *n));
+        }
+        ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
+        Ok(ranked)
+    }
+
+    /// The closest of `ranked` and of "a {colour} {noun}" over each of `colours` and the
+    /// [`GATE_COLOURED`] closest nouns of `ranked`: its cosine with `vector`, and its phrase.
+    fn closest_in_colour(
+        &mut self,
+        vector: &[f32],
+        ranked: &[(f32, &str)],
         colours: &[&str],
     ) -> Result<(f32, String), StageError> {
-        let mut plain = Vec::with_capacity(nouns.len());
-        for n in nouns {
-            plain.push((cosine(vector, self.vector(&with_article(n))?), *n));
+        let mut best = closest(ranked);
+        for (_, n) in ranked.iter().take(GATE_COLOURED) {
+            for c in colours {
+                let phrase = with_article(&format!("{c} {n}"));
+                let s = cosine(vector, self.vector(&phrase)?);
+                if s > best.0 {
+                    best = (s, phrase);
+                }
+            }
         }
-        plain.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let Some(&(_, closest)) = plain.first() else {
-            return Ok((f32::NEG_INFINITY, String::new()));
-        };
-        let mut phrases: Vec<String> = vec![with_article(closest)];
-        for (_, n) in plain.iter().take(GATE_COLOURED) {
-            phrases.extend(colours.iter().map(|c| with_article(&format!("{c} {n}"))));
-        }
-        let (score, i) = self.best_match(vector, &phrases)?;
-        Ok((score, phrases.swap_remove(i)))
+        Ok(best)
     }
+}
+
+/// The first of `ranked` with its phrase; nothing scores when it is empty.
+fn closest(ranked: &[(f32, &str)]) -> (f32, String) {
+    ranked
+        .first()
+        .map_or((f32::NEG_INFINITY, String::new()), |&(s, n)| {
+            (s, with_article(n))
+        })
 }
 
 /// Two notes as one.

@@ -392,7 +392,8 @@ mod tests {
 
     /// The grounder's 3D measurements of the true proposals agree with the scene: every opaque
     /// object's height within 1.5 cm and its footprint within 5 cm of where the resolver puts
-    /// it (the visible surface's median lies nearer the camera than the centre).
+    /// it (the visible surface's median lies nearer the camera than the centre), and the width
+    /// of each one without a handle within 15% of its diameter (what its volume is made of).
     #[test]
     fn the_grounders_measurements_agree_with_the_scene() {
         use crate::perception::grounding::matt_inputs::measure;
@@ -424,6 +425,14 @@ mod tests {
                 "{}: {m:?} against {o:?}",
                 o.id
             );
+            if o.category != crate::objects::Category::Mug {
+                let diameter = 2.0 * o.radius;
+                assert!(
+                    (m.width - diameter).abs() < 0.15 * diameter,
+                    "{}: {m:?} against a diameter of {diameter}",
+                    o.id
+                );
+            }
         }
     }
 

@@ -216,25 +216,92 @@ pub fn measure(obs: &Observation, p: &Proposal, extent: (f64, f64)) -> Measured 
             .filter(|w| w.z > TABLE.top_z + TABLE_BAND_M)
             .collect();
     if points.len() < MIN_POINTS_ABOVE_TABLE {
-        let b = &p.bbox;
-        let foot = pixel_on_table(obs, (b.x0 + b.x1) as f64 / 2.0, b.y1 as f64)
-            .unwrap_or(obs.camera.position().coords);
-        let (forward, sideways) = on_table(&foot);
+        return measured_from_box(obs, p, extent, on_table);
+    }
+    let mut heights: Vec<f64> = points.iter().map(|w| w.z - TABLE.top_z).collect();
+    let (mut forwards, mut sideways): (Vec<f64>, Vec<f64>) = points.iter().map(on_table).unzip();
+    Measured {
+        height: quantile(&mut heights, 0.95),
+        width: widest_rows(obs, p, None)
+            .unwrap_or_else(|| quantile(&mut sideways, 0.95) - quantile(&mut sideways, 0.05)),
+        forward: quantile(&mut forwards, 0.5),
+        sideways: quantile(&mut sideways, 0.5),
+    }
+}
+
+/// A proposal without enough depth of its own (glass returns what lies behind it) measured
+/// from its box alone: the footprint where the ray through the box's bottom centre meets the
+/// table, the box's width at that footprint's distance, and the height where the ray through
+/// the box's top centre passes over the object's axis (half its width beyond the footprint).
+fn measured_from_box(
+    obs: &Observation,
+    p: &Proposal,
+    extent: (f64, f64),
+    on_table: impl Fn(&Vector3) -> (f64, f64),
+) -> Measured {
+    let b = &p.bbox;
+    let centre_u = (b.x0 + b.x1) as f64 / 2.0;
+    let Some(foot) = pixel_on_table(obs, centre_u, b.y1 as f64) else {
+        let (forward, sideways) = on_table(&obs.camera.position().coords);
         return Measured {
             height: extent.1,
             width: extent.0,
             forward,
             sideways,
         };
-    }
-    let mut heights: Vec<f64> = points.iter().map(|w| w.z - TABLE.top_z).collect();
-    let (mut forwards, mut sideways): (Vec<f64>, Vec<f64>) = points.iter().map(on_table).unzip();
+    };
+    let eye = obs.camera.position().coords;
+    let z = obs.camera.to_camera(&foot.into()).z.max(1e-3);
+    let width =
+        widest_rows(obs, p, Some(z)).unwrap_or((b.x1 - b.x0) as f64 * z / obs.intrinsics.fx);
+    let reach = (foot.xy() - eye.xy()).norm() + width / 2.0;
+    let top = obs.camera.world_from_camera.rotation * obs.intrinsics.ray(centre_u, b.y0 as f64);
+    let height = match top.xy().norm() {
+        n if n > 1e-6 => (eye.z + top.z * reach / n - TABLE.top_z).max(0.0),
+        _ => extent.1,
+    };
+    let (forward, sideways) = on_table(&foot);
     Measured {
-        height: quantile(&mut heights, 0.95),
-        width: quantile(&mut sideways, 0.95) - quantile(&mut sideways, 0.05),
-        forward: quantile(&mut forwards, 0.5),
-        sideways: quantile(&mut sideways, 0.5),
+        height,
+        width,
+        forward,
+        sideways,
     }
+}
+
+/// The width across the view of `p`'s widest rows: each mask row's span times its median
+/// depth (or `depth` for every row), the 90th percentile over the rows with depth. A bottle's
+/// neck and the mask's ragged edge narrow a spread of points, and an upright object near the
+/// image's edge leans in the image, widening its box; a row's span does neither. `None`
+/// without such rows.
+fn widest_rows(obs: &Observation, p: &Proposal, depth: Option<f64>) -> Option<f64> {
+    let w = obs.intrinsics.width as usize;
+    let b = p.bbox.clipped(&obs.intrinsics);
+    let mut widths = Vec::new();
+    let mut depths = Vec::new();
+    for v in b.y0 as usize..b.y1 as usize {
+        let (mut lo, mut hi) = (usize::MAX, 0);
+        depths.clear();
+        for u in b.x0 as usize..b.x1 as usize {
+            let i = v * w + u;
+            if p.mask[i] {
+                (lo, hi) = (lo.min(u), hi.max(u));
+                let z = obs.depth_m[i];
+                if z > 0.0 && z.is_finite() {
+                    depths.push(z as f64);
+                }
+            }
+        }
+        let z = match depth {
+            Some(z) if hi >= lo => Some(z),
+            None if !depths.is_empty() => Some(quantile(&mut depths, 0.5)),
+            _ => None,
+        };
+        if let Some(z) = z {
+            widths.push((hi - lo + 1) as f64 * z / obs.intrinsics.fx);
+        }
+    }
+    (!widths.is_empty()).then(|| quantile(&mut widths, 0.9))
 }
 
 /// The `q` quantile (nearest rank) of non-empty `values`, which it reorders.
@@ -342,6 +409,77 @@ mod tests {
             colour_probs: [0.0; COLOUR_NAMES.len()],
             feature: Vec::new(),
         }
+    }
+
+    /// A camera 0.6 m above the table, looking down at a point 0.6 m ahead on it.
+    fn over_the_table() -> CameraPose {
+        let top = crate::sim::TABLE.top_z;
+        CameraPose::looking_at(
+            crate::geometry::Point3::new(0.0, 0.0, top + 0.6),
+            crate::geometry::Point3::new(0.6, 0.0, top),
+        )
+    }
+
+    /// A proposal whose mask is `rows`: (v, u0, u1) spans, its box their bounds.
+    fn spans(rows: &[(u32, u32, u32)], k: &Intrinsics) -> Proposal {
+        let mut p = proposal(Category::Bottle, 0, 1.0, k);
+        let w = k.width as usize;
+        p.mask = vec![false; k.pixel_count()];
+        for &(v, u0, u1) in rows {
+            for u in u0..u1 {
+                p.mask[v as usize * w + u as usize] = true;
+            }
+        }
+        p.bbox = PixelRect::of_mask(&p.mask, k).expect("the mask has pixels");
+        p
+    }
+
+    #[test]
+    fn a_leaning_object_is_as_wide_as_its_rows_not_its_box() {
+        let k = Intrinsics::D415_640X480;
+        let depth = vec![0.8f32; k.pixel_count()];
+        let obs = Observation {
+            rgb: &[],
+            depth_m: &depth,
+            intrinsics: k,
+            camera: over_the_table(),
+            instruction: "",
+        };
+        // 60 rows of 20 pixels, each one pixel to the right of the row above: an 80-pixel box.
+        let rows: Vec<(u32, u32, u32)> = (0..60).map(|i| (200 + i, 300 + i, 320 + i)).collect();
+        let p = spans(&rows, &k);
+        assert_eq!(p.bbox.x1 - p.bbox.x0, 79);
+        let width = widest_rows(&obs, &p, None).expect("rows with depth");
+        assert!((width - 20.0 * 0.8 / k.fx).abs() < 1e-9, "{width}");
+    }
+
+    #[test]
+    fn glass_is_measured_at_its_footprint_not_at_the_depth_behind_it() {
+        let k = Intrinsics::D415_640X480;
+        // Glass: its pixels' depth is the floor far behind it, nothing above the table.
+        let depth = vec![3.0f32; k.pixel_count()];
+        let camera = over_the_table();
+        let obs = Observation {
+            rgb: &[],
+            depth_m: &depth,
+            intrinsics: k,
+            camera,
+            instruction: "",
+        };
+        // A 6 cm wide object standing on the table 0.6 m ahead: its bottom row is where that
+        // point projects, its rows as wide as 6 cm at that point's depth.
+        let foot = crate::geometry::Point3::new(0.6, 0.0, crate::sim::TABLE.top_z);
+        let seen = camera.to_camera(&foot);
+        let (u, v) = k.project(&seen).expect("in front of the camera");
+        let half = (0.03 * k.fx / seen.z).round() as u32;
+        let (u, v) = (u.round() as u32, v.round() as u32);
+        let rows: Vec<(u32, u32, u32)> = (v - 80..v).map(|r| (r, u - half, u + half)).collect();
+        let p = spans(&rows, &k);
+        let measured = measure(&obs, &p, super::super::metric_extent(&obs, &p));
+        assert!((measured.width - 0.06).abs() < 0.003, "{measured:?}");
+        assert!((measured.forward - 0.6).abs() < 0.01, "{measured:?}");
+        // Measured at the depth behind it, the same box would be more than three times as wide.
+        assert!(super::super::metric_extent(&obs, &p).0 > 0.18);
     }
 
     #[test]

@@ -198,10 +198,10 @@ fn describe(obs: &Observation, p: &Proposal) -> Described {
 }
 
 /// `p` measured from its mask's depth points above the table (the calibrated camera puts them
-/// in the world): the top's height (95th percentile), the width across the view (5th to 95th
-/// percentile) and the footprint (median). With too few such points its box stands in: the
-/// box's metric `extent`, and the footprint where the ray through the box's bottom centre meets
-/// the table.
+/// in the world): the top's height (95th percentile) and the footprint (median), with the
+/// width across the view of its widest rows (`widest_rows`). With too few such points it is
+/// measured from its box and the table (`measured_from_box`); `extent` stands in only where
+/// even that fails (a box whose bottom is above the horizon).
 pub fn measure(obs: &Observation, p: &Proposal, extent: (f64, f64)) -> Measured {
     let (ahead, right) = table_axes(&obs.camera);
     let eye = obs.camera.position().coords.xy();
@@ -230,9 +230,10 @@ pub fn measure(obs: &Observation, p: &Proposal, extent: (f64, f64)) -> Measured 
 }
 
 /// A proposal without enough depth of its own (glass returns what lies behind it) measured
-/// from its box alone: the footprint where the ray through the box's bottom centre meets the
-/// table, the box's width at that footprint's distance, and the height where the ray through
-/// the box's top centre passes over the object's axis (half its width beyond the footprint).
+/// from its box and the table: the footprint where the ray through the box's bottom centre
+/// meets the table, its rows' width at that footprint's distance, and the height where the ray
+/// through the box's top centre passes over the object's axis (half its width beyond the
+/// footprint).
 fn measured_from_box(
     obs: &Observation,
     p: &Proposal,

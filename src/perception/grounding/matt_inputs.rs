@@ -421,6 +421,17 @@ mod tests {
         )
     }
 
+    /// A D415 observation from `camera` with `depth` and no colour or words.
+    fn seen_from(camera: CameraPose, depth: &[f32]) -> Observation<'_> {
+        Observation {
+            rgb: &[],
+            depth_m: depth,
+            intrinsics: Intrinsics::D415_640X480,
+            camera,
+            instruction: "",
+        }
+    }
+
     /// A proposal whose mask is `rows`: (v, u0, u1) spans, its box their bounds.
     fn spans(rows: &[(u32, u32, u32)], k: &Intrinsics) -> Proposal {
         let mut p = proposal(Category::Bottle, 0, 1.0, k);
@@ -439,13 +450,7 @@ mod tests {
     fn a_leaning_object_is_as_wide_as_its_rows_not_its_box() {
         let k = Intrinsics::D415_640X480;
         let depth = vec![0.8f32; k.pixel_count()];
-        let obs = Observation {
-            rgb: &[],
-            depth_m: &depth,
-            intrinsics: k,
-            camera: over_the_table(),
-            instruction: "",
-        };
+        let obs = seen_from(over_the_table(), &depth);
         // 60 rows of 20 pixels, each one pixel to the right of the row above: an 80-pixel box.
         let rows: Vec<(u32, u32, u32)> = (0..60).map(|i| (200 + i, 300 + i, 320 + i)).collect();
         let p = spans(&rows, &k);
@@ -460,13 +465,7 @@ mod tests {
         // Glass: its pixels' depth is the floor far behind it, nothing above the table.
         let depth = vec![3.0f32; k.pixel_count()];
         let camera = over_the_table();
-        let obs = Observation {
-            rgb: &[],
-            depth_m: &depth,
-            intrinsics: k,
-            camera,
-            instruction: "",
-        };
+        let obs = seen_from(camera, &depth);
         // A 6 cm wide object standing on the table 0.6 m ahead: its bottom row is where that
         // point projects, its rows as wide as 6 cm at that point's depth.
         let foot = crate::geometry::Point3::new(0.6, 0.0, crate::sim::TABLE.top_z);

@@ -76,8 +76,8 @@ fn the_ingress_matcher_holds_its_floor_and_is_weakest_on_relations() {
 }
 
 /// Floors: what the committed models measured on the fixed set (78 instructions: learned
-/// grounder 98.7 with true and 96.2 with learned proposals, INGRESS-style 68.0 with true ones),
-/// less about 5 points.
+/// grounder 97.4 with true and 94.9 with learned proposals, session 16's — 98.7 and 96.2 for
+/// the one before it; INGRESS-style 68.0 with true ones), less 4–6 points.
 const FLOOR_LEARNED_TRUTH: f64 = 93.0;
 const FLOOR_LEARNED_LEARNED: f64 = 91.0;
 const FLOOR_INGRESS_TRUTH: f64 = 62.0;

@@ -90,9 +90,13 @@ fn free_form_text_is_grounded_or_a_recorded_no_match() {
         "   ",
         "🍎🍎🍎",
         "Give me the laptop",
+        // Its anchor is in view, its subject is not: the subject alone passes the gate.
+        "Pass me the stapler next to the bowl",
         "Gib mir bitte die Tasse",
         "the MUG!!",
         long.as_str(),
+        // A subject that names no thing is left to the whole expression.
+        "the one next to the bowl",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -107,7 +111,7 @@ fn free_form_text_is_grounded_or_a_recorded_no_match() {
         )
         .unwrap();
         let no_match = |i: usize| matches!(asked[i].outcome, Err(GroundingFailure::NoMatch(_)));
-        for i in 0..4 {
+        for i in 0..5 {
             assert!(
                 no_match(i),
                 "{stage}: {:?} → {:?}",
@@ -115,20 +119,24 @@ fn free_form_text_is_grounded_or_a_recorded_no_match() {
                 asked[i].outcome
             );
         }
-        for a in &asked[4..] {
+        for a in &asked[5..] {
             assert!(
                 matches!(a.outcome, Ok(_) | Err(GroundingFailure::NoMatch(_))),
                 "{stage}: {:?}",
                 a.outcome
             );
         }
-        let Ok((g, _)) = &asked[6].outcome else {
+        assert!(asked[8].outcome.is_ok(), "{stage}: {:?}", asked[8].outcome);
+        let Ok((g, _)) = &asked[7].outcome else {
             panic!("{stage}: the long request for a mug is grounded");
         };
         let note = g.note.as_deref().unwrap_or_default();
         assert!(note.contains("tokens long"), "{stage}: {note}");
         if let Err(GroundingFailure::NoMatch(why)) = &asked[3].outcome {
             assert!(why.contains("laptop"), "{why}");
+        }
+        if let Err(GroundingFailure::NoMatch(why)) = &asked[4].outcome {
+            assert!(why.contains("stapler"), "{why}");
         }
     }
 }
@@ -221,5 +229,37 @@ fn the_generators_words_are_read_as_written_and_single_typos_of_nouns_corrected(
     assert_eq!(
         note.as_deref(),
         Some("read \"botle\" as \"bottle\", \"mgu\" as \"mug\"")
+    );
+}
+
+/// Requests whose anchor is in view but whose subject is not ("the stapler next to the bowl")
+/// are refused, and requests for a library category or for no named thing ("the one by the
+/// bowl") are not. Measured on the committed list: 90 of its 116 absent subjects refused
+/// (7 before the subject had a gate of its own), none of the 80 others.
+#[test]
+fn a_request_for_something_absent_beside_something_present_is_refused() {
+    use langgrasp::objects::Category;
+    use langgrasp::perception::grounding::sentences::Sentences;
+    let list = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/gate_requests.tsv"),
+    )
+    .unwrap();
+    let mut sentences = Sentences::load_default().unwrap();
+    let (mut absent, mut refused) = (0, 0);
+    for line in list.lines().filter(|l| !l.starts_with('#')) {
+        let (kind, text) = line.split_once('\t').unwrap();
+        let why = sentences.no_match(text, &Category::ALL).unwrap();
+        match kind {
+            "absent" => {
+                absent += 1;
+                refused += usize::from(why.is_some());
+            }
+            _ => assert_eq!(why, None, "{kind}: {text:?}"),
+        }
+    }
+    assert!(absent >= 100, "{absent}");
+    assert!(
+        refused as f64 >= 0.7 * absent as f64,
+        "{refused} of {absent}"
     );
 }

@@ -3,7 +3,9 @@
 //! the no-match gate of [`super::vocabulary`].
 
 use super::spelling::{corrected, known_words};
-use super::vocabulary::{colour_words_in, gate_nouns, has_words, with_article};
+use super::vocabulary::{
+    GENERIC_THINGS, colour_words_in, gate_nouns, has_words, subject_phrase, with_article,
+};
 use crate::objects::Category;
 use crate::perception::language::{LanguageError, MAX_TOKENS, TextEncoder, TokenFeatures, cosine};
 use crate::perception::stages::StageError;
@@ -13,6 +15,16 @@ use std::collections::HashMap;
 const GATE_COLOURED: usize = 4;
 /// How much of an instruction a message quotes, in characters.
 const QUOTED_CHARS: usize = 60;
+
+/// What the no-match gate found: the closest phrase in view and the closest not in view, each
+/// with its cosine to the instruction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gate {
+    /// The closest thing in view.
+    pub seen: (f32, String),
+    /// The closest thing not in view.
+    pub unseen: (f32, String),
+}
 
 /// The sentence encoder with what it has computed.
 pub struct Sentences {
@@ -126,6 +138,58 @@ impl Sentences {
         if in_view.is_empty() {
             return Ok(Some("the proposal stage found no objects in view".into()));
         }
+        let g = self.gate(instruction, in_view)?;
+        if g.unseen.0 > g.seen.0 {
+            return Ok(Some(format!(
+                "\"{}\" reads closest to \"{}\" ({:.2}), which is not in view; the closest thing in view is \"{}\" ({:.2})",
+                quoted(instruction),
+                g.unseen.1,
+                g.unseen.0,
+                g.seen.1,
+                g.seen.0
+            )));
+        }
+        self.subject_not_in_view(instruction, in_view)
+    }
+
+    /// Why the subject of `instruction` (the words before its anchor) names nothing in view,
+    /// or `None` when it does, names no thing at all, or there is no anchor.
+    fn subject_not_in_view(
+        &mut self,
+        instruction: &str,
+        in_view: &[Category],
+    ) -> Result<Option<String>, StageError> {
+        let Some(subject) = subject_phrase(instruction).filter(|s| has_words(s)) else {
+            return Ok(None);
+        };
+        let g = self.gate(&subject, in_view)?;
+        let vector = self.vector(&subject)?.to_vec();
+        // Coloured as the gate colours its nouns, or "the blue one" reads as "a blue phone".
+        let colours = colour_words_in(&subject);
+        let generic: Vec<String> = GENERIC_THINGS
+            .iter()
+            .flat_map(|t| {
+                std::iter::once(t.to_string())
+                    .chain(colours.iter().map(move |c| format!("{c} {t}")))
+            })
+            .collect();
+        let (s_generic, _) = self.best_match(&vector, &generic)?;
+        Ok((g.unseen.0 > g.seen.0 && g.unseen.0 > s_generic).then(|| {
+            format!(
+                "\"{}\" asks for \"{}\", which reads closest to \"{}\" ({:.2}), not in view; the closest thing in view is \"{}\" ({:.2})",
+                quoted(instruction),
+                quoted(&subject),
+                g.unseen.1,
+                g.unseen.0,
+                g.seen.1,
+                g.seen.0
+            )
+        }))
+    }
+
+    /// The closest thing in view and the closest thing not in view to `instruction`, each
+    /// with its cosine, when the proposals are of `in_view` (not empty).
+    pub fn gate(&mut self, instruction: &str, in_view: &[Category]) -> Result<Gate, StageError> {
         let expression = self.vector(instruction)?.to_vec();
         let (seen, unseen) = gate_nouns(in_view);
         let seen = self.ranked(&expression, &seen)?;
@@ -139,12 +203,10 @@ impl Sentences {
             (s_in, seen_as) = self.closest_in_colour(&expression, &seen, &colours)?;
             (s_out, unseen_as) = self.closest_in_colour(&expression, &unseen, &colours)?;
         }
-        Ok((s_out > s_in).then(|| {
-            format!(
-                "\"{}\" reads closest to \"{unseen_as}\" ({s_out:.2}), which is not in view; the closest thing in view is \"{seen_as}\" ({s_in:.2})",
-                quoted(instruction)
-            )
-        }))
+        Ok(Gate {
+            seen: (s_in, seen_as),
+            unseen: (s_out, unseen_as),
+        })
     }
 
     /// The cosine of `vector` with "a {noun}" for each of `nouns`, closest first.

@@ -8,6 +8,12 @@
 //! are the library's or its synonyms). When something not in view reads closer, nothing
 //! matches. Text with no letters or digits at all matches nothing either.
 //!
+//! An expression with a relation ("the stapler next to the bowl") names its anchor too, and the
+//! anchor alone can make it read closer to the things in view. So the words before the first
+//! phrase that introduces an anchor ([`ANCHOR_PHRASES`]; [`subject_phrase`]) pass the same gate
+//! on their own. A subject that names no thing ("the one next to the bowl") reads closest to
+//! [`GENERIC_THINGS`], and is then left to the whole expression.
+//!
 //! When the bare nouns say no and the expression has colour words, the closest few things on
 //! either side are named again with each of them ("a glass bottle" beside "a glass vase"):
 //! against bare nouns a colour word could outweigh the thing it names, so that "the bowl right
@@ -55,6 +61,61 @@ pub const OTHER_THINGS: [&str; 36] = [
     "chair",
     "potted plant",
 ];
+
+/// Phrases that introduce an anchor object: the generator's relation words and others a person
+/// uses, each as whole words.
+pub const ANCHOR_PHRASES: [&str; 21] = [
+    "next to",
+    "beside",
+    "by",
+    "near",
+    "close to",
+    "closest to",
+    "nearest to",
+    "behind",
+    "in front of",
+    "left of",
+    "right of",
+    "between",
+    "beneath",
+    "underneath",
+    "under",
+    "on top of",
+    "above",
+    "below",
+    "alongside",
+    "against",
+    "opposite",
+];
+
+/// What a subject that names no thing reads closest to ("the one", "the thing").
+pub const GENERIC_THINGS: [&str; 6] = ["one", "a thing", "an object", "something", "it", "an item"];
+
+/// The words of `text` before the first of [`ANCHOR_PHRASES`] that follows at least one word,
+/// as typed; `None` when there is no such phrase.
+pub fn subject_phrase(text: &str) -> Option<String> {
+    let typed: Vec<&str> = text.split_whitespace().collect();
+    let words: Vec<String> = typed
+        .iter()
+        .map(|w| {
+            w.trim_matches(|c: char| !c.is_alphanumeric())
+                .to_lowercase()
+        })
+        .collect();
+    let starts_anchor = |i: usize| {
+        ANCHOR_PHRASES.iter().any(|phrase| {
+            let n = phrase.split(' ').count();
+            i + n <= words.len()
+                && words[i..i + n]
+                    .iter()
+                    .zip(phrase.split(' '))
+                    .all(|(a, b)| a == b)
+        })
+    };
+    (1..words.len())
+        .find(|&i| starts_anchor(i))
+        .map(|i| typed[..i].join(" "))
+}
 
 /// The things the gate compares an expression with, given the categories in view: the nouns
 /// of things in view and of things not in view.
@@ -118,5 +179,25 @@ mod tests {
         assert!(colour_words_in("the redder mug").is_empty());
         assert!(!has_words("🍎 🍎 !!"));
         assert!(has_words("Gib mir die Tasse"));
+    }
+
+    #[test]
+    fn the_subject_is_the_words_before_the_anchor() {
+        assert_eq!(
+            subject_phrase("Pass me the stapler, next to the bowl").as_deref(),
+            Some("Pass me the stapler,")
+        );
+        assert_eq!(
+            subject_phrase("the red mug in front of the can").as_deref(),
+            Some("the red mug")
+        );
+        assert_eq!(
+            subject_phrase("Grasp the cup BY the bowl").as_deref(),
+            Some("Grasp the cup")
+        );
+        // "nearest" is a location, not "near"; "to me" has no anchor.
+        assert_eq!(subject_phrase("Pick the nearest cup to me"), None);
+        assert_eq!(subject_phrase("Behind the bowl"), None);
+        assert_eq!(subject_phrase(""), None);
     }
 }

@@ -398,11 +398,6 @@ pub fn upright_estimate(obs: &Observation, grounding: &Grounding) -> Result<Esti
         why: why.into(),
     };
     let bbox = see_through_box(obs, grounding);
-    eprintln!(
-        "DEBUG grounding {:?} see-through {bbox:?} share {}",
-        grounding.bbox,
-        depth_share(obs, grounding)
-    );
     let model = fit(obs, &bbox, grounding.category)
         .ok_or_else(|| fail("the box's rays do not meet the table in front of the camera"))?;
     let upright = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[

@@ -26,8 +26,12 @@ pub const NECK_DIAMETER_PRIOR: f64 = 0.026;
 pub const RIM_THICKNESS_PRIOR: f64 = 0.005;
 /// …and a mug handle's bar.
 pub const HANDLE_BAR_PRIOR: f64 = 0.010;
-/// A rim is pinched this far below its top (the grip site is at the pads' centre).
+/// A mug's rim is pinched this far below its top (the grip site is at the pads' centre)…
 pub const RIM_DEPTH_M: f64 = 0.014;
+/// …and a bowl's this far: a bowl hangs from its pinch, and deeper the pads met the wall
+/// where it curves inward, so that wide shallow bowls pivoted out of the grip (the oracle's
+/// slips on the 50 tuning scenes: 12 at 14 mm, 0 at 10 mm, 24 at 18 mm).
+pub const BOWL_RIM_DEPTH_M: f64 = 0.010;
 /// A neck is held this far below the bottle's top (under the cap's lip).
 pub const NECK_BELOW_TOP_M: f64 = 0.024;
 /// A body is held at this fraction of the height from the bottom.
@@ -284,9 +288,13 @@ fn heading_from_shoulder(arm: Arm, p: &Vector3) -> f64 {
 pub fn candidates(e: &Estimate) -> Vec<Candidate> {
     match e.category {
         Category::Bottle | Category::Can => bottle_candidates(e),
-        Category::Bowl => {
-            rim_candidates(e, Vector3::zeros(), e.size[0] / 2.0, None, &BOWL_RIM_TILTS)
-        }
+        Category::Bowl => rim_candidates(
+            e,
+            Vector3::zeros(),
+            e.size[0] / 2.0,
+            None,
+            (&BOWL_RIM_TILTS, BOWL_RIM_DEPTH_M),
+        ),
         Category::Mug => mug_candidates(e),
     }
 }
@@ -339,20 +347,20 @@ fn bottle_candidates(e: &Estimate) -> Vec<Candidate> {
 }
 
 /// Rim pinches around a circle of `radius` about the canonical point `centre` (the body's axis),
-/// nearest the arm first, skipping angles within the keep-out of `avoid` (a canonical
-/// direction, the handle).
+/// `depth` below the top, at each of `tilts`, nearest the arm first, skipping angles within the
+/// keep-out of `avoid` (a canonical direction, the handle).
 fn rim_candidates(
     e: &Estimate,
     centre: Vector3,
     radius: f64,
     avoid: Option<Vector3>,
-    tilts: &[f64],
+    (tilts, depth): (&[f64], f64),
 ) -> Vec<Candidate> {
     let mut out = Vec::new();
     let rim_radius = radius - RIM_THICKNESS_PRIOR / 2.0;
     let axis_top = e
         .pose
-        .transform_point(&(centre + Vector3::new(0.0, e.size[1] / 2.0 - RIM_DEPTH_M, 0.0)).into())
+        .transform_point(&(centre + Vector3::new(0.0, e.size[1] / 2.0 - depth, 0.0)).into())
         .coords;
     let avoid_world = avoid.map(|d| e.pose.rotation * d);
     for arm in arms_for(RIM_THICKNESS_PRIOR) {
@@ -389,7 +397,7 @@ fn mug_candidates(e: &Estimate) -> Vec<Candidate> {
         Vector3::new(axis_offset, 0.0, 0.0),
         e.size[2] / 2.0,
         Some(Vector3::x()),
-        &[0.0],
+        (&[0.0], RIM_DEPTH_M),
     );
     let bar = e
         .pose

@@ -293,7 +293,8 @@ pub fn candidates(e: &Estimate) -> Vec<Candidate> {
             Vector3::zeros(),
             e.size[0] / 2.0,
             None,
-            (&BOWL_RIM_TILTS, BOWL_RIM_DEPTH_M),
+            &BOWL_RIM_TILTS,
+            BOWL_RIM_DEPTH_M,
         ),
         Category::Mug => mug_candidates(e),
     }
@@ -354,7 +355,8 @@ fn rim_candidates(
     centre: Vector3,
     radius: f64,
     avoid: Option<Vector3>,
-    (tilts, depth): (&[f64], f64),
+    tilts: &[f64],
+    depth: f64,
 ) -> Vec<Candidate> {
     let mut out = Vec::new();
     let rim_radius = radius - RIM_THICKNESS_PRIOR / 2.0;
@@ -397,7 +399,8 @@ fn mug_candidates(e: &Estimate) -> Vec<Candidate> {
         Vector3::new(axis_offset, 0.0, 0.0),
         e.size[2] / 2.0,
         Some(Vector3::x()),
-        (&[0.0], RIM_DEPTH_M),
+        &[0.0],
+        RIM_DEPTH_M,
     );
     let bar = e
         .pose

@@ -104,12 +104,8 @@ pub fn subject_phrase(text: &str) -> Option<String> {
         .collect();
     let starts_anchor = |i: usize| {
         ANCHOR_PHRASES.iter().any(|phrase| {
-            let n = phrase.split(' ').count();
-            i + n <= words.len()
-                && words[i..i + n]
-                    .iter()
-                    .zip(phrase.split(' '))
-                    .all(|(a, b)| a == b)
+            let parts: Vec<&str> = phrase.split(' ').collect();
+            words.get(i..i + parts.len()).is_some_and(|w| w == parts)
         })
     };
     (1..words.len())

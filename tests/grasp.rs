@@ -70,6 +70,7 @@ fn plan_with_true_pose(
         observation: &obs,
         grounding,
         estimate: Some(&estimate),
+        see_through: &[],
     };
     let plan = SixDofPlanner::default().plan(&input).unwrap();
     (estimate, plan)
@@ -119,6 +120,7 @@ fn lift_alone_from_its_box(id: &str, x: f64, y: f64, yaw: f64) {
         observation: &obs,
         grounding: &grounding,
         estimate: None,
+        see_through: &[],
     };
     let plan = IngressPlanner::default().plan(&input).unwrap();
     let run = execute(&mut sw, 0, &plan);
@@ -164,4 +166,36 @@ fn a_diverging_simulation_is_recorded_as_unstable_and_the_next_run_starts_clean(
     sw.world.restore(&start);
     let again = execute(&mut sw, 0, &plan);
     assert_eq!(again.failure, None, "{:?} {}", again.failure, again.detail);
+}
+
+#[test]
+fn a_glass_bottle_the_depth_misses_is_placed_from_its_silhouette_as_an_obstacle() {
+    use langgrasp::grasp::clearance::obstacle_cloud;
+    use langgrasp::perception::silhouette::see_through_estimates;
+    let (sw, observed, _, grounding) = alone_on_table("bottle_bench_01", 0.62, 0.05, 0.0);
+    let obs = Observation::new(&observed.percept, "");
+    let truth = sw.object_pose(0).translation.vector;
+    let near = |cloud: &[langgrasp::geometry::Vector3]| {
+        cloud
+            .iter()
+            .filter(|p| ((p.x - truth.x).powi(2) + (p.y - truth.y).powi(2)).sqrt() < 0.05)
+            .count()
+    };
+    let depth_only = obstacle_cloud(&obs, None, &[]);
+    let placed = see_through_estimates(&obs, std::slice::from_ref(&grounding));
+    assert_eq!(placed.len(), 1, "the glass bottle is see-through");
+    let c = placed[0].centre();
+    let off = ((c.x - truth.x).powi(2) + (c.y - truth.y).powi(2)).sqrt();
+    assert!(off < 0.02, "placed {off:.3} m from its true axis");
+    let with_glass = obstacle_cloud(&obs, None, &placed);
+    assert!(
+        near(&with_glass.all) > 10 * near(&depth_only.all).max(10),
+        "depth alone: {} points near it, with the silhouette: {}",
+        near(&depth_only.all),
+        near(&with_glass.all)
+    );
+    // An opaque mug returns depth: it is no see-through obstacle.
+    let (_, mug_look, _, mug) = alone_on_table("mug_bench_01", 0.62, 0.05, 0.0);
+    let mug_obs = Observation::new(&mug_look.percept, "");
+    assert!(see_through_estimates(&mug_obs, std::slice::from_ref(&mug)).is_empty());
 }

@@ -1,6 +1,7 @@
 //! Whether a gripper can move along its approach without hitting anything the robot knows of:
-//! the table (a fixed part of the cell) and the points the depth camera sees, less those of the
-//! target itself.
+//! the table (a fixed part of the cell), the points the depth camera sees and the surfaces of
+//! the objects it sees through (glass, placed from its silhouette), less those of the target
+//! itself.
 
 use super::PRE_GRASP_M;
 use crate::geometry::{Pose, Vector3, backproject_pixel, inside_box};
@@ -53,9 +54,18 @@ pub struct Obstacles {
     pub all: Vec<Vector3>,
 }
 
-/// The depth points that could be in the way, split by the target's estimated box (with no
-/// target, both sets are every point).
-pub fn obstacle_cloud(obs: &Observation, target: Option<&Estimate>) -> Obstacles {
+/// Points on the surface of an estimated object are this far apart, metres (less than a
+/// finger's width, so that no finger passes between them).
+pub const SURFACE_STEP_M: f64 = 0.008;
+
+/// The depth points that could be in the way, and points on the surfaces of the objects in
+/// `see_through` (what the depth camera does not see, as perception places them), split by the
+/// target's estimated box (with no target, both sets are every point).
+pub fn obstacle_cloud(
+    obs: &Observation,
+    target: Option<&Estimate>,
+    see_through: &[Estimate],
+) -> Obstacles {
     let k = &obs.intrinsics;
     let mut all = Vec::new();
     for v in (0..k.height).step_by(CLOUD_STRIDE as usize) {
@@ -69,12 +79,43 @@ pub fn obstacle_cloud(obs: &Observation, target: Option<&Estimate>) -> Obstacles
             }
         }
     }
+    all.extend(see_through.iter().flat_map(cylinder_surface));
     let others = all
         .iter()
         .copied()
         .filter(|p| !target.is_some_and(|e| inside_box(&e.pose, &e.size, p, TARGET_MARGIN_M)))
         .collect();
     Obstacles { others, all }
+}
+
+/// Points [`SURFACE_STEP_M`] apart over the side and top of the upright cylinder that fills
+/// `e`'s box about its canonical y axis, in the world.
+fn cylinder_surface(e: &Estimate) -> Vec<Vector3> {
+    let (radius, half_height) = (e.size[0].max(e.size[2]) / 2.0, e.size[1] / 2.0);
+    let rings = (2.0 * half_height / SURFACE_STEP_M).ceil().max(1.0) as usize;
+    let around = |r: f64| (std::f64::consts::TAU * r / SURFACE_STEP_M).ceil().max(3.0) as usize;
+    let mut local = Vec::new();
+    let mut circle = |r: f64, y: f64| {
+        let n = around(r);
+        for i in 0..n {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            local.push(Vector3::new(r * a.cos(), y, r * a.sin()));
+        }
+    };
+    for j in 0..=rings {
+        circle(
+            radius,
+            -half_height + 2.0 * half_height * j as f64 / rings as f64,
+        );
+    }
+    let discs = (radius / SURFACE_STEP_M).floor() as usize;
+    for j in 0..discs {
+        circle(radius * j as f64 / discs as f64, half_height);
+    }
+    local
+        .into_iter()
+        .map(|p| e.pose.transform_point(&p.into()).coords)
+        .collect()
 }
 
 /// Why an approach is not clear.
@@ -328,6 +369,50 @@ mod tests {
             approach_clear(&grasp, 0.025, &[p]),
             Err(Blocked::Points { .. })
         ));
+    }
+
+    #[test]
+    fn an_object_the_depth_camera_sees_through_blocks_a_finger_that_would_enter_it() {
+        let (depth, rgb) = (vec![0.0f32; 640 * 480], vec![0u8; 640 * 480 * 3]);
+        let obs = Observation {
+            rgb: &rgb,
+            depth_m: &depth,
+            intrinsics: crate::geometry::Intrinsics::D415_640X480,
+            camera: crate::geometry::CameraPose::looking_at(
+                crate::geometry::Point3::new(0.2, 0.1, 0.35),
+                crate::geometry::Point3::new(0.75, 0.0, TABLE.top_z),
+            ),
+            instruction: "",
+        };
+        // A glass bottle 6 cm across standing 4 cm to the +y side of the target's centre: the
+        // +y finger's path runs 1–3 cm from that centre, into the bottle.
+        let glass = Estimate {
+            category: crate::objects::Category::Bottle,
+            pose: Pose::from_parts(
+                nalgebra::Translation3::new(0.6, 0.04, TABLE.top_z + 0.10),
+                nalgebra::UnitQuaternion::from_axis_angle(
+                    &Vector3::x_axis(),
+                    std::f64::consts::FRAC_PI_2,
+                ),
+            ),
+            size: [0.06, 0.20, 0.06],
+        };
+        let grasp = top_down(Vector3::new(0.6, 0.0, TABLE.top_z + 0.05), 0.0);
+        let unseen = obstacle_cloud(&obs, None, &[]);
+        assert!(unseen.all.is_empty());
+        assert!(approach_clear(&grasp, 0.025, &unseen.others).is_ok());
+        let placed = obstacle_cloud(&obs, None, std::slice::from_ref(&glass));
+        assert!(matches!(
+            approach_clear(&grasp, 0.025, &placed.others),
+            Err(Blocked::Points { .. })
+        ));
+        // The points are on the bottle's side or top, nowhere else.
+        for p in &placed.all {
+            let r = ((p.x - 0.6).powi(2) + (p.y - 0.04).powi(2)).sqrt();
+            let on_side = (r - 0.03).abs() < 1e-9 && p.z <= TABLE.top_z + 0.2 + 1e-9;
+            let on_top = r <= 0.03 + 1e-9 && (p.z - TABLE.top_z - 0.2).abs() < 1e-9;
+            assert!(on_side || on_top, "{p:?}");
+        }
     }
 
     #[test]

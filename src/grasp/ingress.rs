@@ -71,7 +71,11 @@ impl GraspPlanner for IngressPlanner {
                 "no closing line on the cluster fits either gripper".into(),
             ));
         }
-        first_feasible(&self.solver, ranked, &obstacle_cloud(obs, None))
+        first_feasible(
+            &self.solver,
+            ranked,
+            &obstacle_cloud(obs, None, input.see_through),
+        )
     }
 }
 

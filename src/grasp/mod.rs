@@ -145,6 +145,9 @@ pub struct PlanInput<'a> {
     pub grounding: &'a Grounding,
     /// Stage 2's output, if the method has one.
     pub estimate: Option<&'a Estimate>,
+    /// The other objects that the depth camera sees through (glass), placed from their
+    /// silhouettes: obstacles that no depth point shows.
+    pub see_through: &'a [Estimate],
 }
 
 /// The grasp-planning stage.

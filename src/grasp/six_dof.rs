@@ -85,7 +85,7 @@ impl GraspPlanner for SixDofPlanner {
                 estimate.size[2] * 100.0
             )));
         }
-        let obstacles = obstacle_cloud(input.observation, Some(estimate));
+        let obstacles = obstacle_cloud(input.observation, Some(estimate), input.see_through);
         first_feasible(&self.solver, candidates, &obstacles)
     }
 }

@@ -416,6 +416,16 @@ pub fn upright_estimate(obs: &Observation, grounding: &Grounding) -> Result<Esti
     })
 }
 
+/// The objects of `objects` that the depth camera sees through, each placed by its silhouette
+/// ([`upright_estimate`]); one whose fit fails is left out.
+pub fn see_through_estimates(obs: &Observation, objects: &[Grounding]) -> Vec<Estimate> {
+    objects
+        .iter()
+        .filter(|g| depth_share(obs, g) < SEE_THROUGH_SHARE)
+        .filter_map(|g| upright_estimate(obs, g).ok())
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -254,6 +254,45 @@ impl GroundingStage {
     }
 }
 
+impl GroundingStage {
+    /// The frame's objects other than `chosen`, as groundings of their own: the last frame's
+    /// proposals but the chosen one, or, for the oracle, the truth's other labelled instances
+    /// (what the planner must not hit, including what the depth camera does not see).
+    pub fn others(&self, obs: &Observation, truth: &Truth, chosen: &Grounding) -> Vec<Grounding> {
+        let as_grounding = |p: Proposal| Grounding {
+            bbox: p.bbox,
+            mask: Some(p.mask),
+            category: p.category,
+            score: f64::from(p.score),
+            note: None,
+        };
+        match self {
+            GroundingStage::Oracle(_) => truth
+                .labels
+                .iter()
+                .filter(|l| l.index as usize != truth.target.body)
+                .filter_map(|l| {
+                    let mask: Vec<bool> = truth.instance.iter().map(|&v| v == l.index).collect();
+                    Some(Grounding {
+                        bbox: PixelRect::of_mask(&mask, &obs.intrinsics)?,
+                        mask: Some(mask),
+                        category: l.category,
+                        score: 1.0,
+                        note: None,
+                    })
+                })
+                .collect(),
+            GroundingStage::Chooses { last, .. } => last
+                .iter()
+                .flat_map(|(_, found)| found.iter())
+                .filter(|p| p.bbox != chosen.bbox || chosen.mask.as_ref() != Some(&p.mask))
+                .cloned()
+                .map(as_grounding)
+                .collect(),
+        }
+    }
+}
+
 /// The proposal of largest mask IoU with `target` (the ground-truth choice), scored by that IoU.
 pub fn best_covering(proposals: &[Proposal], target: &[bool]) -> Choice {
     let scores: Vec<f32> = proposals

@@ -70,7 +70,7 @@ fn plan_with_true_pose(
         observation: &obs,
         grounding,
         estimate: Some(&estimate),
-        see_through: &[],
+        others: &[],
     };
     let plan = SixDofPlanner::default().plan(&input).unwrap();
     (estimate, plan)
@@ -120,7 +120,7 @@ fn lift_alone_from_its_box(id: &str, x: f64, y: f64, yaw: f64) {
         observation: &obs,
         grounding: &grounding,
         estimate: None,
-        see_through: &[],
+        others: &[],
     };
     let plan = IngressPlanner::default().plan(&input).unwrap();
     let run = execute(&mut sw, 0, &plan);
@@ -169,33 +169,34 @@ fn a_diverging_simulation_is_recorded_as_unstable_and_the_next_run_starts_clean(
 }
 
 #[test]
-fn a_glass_bottle_the_depth_misses_is_placed_from_its_silhouette_as_an_obstacle() {
+fn neighbours_are_completed_to_cylinders_on_their_true_axes_glass_included() {
     use langgrasp::grasp::clearance::obstacle_cloud;
-    use langgrasp::perception::silhouette::see_through_estimates;
-    let (sw, observed, _, grounding) = alone_on_table("bottle_bench_01", 0.62, 0.05, 0.0);
-    let obs = Observation::new(&observed.percept, "");
-    let truth = sw.object_pose(0).translation.vector;
-    let near = |cloud: &[langgrasp::geometry::Vector3]| {
+    use langgrasp::perception::neighbours::completed;
+    let near_axis = |cloud: &[langgrasp::geometry::Vector3],
+                     axis: &langgrasp::geometry::Vector3| {
         cloud
             .iter()
-            .filter(|p| ((p.x - truth.x).powi(2) + (p.y - truth.y).powi(2)).sqrt() < 0.05)
+            .filter(|p| ((p.x - axis.x).powi(2) + (p.y - axis.y).powi(2)).sqrt() < 0.05)
             .count()
     };
-    let depth_only = obstacle_cloud(&obs, None, &[]);
-    let placed = see_through_estimates(&obs, std::slice::from_ref(&grounding));
-    assert_eq!(placed.len(), 1, "the glass bottle is see-through");
-    let c = placed[0].centre();
-    let off = ((c.x - truth.x).powi(2) + (c.y - truth.y).powi(2)).sqrt();
-    assert!(off < 0.02, "placed {off:.3} m from its true axis");
-    let with_glass = obstacle_cloud(&obs, None, &placed);
-    assert!(
-        near(&with_glass.all) > 10 * near(&depth_only.all).max(10),
-        "depth alone: {} points near it, with the silhouette: {}",
-        near(&depth_only.all),
-        near(&with_glass.all)
-    );
-    // An opaque mug returns depth: it is no see-through obstacle.
-    let (_, mug_look, _, mug) = alone_on_table("mug_bench_01", 0.62, 0.05, 0.0);
-    let mug_obs = Observation::new(&mug_look.percept, "");
-    assert!(see_through_estimates(&mug_obs, std::slice::from_ref(&mug)).is_empty());
+    // Glass returns almost no depth: its cylinder comes from its silhouette; an opaque
+    // bottle's from its depth points.
+    for (id, radius) in [("bottle_bench_01", 0.026), ("bottle_bench_07", 0.044)] {
+        let (sw, observed, _, grounding) = alone_on_table(id, 0.62, 0.05, 0.0);
+        let obs = Observation::new(&observed.percept, "");
+        let truth = sw.object_pose(0).translation.vector;
+        let placed = completed(&obs, std::slice::from_ref(&grounding));
+        assert_eq!(placed.len(), 1, "{id} is completed");
+        let c = placed[0].centre();
+        let off = ((c.x - truth.x).powi(2) + (c.y - truth.y).powi(2)).sqrt();
+        assert!(off < 0.02, "{id}: placed {off:.3} m from its true axis");
+        let r = placed[0].size[0] / 2.0;
+        assert!((r - radius).abs() < 0.015, "{id}: radius {r:.3} m");
+        let depth_only = obstacle_cloud(&obs, None, &[]);
+        let with_it = obstacle_cloud(&obs, None, &placed);
+        assert!(
+            near_axis(&with_it.all, &truth) > near_axis(&depth_only.all, &truth),
+            "{id}: its cylinder adds points"
+        );
+    }
 }

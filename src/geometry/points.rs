@@ -1,6 +1,7 @@
 //! Back-projection of depth pixels to 3D points in the camera frame.
 
-use super::{Intrinsics, Point3};
+use super::{Intrinsics, Point3, Vector3};
+use std::collections::HashMap;
 
 /// An axis-aligned pixel rectangle, `x0..x1` × `y0..y1` (end-exclusive).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -112,9 +113,80 @@ pub fn backproject_indexed(
     points
 }
 
+type Voxel = (i64, i64, i64);
+
+fn voxel(p: &Vector3, size: f64) -> Voxel {
+    (
+        (p.x / size).floor() as i64,
+        (p.y / size).floor() as i64,
+        (p.z / size).floor() as i64,
+    )
+}
+
+/// The points of the largest group of touching voxels of side `voxel_m` (26-neighbourhood).
+pub fn largest_cluster(points: &[Vector3], voxel_m: f64) -> Vec<Vector3> {
+    let mut cells: HashMap<Voxel, Vec<usize>> = HashMap::new();
+    for (i, p) in points.iter().enumerate() {
+        cells.entry(voxel(p, voxel_m)).or_default().push(i);
+    }
+    let mut keys: Vec<Voxel> = cells.keys().copied().collect();
+    keys.sort();
+    let mut label: HashMap<Voxel, usize> = HashMap::new();
+    let mut sizes: Vec<usize> = Vec::new();
+    for start in keys {
+        if label.contains_key(&start) {
+            continue;
+        }
+        let id = sizes.len();
+        let mut size = 0;
+        let mut stack = vec![start];
+        label.insert(start, id);
+        while let Some(v) = stack.pop() {
+            size += cells[&v].len();
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for dz in -1..=1 {
+                        let n = (v.0 + dx, v.1 + dy, v.2 + dz);
+                        if cells.contains_key(&n) && !label.contains_key(&n) {
+                            label.insert(n, id);
+                            stack.push(n);
+                        }
+                    }
+                }
+            }
+        }
+        sizes.push(size);
+    }
+    let Some(best) = (0..sizes.len()).max_by_key(|&i| (sizes[i], usize::MAX - i)) else {
+        return Vec::new();
+    };
+    points
+        .iter()
+        .filter(|p| label[&voxel(p, voxel_m)] == best)
+        .copied()
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_largest_cluster_wins_and_apart_points_are_left_out() {
+        let mut points: Vec<Vector3> = (0..50)
+            .map(|i| {
+                Vector3::new(
+                    0.6 + 0.002 * (i % 10) as f64,
+                    0.0,
+                    -0.1 + 0.002 * (i / 10) as f64,
+                )
+            })
+            .collect();
+        points.extend((0..5).map(|i| Vector3::new(0.8, 0.2 + 0.001 * i as f64, -0.1)));
+        let c = largest_cluster(&points, 0.01);
+        assert_eq!(c.len(), 50);
+        assert!(c.iter().all(|p| p.x < 0.7));
+    }
 
     #[test]
     fn box_crop_skips_missing_returns_and_respects_the_mask() {

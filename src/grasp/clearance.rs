@@ -1,7 +1,7 @@
 //! Whether a gripper can move along its approach without hitting anything the robot knows of:
 //! the table (a fixed part of the cell), the points the depth camera sees and the surfaces of
-//! the objects it sees through (glass, placed from its silhouette), less those of the target
-//! itself.
+//! the other objects as perception completes them (a glass body, an opaque one's far side), less
+//! those of the target itself.
 
 use super::PRE_GRASP_M;
 use crate::geometry::{Pose, Vector3, backproject_pixel, inside_box};
@@ -58,13 +58,13 @@ pub struct Obstacles {
 /// finger's width, so that no finger passes between them).
 pub const SURFACE_STEP_M: f64 = 0.008;
 
-/// The depth points that could be in the way, and points on the surfaces of the objects in
-/// `see_through` (what the depth camera does not see, as perception places them), split by the
-/// target's estimated box (with no target, both sets are every point).
+/// The depth points that could be in the way, and points on the surfaces of `others` (the
+/// frame's other objects as perception completes them: what the depth camera does not see of
+/// them), split by the target's estimated box (with no target, both sets are every point).
 pub fn obstacle_cloud(
     obs: &Observation,
     target: Option<&Estimate>,
-    see_through: &[Estimate],
+    others: &[Estimate],
 ) -> Obstacles {
     let k = &obs.intrinsics;
     let mut all = Vec::new();
@@ -79,7 +79,7 @@ pub fn obstacle_cloud(
             }
         }
     }
-    all.extend(see_through.iter().flat_map(cylinder_surface));
+    all.extend(others.iter().flat_map(cylinder_surface));
     let others = all
         .iter()
         .copied()

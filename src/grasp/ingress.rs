@@ -10,6 +10,7 @@ use super::clearance::{TABLE_BAND_M, approach_clear, obstacle_cloud};
 use super::six_dof::{Candidate, first_feasible};
 use super::{Feature, GraspPlan, GraspPlanner, MIN_GRIP_HEIGHT_M, PlanError, PlanInput};
 use crate::geometry::Vector3;
+use crate::geometry::largest_cluster;
 use crate::perception::crops::crop_points;
 use crate::robot::grip::top_down;
 use crate::robot::{Arm, DampedLeastSquares, opening_range};
@@ -56,7 +57,7 @@ impl GraspPlanner for IngressPlanner {
                 .map(|p| obs.camera.to_world(p).coords)
                 .filter(|p| p.z > TABLE.top_z + TABLE_BAND_M)
                 .collect();
-        let cluster = largest_cluster(&in_box);
+        let cluster = largest_cluster(&in_box, CLUSTER_VOXEL_M);
         if cluster.len() < MIN_CLUSTER_POINTS {
             return Err(PlanError::MissingInput {
                 planner: "INGRESS-style",
@@ -74,63 +75,9 @@ impl GraspPlanner for IngressPlanner {
         first_feasible(
             &self.solver,
             ranked,
-            &obstacle_cloud(obs, None, input.see_through),
+            &obstacle_cloud(obs, None, input.others),
         )
     }
-}
-
-type Voxel = (i64, i64, i64);
-
-fn voxel(p: &Vector3, size: f64) -> Voxel {
-    (
-        (p.x / size).floor() as i64,
-        (p.y / size).floor() as i64,
-        (p.z / size).floor() as i64,
-    )
-}
-
-/// The points of the largest group of touching voxels (26-neighbourhood).
-fn largest_cluster(points: &[Vector3]) -> Vec<Vector3> {
-    let mut cells: HashMap<Voxel, Vec<usize>> = HashMap::new();
-    for (i, p) in points.iter().enumerate() {
-        cells.entry(voxel(p, CLUSTER_VOXEL_M)).or_default().push(i);
-    }
-    let mut keys: Vec<Voxel> = cells.keys().copied().collect();
-    keys.sort();
-    let mut label: HashMap<Voxel, usize> = HashMap::new();
-    let mut sizes: Vec<usize> = Vec::new();
-    for start in keys {
-        if label.contains_key(&start) {
-            continue;
-        }
-        let id = sizes.len();
-        let mut size = 0;
-        let mut stack = vec![start];
-        label.insert(start, id);
-        while let Some(v) = stack.pop() {
-            size += cells[&v].len();
-            for dx in -1..=1 {
-                for dy in -1..=1 {
-                    for dz in -1..=1 {
-                        let n = (v.0 + dx, v.1 + dy, v.2 + dz);
-                        if cells.contains_key(&n) && !label.contains_key(&n) {
-                            label.insert(n, id);
-                            stack.push(n);
-                        }
-                    }
-                }
-            }
-        }
-        sizes.push(size);
-    }
-    let Some(best) = (0..sizes.len()).max_by_key(|&i| (sizes[i], usize::MAX - i)) else {
-        return Vec::new();
-    };
-    points
-        .iter()
-        .filter(|p| label[&voxel(p, CLUSTER_VOXEL_M)] == best)
-        .copied()
-        .collect()
 }
 
 /// One candidate centre per cell of a [`CENTRE_PITCH_M`] grid over the cluster seen from above:
@@ -411,23 +358,6 @@ mod tests {
         let expected: Vec<Candidate> = every.into_iter().map(|(_, c)| c).collect();
         let lazy: Vec<Candidate> = BestFirst::new(sites, &cluster).collect();
         assert_eq!(lazy, expected);
-    }
-
-    #[test]
-    fn the_largest_cluster_wins_and_apart_points_are_left_out() {
-        let mut points: Vec<Vector3> = (0..50)
-            .map(|i| {
-                Vector3::new(
-                    0.6 + 0.002 * (i % 10) as f64,
-                    0.0,
-                    -0.1 + 0.002 * (i / 10) as f64,
-                )
-            })
-            .collect();
-        points.extend((0..5).map(|i| Vector3::new(0.8, 0.2 + 0.001 * i as f64, -0.1)));
-        let c = largest_cluster(&points);
-        assert_eq!(c.len(), 50);
-        assert!(c.iter().all(|p| p.x < 0.7));
     }
 
     #[test]

@@ -145,9 +145,10 @@ pub struct PlanInput<'a> {
     pub grounding: &'a Grounding,
     /// Stage 2's output, if the method has one.
     pub estimate: Option<&'a Estimate>,
-    /// The other objects that the depth camera sees through (glass), placed from their
-    /// silhouettes: obstacles that no depth point shows.
-    pub see_through: &'a [Estimate],
+    /// The frame's other objects completed to upright cylinders
+    /// ([`crate::perception::neighbours`]): what no depth point shows of them (a glass object's
+    /// body, an opaque one's far side).
+    pub others: &'a [Estimate],
 }
 
 /// The grasp-planning stage.

@@ -85,7 +85,7 @@ impl GraspPlanner for SixDofPlanner {
                 estimate.size[2] * 100.0
             )));
         }
-        let obstacles = obstacle_cloud(input.observation, Some(estimate), input.see_through);
+        let obstacles = obstacle_cloud(input.observation, Some(estimate), input.others);
         first_feasible(&self.solver, candidates, &obstacles)
     }
 }

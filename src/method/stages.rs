@@ -113,7 +113,7 @@ impl Stages {
             Err(e) => return stopped(Some(grounding), Failure::NoOutput, e.to_string()),
         };
         let others = self.grounding.others(obs, truth, &grounding);
-        let see_through = crate::perception::silhouette::see_through_estimates(obs, &others);
+        let others = crate::perception::neighbours::completed(obs, &others);
         let perception_ms = elapsed_ms();
         let plan = self
             .planner
@@ -121,7 +121,7 @@ impl Stages {
                 observation: obs,
                 grounding: &grounding,
                 estimate: estimate.as_ref(),
-                see_through: &see_through,
+                others: &others,
             })
             .map_err(|e| StageFailure {
                 failure: plan_failure(&e),

@@ -8,6 +8,7 @@
 //! - [`crops`]: stage 2's crops, point draws, normalisation and output decoding;
 //! - [`pose_net`]: the learned stage 2 (point segmenter + pose/size estimator) through ort;
 //! - [`silhouette`]: stage 2 for glass, from the silhouette standing on the table;
+//! - [`neighbours`]: the frame's other objects completed to upright cylinders, for the planner;
 //! - [`proposal_net`], [`proposal_head`]: the learned proposals, first and second stage;
 //! - [`proposals`]: every object in the frame (box, mask, category, colour, feature);
 //! - [`onnx`]: loading a network and checking it against its stage's contract;
@@ -16,6 +17,7 @@
 pub mod crops;
 pub mod grounding;
 pub mod language;
+pub mod neighbours;
 pub mod onnx;
 pub mod oracle;
 pub mod pose_net;

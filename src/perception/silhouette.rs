@@ -14,11 +14,10 @@
 //! predicted mask spills onto beside the glass).
 
 use super::stages::{Estimate, Grounding, Observation, StageError, pixel_on_table};
-use crate::geometry::{Matrix3, PixelRect, Point3, Pose, Vector3};
+use crate::geometry::{PixelRect, Point3, Vector3};
 use crate::grasp::six_dof::NECK_DIAMETER_PRIOR;
 use crate::objects::Category;
 use crate::sim::TABLE;
-use nalgebra::{Rotation3, Translation3, UnitQuaternion};
 
 /// Below this share of the grounding's mask pixels with any depth return, the target is taken
 /// as see-through (glass returns about a fifth; opaque objects lose only their edges).
@@ -400,30 +399,13 @@ pub fn upright_estimate(obs: &Observation, grounding: &Grounding) -> Result<Esti
     let bbox = see_through_box(obs, grounding);
     let model = fit(obs, &bbox, grounding.category)
         .ok_or_else(|| fail("the box's rays do not meet the table in front of the camera"))?;
-    let upright = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
-        Vector3::x(),
-        Vector3::z(),
-        -Vector3::y(),
-    ]));
-    let d = 2.0 * model.radius;
-    Ok(Estimate {
-        category: grounding.category,
-        pose: Pose::from_parts(
-            Translation3::new(model.x, model.y, TABLE.top_z + model.height / 2.0),
-            UnitQuaternion::from_rotation_matrix(&upright),
-        ),
-        size: [d, model.height, d],
-    })
-}
-
-/// The objects of `objects` that the depth camera sees through, each placed by its silhouette
-/// ([`upright_estimate`]); one whose fit fails is left out.
-pub fn see_through_estimates(obs: &Observation, objects: &[Grounding]) -> Vec<Estimate> {
-    objects
-        .iter()
-        .filter(|g| depth_share(obs, g) < SEE_THROUGH_SHARE)
-        .filter_map(|g| upright_estimate(obs, g).ok())
-        .collect()
+    Ok(super::neighbours::upright_cylinder(
+        model.x,
+        model.y,
+        model.radius,
+        model.height,
+        grounding.category,
+    ))
 }
 
 #[cfg(test)]

@@ -256,7 +256,7 @@ impl GroundingStage {
 
 impl GroundingStage {
     /// The frame's objects other than `chosen`, as groundings of their own: the last frame's
-    /// proposals but the chosen one, or, for the oracle, the truth's other labelled instances
+    /// proposals but the chosen one and its pieces or doubles ([`SAME_OBJECT_SHARE`]), or, for the oracle, the truth's other labelled instances
     /// (what the planner must not hit, including what the depth camera does not see).
     pub fn others(&self, obs: &Observation, truth: &Truth, chosen: &Grounding) -> Vec<Grounding> {
         let as_grounding = |p: Proposal| Grounding {
@@ -285,12 +285,32 @@ impl GroundingStage {
             GroundingStage::Chooses { last, .. } => last
                 .iter()
                 .flat_map(|(_, found)| found.iter())
-                .filter(|p| p.bbox != chosen.bbox || chosen.mask.as_ref() != Some(&p.mask))
+                .filter(|p| !part_of(p, chosen, obs.intrinsics.width as usize))
                 .cloned()
                 .map(as_grounding)
                 .collect(),
         }
     }
+}
+
+/// A proposal whose mask lies this much (share of its pixels) on the chosen one's is a piece
+/// or a double of it, not another object.
+pub const SAME_OBJECT_SHARE: f64 = 0.2;
+
+/// Whether `p` is the chosen object itself, or a piece or a double of it.
+fn part_of(p: &Proposal, chosen: &Grounding, width: usize) -> bool {
+    let Some(theirs) = chosen.mask.as_deref() else {
+        return false;
+    };
+    let (mut own, mut shared) = (0usize, 0usize);
+    for y in p.bbox.y0 as usize..p.bbox.y1 as usize {
+        let row = y * width + p.bbox.x0 as usize..y * width + p.bbox.x1 as usize;
+        for (&a, &b) in p.mask[row.clone()].iter().zip(&theirs[row]) {
+            own += usize::from(a);
+            shared += usize::from(a && b);
+        }
+    }
+    shared as f64 > SAME_OBJECT_SHARE * own as f64
 }
 
 /// The proposal of largest mask IoU with `target` (the ground-truth choice), scored by that IoU.
@@ -396,4 +416,49 @@ pub fn box_centre_point(obs: &Observation, bbox: &PixelRect) -> Option<Vector3> 
     let z = depths[depths.len() / 2];
     let p = k.unproject(cx - 0.5, cy - 0.5, z);
     Some(obs.camera.to_world(&p).coords)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn proposal(x0: u32, x1: u32, width: u32) -> Proposal {
+        let mut mask = vec![false; (width * 10) as usize];
+        for y in 0..10 {
+            for x in x0..x1 {
+                mask[(y * width + x) as usize] = true;
+            }
+        }
+        Proposal {
+            bbox: PixelRect {
+                x0,
+                y0: 0,
+                x1,
+                y1: 10,
+            },
+            mask,
+            category: Category::Mug,
+            category_probs: [0.0; 4],
+            score: 1.0,
+            colour_probs: [0.0; crate::objects::COLOUR_NAMES.len()],
+            feature: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_piece_of_the_chosen_object_is_not_another_object_and_a_touching_neighbour_is() {
+        let chosen = proposal(0, 20, 40);
+        let chosen = Grounding {
+            bbox: chosen.bbox,
+            mask: Some(chosen.mask),
+            category: Category::Mug,
+            score: 1.0,
+            note: None,
+        };
+        // Half of it on the chosen mask: a piece or a double.
+        assert!(part_of(&proposal(10, 30, 40), &chosen, 40));
+        // A tenth of it spilt onto the chosen mask: a neighbour.
+        assert!(!part_of(&proposal(19, 29, 40), &chosen, 40));
+        assert!(!part_of(&proposal(25, 35, 40), &chosen, 40));
+    }
 }

@@ -11,9 +11,10 @@ use langgrasp_train::{TrainConfig, export, ort_gap, samples, train_pose, train_s
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// Train langgrasp's stage-2 networks on a `langgrasp dataset --split train` folder.
+/// Train langgrasp's stage-2 networks (point segmenter, pose/size estimator) on a `langgrasp
+/// dataset --split train` folder and export them to ONNX.
 #[derive(Parser, Debug)]
-#[command(name = "langgrasp-train", version, about)]
+#[command(name = "langgrasp-train", version)]
 struct Args {
     /// The training images.
     #[arg(long)]

@@ -19,7 +19,7 @@ use std::time::Instant;
 
 /// Train langgrasp's learned grounder (MAttNet-style).
 #[derive(Parser, Debug)]
-#[command(name = "train-grounder", version, about)]
+#[command(name = "train-grounder", version)]
 struct Args {
     /// The training images.
     #[arg(long)]

@@ -14,7 +14,7 @@ use std::time::Instant;
 
 /// Train langgrasp's proposal head (the second stage of the learned proposals).
 #[derive(Parser, Debug)]
-#[command(name = "train-proposal-head", version, about)]
+#[command(name = "train-proposal-head", version)]
 struct Args {
     /// The training images.
     #[arg(long)]

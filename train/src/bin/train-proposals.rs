@@ -16,7 +16,7 @@ use std::time::Instant;
 
 /// Train langgrasp's proposal network.
 #[derive(Parser, Debug)]
-#[command(name = "train-proposals", version, about)]
+#[command(name = "train-proposals", version)]
 struct Args {
     /// The training images.
     #[arg(long)]

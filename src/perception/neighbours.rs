@@ -1,0 +1,95 @@
+//! The frame's other objects as the grasp planner must avoid them. The depth camera shows only
+//! the near side of an opaque object and almost nothing of a glass one, so each is completed to
+//! an upright cylinder (the scenes' objects stand upright): a see-through one from its
+//! silhouette on the table ([`silhouette::upright_estimate`]), an opaque bottle, can or mug
+//! from its depth points (their largest cluster) — as wide as they spread across the view, its axis set back from the
+//! nearest of them by that half-width, as tall as the highest. Bowls are left to their depth
+//! points: the camera looks into them and sees their far rim.
+
+use super::crops::crop_points;
+use super::silhouette;
+use super::stages::{Estimate, Grounding, Observation};
+use crate::geometry::{Pose, Vector3, largest_cluster};
+use crate::objects::Category;
+use crate::sim::TABLE;
+use nalgebra::{Rotation3, Translation3, UnitQuaternion};
+
+/// An opaque object is completed from at least this many of its depth points above the table.
+pub const MIN_POINTS: usize = 30;
+/// Points this close above the table top are the table's, metres.
+const ABOVE_TABLE_M: f64 = 0.01;
+/// The object is its depth points' largest cluster of voxels this big, metres (a predicted mask
+/// that spills onto a neighbour brings the neighbour's points along, apart from its own).
+const CLUSTER_VOXEL_M: f64 = 0.01;
+/// The spread across the view is taken between these quantiles of the points (a stray edge
+/// pixel does not widen it).
+const SPREAD_QUANTILES: (f64, f64) = (0.02, 0.98);
+/// A completed radius stays within this range, metres.
+const RADIUS_RANGE: (f64, f64) = (0.01, 0.08);
+
+/// Every object of `objects` completed to an upright cylinder, in the world; an object that
+/// cannot be completed (a bowl, too few points, a failed silhouette fit) is left out.
+pub fn completed(obs: &Observation, objects: &[Grounding]) -> Vec<Estimate> {
+    objects
+        .iter()
+        .filter_map(|g| {
+            if silhouette::depth_share(obs, g) < silhouette::SEE_THROUGH_SHARE {
+                silhouette::upright_estimate(obs, g).ok()
+            } else if g.category != Category::Bowl {
+                from_depth(obs, g)
+            } else {
+                None
+            }
+        })
+        .collect()
+}
+
+/// An opaque object's upright cylinder from its depth points above the table.
+fn from_depth(obs: &Observation, g: &Grounding) -> Option<Estimate> {
+    let points: Vec<Vector3> = crop_points(&obs.intrinsics, obs.depth_m, g.bbox, g.mask.as_deref())
+        .iter()
+        .map(|p| obs.camera.to_world(p).coords)
+        .filter(|p| p.z > TABLE.top_z + ABOVE_TABLE_M)
+        .collect();
+    let points = largest_cluster(&points, CLUSTER_VOXEL_M);
+    if points.len() < MIN_POINTS {
+        return None;
+    }
+    let eye = obs.camera.position().coords;
+    let mean = points.iter().sum::<Vector3>() / points.len() as f64;
+    let away = Vector3::new(mean.x - eye.x, mean.y - eye.y, 0.0).try_normalize(1e-9)?;
+    let across = Vector3::new(-away.y, away.x, 0.0);
+    let along_view = quantiles(points.iter().map(|p| (p - eye).dot(&away)).collect());
+    let across_view = quantiles(points.iter().map(|p| (p - eye).dot(&across)).collect());
+    let radius = ((across_view.1 - across_view.0) / 2.0).clamp(RADIUS_RANGE.0, RADIUS_RANGE.1);
+    let height = points.iter().map(|p| p.z).fold(f64::MIN, f64::max) - TABLE.top_z;
+    let centre =
+        eye + away * (along_view.0 + radius) + across * (across_view.0 + across_view.1) / 2.0;
+    Some(upright_cylinder(
+        centre.x, centre.y, radius, height, g.category,
+    ))
+}
+
+/// The [`SPREAD_QUANTILES`] of `values`.
+fn quantiles(mut values: Vec<f64>) -> (f64, f64) {
+    values.sort_by(f64::total_cmp);
+    let at = |q: f64| values[((values.len() - 1) as f64 * q).round() as usize];
+    (at(SPREAD_QUANTILES.0), at(SPREAD_QUANTILES.1))
+}
+
+/// An upright cylinder standing on the table at (x, y) as an [`Estimate`] (canonical y up).
+pub fn upright_cylinder(x: f64, y: f64, radius: f64, height: f64, category: Category) -> Estimate {
+    let upright = Rotation3::from_matrix_unchecked(crate::geometry::Matrix3::from_columns(&[
+        Vector3::x(),
+        Vector3::z(),
+        -Vector3::y(),
+    ]));
+    Estimate {
+        category,
+        pose: Pose::from_parts(
+            Translation3::new(x, y, TABLE.top_z + height / 2.0),
+            UnitQuaternion::from_rotation_matrix(&upright),
+        ),
+        size: [2.0 * radius, height, 2.0 * radius],
+    }
+}

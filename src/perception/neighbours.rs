@@ -2,25 +2,22 @@
 //! the near side of an opaque object and almost nothing of a glass one, so each is completed to
 //! an upright cylinder (the scenes' objects stand upright): a see-through one from its
 //! silhouette on the table ([`silhouette::upright_estimate`]), an opaque bottle, can or mug
-//! from its depth points (their largest cluster) — as wide as they spread across the view, its axis set back from the
-//! nearest of them by that half-width, as tall as the highest. Bowls are left to their depth
-//! points: the camera looks into them and sees their far rim.
+//! from its depth points (their largest cluster): as wide as they spread across the view, its
+//! axis set back from the nearest of them by that half-width, as tall as the highest. Bowls are
+//! left to their depth points: the camera looks into them and sees their far rim.
 
 use super::crops::crop_points;
 use super::silhouette;
 use super::stages::{Estimate, Grounding, Observation};
 use crate::geometry::{Pose, Vector3, largest_cluster};
+use crate::grasp::clearance::TABLE_BAND_M;
+use crate::grasp::ingress::CLUSTER_VOXEL_M;
 use crate::objects::Category;
 use crate::sim::TABLE;
 use nalgebra::{Rotation3, Translation3, UnitQuaternion};
 
 /// An opaque object is completed from at least this many of its depth points above the table.
 pub const MIN_POINTS: usize = 30;
-/// Points this close above the table top are the table's, metres.
-const ABOVE_TABLE_M: f64 = 0.01;
-/// The object is its depth points' largest cluster of voxels this big, metres (a predicted mask
-/// that spills onto a neighbour brings the neighbour's points along, apart from its own).
-const CLUSTER_VOXEL_M: f64 = 0.01;
 /// The spread across the view is taken between these quantiles of the points (a stray edge
 /// pixel does not widen it).
 const SPREAD_QUANTILES: (f64, f64) = (0.02, 0.98);
@@ -49,8 +46,10 @@ fn from_depth(obs: &Observation, g: &Grounding) -> Option<Estimate> {
     let points: Vec<Vector3> = crop_points(&obs.intrinsics, obs.depth_m, g.bbox, g.mask.as_deref())
         .iter()
         .map(|p| obs.camera.to_world(p).coords)
-        .filter(|p| p.z > TABLE.top_z + ABOVE_TABLE_M)
+        .filter(|p| p.z > TABLE.top_z + TABLE_BAND_M)
         .collect();
+    // A predicted mask that spills onto a neighbour brings the neighbour's points along, apart
+    // from the object's own: the largest cluster is the object.
     let points = largest_cluster(&points, CLUSTER_VOXEL_M);
     if points.len() < MIN_POINTS {
         return None;

@@ -252,12 +252,11 @@ impl GroundingStage {
             }
         }
     }
-}
 
-impl GroundingStage {
     /// The frame's objects other than `chosen`, as groundings of their own: the last frame's
-    /// proposals but the chosen one and its pieces or doubles ([`SAME_OBJECT_SHARE`]), or, for the oracle, the truth's other labelled instances
-    /// (what the planner must not hit, including what the depth camera does not see).
+    /// proposals but the chosen one and its pieces or doubles ([`SAME_OBJECT_SHARE`]), or, for
+    /// the oracle, the truth's other labelled instances (what the planner must not hit,
+    /// including what the depth camera does not see).
     pub fn others(&self, obs: &Observation, truth: &Truth, chosen: &Grounding) -> Vec<Grounding> {
         let as_grounding = |p: Proposal| Grounding {
             bbox: p.bbox,

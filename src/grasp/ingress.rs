@@ -6,12 +6,11 @@
 //! well the points fill the closing region, and checked like every grasp (fingers, pads and the
 //! arm's whole motion clear of the depth cloud). No category, no 3D pose.
 
-use super::clearance::{TABLE_BAND_M, approach_clear, obstacle_cloud};
+use super::clearance::{approach_clear, obstacle_cloud};
 use super::six_dof::{Candidate, first_feasible};
 use super::{Feature, GraspPlan, GraspPlanner, MIN_GRIP_HEIGHT_M, PlanError, PlanInput};
 use crate::geometry::Vector3;
-use crate::geometry::largest_cluster;
-use crate::perception::crops::crop_points;
+use crate::perception::crops::object_cluster;
 use crate::robot::grip::top_down;
 use crate::robot::{Arm, DampedLeastSquares, opening_range};
 use crate::sim::TABLE;
@@ -50,14 +49,7 @@ pub struct IngressPlanner {
 impl GraspPlanner for IngressPlanner {
     fn plan(&self, input: &PlanInput) -> Result<GraspPlan, PlanError> {
         let obs = input.observation;
-        // The table's plane is a fixed part of the cell: points within the band above it are it.
-        let in_box: Vec<Vector3> =
-            crop_points(&obs.intrinsics, obs.depth_m, input.grounding.bbox, None)
-                .iter()
-                .map(|p| obs.camera.to_world(p).coords)
-                .filter(|p| p.z > TABLE.top_z + TABLE_BAND_M)
-                .collect();
-        let cluster = largest_cluster(&in_box, CLUSTER_VOXEL_M);
+        let cluster = object_cluster(obs, input.grounding.bbox, None);
         if cluster.len() < MIN_CLUSTER_POINTS {
             return Err(PlanError::MissingInput {
                 planner: "INGRESS-style",

@@ -3,7 +3,13 @@
 //! normalisation of their inputs; and the meaning of the estimator's outputs. Training
 //! (dataset/, train/) builds on these and adds its own augmentation.
 
-use crate::geometry::{Intrinsics, PixelRect, Point3, Pose, backproject_indexed};
+use super::stages::Observation;
+use crate::geometry::{
+    Intrinsics, PixelRect, Point3, Pose, Vector3, backproject_indexed, largest_cluster,
+};
+use crate::grasp::clearance::TABLE_BAND_M;
+use crate::grasp::ingress::CLUSTER_VOXEL_M;
+use crate::sim::TABLE;
 
 /// Points per segmentation crop.
 pub const SEG_POINTS: usize = 512;
@@ -54,6 +60,18 @@ pub fn crop_points(
         .into_iter()
         .map(|(_, p)| p)
         .collect()
+}
+
+/// The crop's depth points above the table (the table's plane is a fixed part of the cell:
+/// points within [`TABLE_BAND_M`] of it are it), in the world, and of those the largest cluster
+/// of [`CLUSTER_VOXEL_M`] voxels: the object's own, without a neighbour the crop takes in.
+pub fn object_cluster(obs: &Observation, rect: PixelRect, mask: Option<&[bool]>) -> Vec<Vector3> {
+    let above: Vec<Vector3> = crop_points(&obs.intrinsics, obs.depth_m, rect, mask)
+        .iter()
+        .map(|p| obs.camera.to_world(p).coords)
+        .filter(|p| p.z > TABLE.top_z + TABLE_BAND_M)
+        .collect();
+    largest_cluster(&above, CLUSTER_VOXEL_M)
 }
 
 /// Evenly spread indices (deterministic, for inference).

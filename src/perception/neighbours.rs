@@ -6,12 +6,10 @@
 //! axis set back from the nearest of them by that half-width, as tall as the highest. Bowls are
 //! left to their depth points: the camera looks into them and sees their far rim.
 
-use super::crops::crop_points;
+use super::crops::object_cluster;
 use super::silhouette;
 use super::stages::{Estimate, Grounding, Observation};
-use crate::geometry::{Pose, Vector3, largest_cluster};
-use crate::grasp::clearance::TABLE_BAND_M;
-use crate::grasp::ingress::CLUSTER_VOXEL_M;
+use crate::geometry::{Pose, Vector3};
 use crate::objects::Category;
 use crate::sim::TABLE;
 use nalgebra::{Rotation3, Translation3, UnitQuaternion};
@@ -43,14 +41,9 @@ pub fn completed(obs: &Observation, objects: &[Grounding]) -> Vec<Estimate> {
 
 /// An opaque object's upright cylinder from its depth points above the table.
 fn from_depth(obs: &Observation, g: &Grounding) -> Option<Estimate> {
-    let points: Vec<Vector3> = crop_points(&obs.intrinsics, obs.depth_m, g.bbox, g.mask.as_deref())
-        .iter()
-        .map(|p| obs.camera.to_world(p).coords)
-        .filter(|p| p.z > TABLE.top_z + TABLE_BAND_M)
-        .collect();
     // A predicted mask that spills onto a neighbour brings the neighbour's points along, apart
     // from the object's own: the largest cluster is the object.
-    let points = largest_cluster(&points, CLUSTER_VOXEL_M);
+    let points = object_cluster(obs, g.bbox, g.mask.as_deref());
     if points.len() < MIN_POINTS {
         return None;
     }

@@ -1,11 +1,12 @@
 //! Grasping in MuJoCo: for a known pose of a known object of each category, the 6-DoF planner's
 //! first choice (its best-ranked feasible candidate) lifts it and the judge calls it a success.
 
-use langgrasp::geometry::PixelRect;
-use langgrasp::grasp::six_dof::candidates;
+use langgrasp::geometry::{PixelRect, Point3, Vector3};
+use langgrasp::grasp::six_dof::{Candidate, candidates, seen_mug_rim};
 use langgrasp::grasp::{Failure, GraspPlanner, IngressPlanner, PlanInput, SixDofPlanner, execute};
 use langgrasp::objects::{Library, ObjectRecord, upright_pose};
 use langgrasp::perception::stages::{Estimate, Grounding, Observation};
+use langgrasp::robot::{Arm, ArmChain};
 use langgrasp::scene::SceneWorld;
 use langgrasp::scene::world::assemble;
 use langgrasp::sim::{Appearance, Camera, CameraRig, DepthSensor, Observed, RenderQuality, TABLE};
@@ -53,17 +54,21 @@ fn alone_on_table(
     (sw, observed, record, grounding)
 }
 
-/// The 6-DoF planner's plan for the object alone on the table, given its true pose and size.
-fn plan_with_true_pose(
+/// The 6-DoF planner's plan for the object alone on the table, given its true size and its
+/// true pose moved by `shift` (as an estimate may be off), and the planner's candidates.
+fn plan_with_pose_off_by(
     sw: &SceneWorld,
     observed: &Observed,
     record: &ObjectRecord,
     grounding: &Grounding,
-) -> (Estimate, langgrasp::grasp::GraspPlan) {
+    shift: Vector3,
+) -> (Vec<Candidate>, langgrasp::grasp::GraspPlan) {
     let obs = Observation::new(&observed.percept, "");
+    let mut pose = sw.object_pose(0);
+    pose.translation.vector += shift;
     let estimate = Estimate {
         category: record.category,
-        pose: sw.object_pose(0),
+        pose,
         size: record.size,
     };
     let input = PlanInput {
@@ -73,21 +78,27 @@ fn plan_with_true_pose(
         others: &[],
     };
     let plan = SixDofPlanner::default().plan(&input).unwrap();
-    (estimate, plan)
+    let rim = seen_mug_rim(&obs, grounding, &estimate);
+    (candidates(&estimate, rim), plan)
 }
 
-/// Places library object `id` alone on the table at (x, y, yaw), plans with the true pose and
-/// runs the plan; returns the feature grasped.
-fn lift_alone(id: &str, x: f64, y: f64, yaw: f64) -> &'static str {
+/// Places library object `id` alone on the table at (x, y, yaw), plans with its true pose
+/// moved by `shift` and runs the plan; returns the feature grasped.
+fn lift_alone_misplaced(id: &str, x: f64, y: f64, yaw: f64, shift: Vector3) -> &'static str {
     let (mut sw, observed, record, grounding) = alone_on_table(id, x, y, yaw);
-    let (estimate, plan) = plan_with_true_pose(&sw, &observed, &record, &grounding);
+    let (candidates, plan) = plan_with_pose_off_by(&sw, &observed, &record, &grounding, shift);
     assert!(
-        candidates(&estimate).iter().any(|c| c.grasp == plan.grasp),
+        candidates.iter().any(|c| c.grasp == plan.grasp),
         "the plan is a candidate"
     );
     let run = execute(&mut sw, 0, &plan);
     assert_eq!(run.failure, None, "{id}: {:?} {}", run.failure, run.detail);
     plan.feature.name()
+}
+
+/// [`lift_alone_misplaced`] with the true pose.
+fn lift_alone(id: &str, x: f64, y: f64, yaw: f64) -> &'static str {
+    lift_alone_misplaced(id, x, y, yaw, Vector3::zeros())
 }
 
 #[test]
@@ -108,6 +119,44 @@ fn bowl_rim_grasp_lifts_bowl() {
 #[test]
 fn mug_rim_grasp_lifts_mug() {
     assert_eq!(lift_alone("mug_bench_02", 0.60, 0.12, 1.0), "rim");
+}
+
+#[test]
+fn a_barrel_mugs_rim_is_pinched_on_its_wall_not_at_its_widest() {
+    // mug_bench_03 bulges: 45.6 mm from its axis at its widest, its rim's wall 35.1 to 40.3 mm.
+    let (x, y, yaw) = (0.60, 0.12, 1.0);
+    let (sw, observed, record, grounding) = alone_on_table("mug_bench_03", x, y, yaw);
+    let obs = Observation::new(&observed.percept, "");
+    // An estimate 6 mm off toward the arm that pinches it (the narrow left gripper): from the
+    // box's width alone the pinch's inner finger comes down on the rim.
+    let shoulder = ArmChain::baxter(Arm::Left).shoulder();
+    let toward = Vector3::new(shoulder.x - x, shoulder.y - y, 0.0).normalize();
+    let shift = toward * 0.006;
+    let mut pose = sw.object_pose(0);
+    let axis = pose.transform_point(&Point3::new(
+        -(record.size[0] - record.size[2]) / 2.0,
+        0.0,
+        0.0,
+    ));
+    pose.translation.vector += shift;
+    let estimate = Estimate {
+        category: record.category,
+        pose,
+        size: record.size,
+    };
+    let rim = seen_mug_rim(&obs, &grounding, &estimate).expect("the camera shows the rim");
+    let off = (rim.centre[0] - axis.x).hypot(rim.centre[1] - axis.y);
+    // The depth points come through the calibrated camera, the pose is the true one.
+    assert!(off < 0.004, "rim centre {off:.4} m from the true axis");
+    assert!(
+        (rim.radius - 0.0377).abs() < 0.003,
+        "rim radius {:.4} m",
+        rim.radius
+    );
+    assert_eq!(
+        lift_alone_misplaced("mug_bench_03", x, y, yaw, shift),
+        "rim"
+    );
 }
 
 /// Places library object `id` alone on the table and plans with the INGRESS-style planner from
@@ -145,7 +194,7 @@ fn the_ingress_style_planner_lifts_a_bottle_from_its_box() {
 #[test]
 fn a_diverging_simulation_is_recorded_as_unstable_and_the_next_run_starts_clean() {
     let (mut sw, observed, record, grounding) = alone_on_table("mug_bench_02", 0.60, 0.12, 1.0);
-    let (_, plan) = plan_with_true_pose(&sw, &observed, &record, &grounding);
+    let (_, plan) = plan_with_pose_off_by(&sw, &observed, &record, &grounding, Vector3::zeros());
     let start = sw.world.snapshot();
     // A velocity past MuJoCo's limit (1e10): it resets the state and warns, and the state it
     // leaves is finite, so only its warning tells.

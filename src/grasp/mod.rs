@@ -7,13 +7,15 @@
 //!   [`BoxCentrePlanner`] (top-down at the box centre, naive);
 //! - [`clearance`]: the approach checked against the table and the depth cloud;
 //! - [`execute`]: pre-grasp → approach → close → lift → hold, through the actuators only;
-//! - [`judge`]: the success rule of DESIGN.md, in one place.
+//! - [`judge`]: the success rule of DESIGN.md, in one place;
+//! - [`rim`]: a mug's rim as the depth camera shows it, for the 6-DoF planner's pinches.
 
 pub mod box_centre;
 pub mod clearance;
 pub mod execute;
 pub mod ingress;
 pub mod judge;
+pub mod rim;
 pub mod six_dof;
 
 pub use box_centre::BoxCentrePlanner;

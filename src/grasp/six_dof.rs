@@ -6,13 +6,14 @@
 use super::clearance::{
     Blocked, Obstacles, approach_clear, arm_path_clear, obstacle_cloud, sweep_clear,
 };
+use super::rim::{RimCircle, seen_rim};
 use super::{
     ABOVE_M, Feature, GraspPlan, GraspPlanner, LIFT_M, OVER_HOME_HEIGHT_M, PRE_GRASP_M, PlanError,
     PlanInput, TRANSIT_HEIGHT_M,
 };
 use crate::geometry::{Pose, Vector3};
 use crate::objects::Category;
-use crate::perception::stages::Estimate;
+use crate::perception::stages::{Estimate, Grounding, Observation};
 use crate::robot::grip::{backed_off, grip_pose, side, top_down};
 use crate::robot::{
     Arm, ArmChain, ArmFrame, ArmJoints, DampedLeastSquares, IkSolver, home, opening_range,
@@ -75,7 +76,8 @@ impl GraspPlanner for SixDofPlanner {
             planner: "6-DoF",
             what: "a pose estimate",
         })?;
-        let candidates = candidates(estimate);
+        let rim = seen_mug_rim(input.observation, input.grounding, estimate);
+        let candidates = candidates(estimate, rim);
         if candidates.is_empty() {
             return Err(PlanError::NoFit(format!(
                 "no feature of the {} (size {:.1} × {:.1} × {:.1} cm) fits either gripper",
@@ -284,20 +286,51 @@ fn heading_from_shoulder(arm: Arm, p: &Vector3) -> f64 {
     (p.y - s.y).atan2(p.x - s.x)
 }
 
-/// Every candidate for `e`, most preferred first.
-pub fn candidates(e: &Estimate) -> Vec<Candidate> {
+/// Every candidate for `e`, most preferred first; a mug's rim pinches go round `rim` when the
+/// camera showed it ([`seen_mug_rim`]).
+pub fn candidates(e: &Estimate, rim: Option<RimCircle>) -> Vec<Candidate> {
     match e.category {
         Category::Bottle | Category::Can => bottle_candidates(e),
         Category::Bowl => rim_candidates(
             e,
-            Vector3::zeros(),
-            e.size[0] / 2.0,
+            below_top(e, Vector3::zeros(), BOWL_RIM_DEPTH_M),
+            e.size[0] / 2.0 - RIM_THICKNESS_PRIOR / 2.0,
             None,
             &BOWL_RIM_TILTS,
-            BOWL_RIM_DEPTH_M,
         ),
-        Category::Mug => mug_candidates(e),
+        Category::Mug => mug_candidates(e, rim),
     }
+}
+
+/// The canonical point `centre` (on a body's axis) raised to `depth` below the box's top, in
+/// the world.
+fn below_top(e: &Estimate, centre: Vector3, depth: f64) -> Vector3 {
+    e.pose
+        .transform_point(&(centre + Vector3::new(0.0, e.size[1] / 2.0 - depth, 0.0)).into())
+        .coords
+}
+
+/// A mug's body axis (canonical, at the box's mid-height) and outer radius: the box centre lies
+/// between the axis and the handle (canonical +x).
+fn mug_body(e: &Estimate) -> (Vector3, f64) {
+    let axis_offset = -(e.size[0] - e.size[2]) / 2.0;
+    (Vector3::new(axis_offset, 0.0, 0.0), e.size[2] / 2.0)
+}
+
+/// The rim of the grounded target as the depth camera shows it, when `e` is a mug
+/// ([`rim::seen_rim`]).
+pub fn seen_mug_rim(obs: &Observation, g: &Grounding, e: &Estimate) -> Option<RimCircle> {
+    if e.category != Category::Mug {
+        return None;
+    }
+    let (axis, outer) = mug_body(e);
+    seen_rim(
+        obs,
+        g,
+        e,
+        e.pose.transform_point(&axis.into()).coords,
+        outer,
+    )
 }
 
 /// Points along the object's axis: `from_bottom` metres above its bottom.
@@ -347,23 +380,17 @@ fn bottle_candidates(e: &Estimate) -> Vec<Candidate> {
     out
 }
 
-/// Rim pinches around a circle of `radius` about the canonical point `centre` (the body's axis),
-/// `depth` below the top, at each of `tilts`, nearest the arm first, skipping angles within the
-/// keep-out of `avoid` (a canonical direction, the handle).
+/// Rim pinches around a level circle of `radius` (through the middle of the wall) about the
+/// world point `axis_top` at the pinch's height, at each of `tilts`, nearest the arm first,
+/// skipping angles within the keep-out of `avoid` (a canonical direction, the handle).
 fn rim_candidates(
     e: &Estimate,
-    centre: Vector3,
-    radius: f64,
+    axis_top: Vector3,
+    rim_radius: f64,
     avoid: Option<Vector3>,
     tilts: &[f64],
-    depth: f64,
 ) -> Vec<Candidate> {
     let mut out = Vec::new();
-    let rim_radius = radius - RIM_THICKNESS_PRIOR / 2.0;
-    let axis_top = e
-        .pose
-        .transform_point(&(centre + Vector3::new(0.0, e.size[1] / 2.0 - depth, 0.0)).into())
-        .coords;
     let avoid_world = avoid.map(|d| e.pose.rotation * d);
     for arm in arms_for(RIM_THICKNESS_PRIOR) {
         let toward = heading_from_shoulder(arm, &axis_top) + std::f64::consts::PI;
@@ -391,17 +418,16 @@ fn rim_candidates(
     out
 }
 
-fn mug_candidates(e: &Estimate) -> Vec<Candidate> {
-    // The box centre lies between the body's axis and the handle (canonical +x).
-    let axis_offset = -(e.size[0] - e.size[2]) / 2.0;
-    let mut out = rim_candidates(
-        e,
-        Vector3::new(axis_offset, 0.0, 0.0),
-        e.size[2] / 2.0,
-        Some(Vector3::x()),
-        &[0.0],
-        RIM_DEPTH_M,
-    );
+fn mug_candidates(e: &Estimate, rim: Option<RimCircle>) -> Vec<Candidate> {
+    let (axis, outer) = mug_body(e);
+    let mut axis_top = below_top(e, axis, RIM_DEPTH_M);
+    let mut rim_radius = outer - RIM_THICKNESS_PRIOR / 2.0;
+    if let Some(seen) = rim {
+        axis_top.x = seen.centre[0];
+        axis_top.y = seen.centre[1];
+        rim_radius = seen.radius;
+    }
+    let mut out = rim_candidates(e, axis_top, rim_radius, Some(Vector3::x()), &[0.0]);
     let bar = e
         .pose
         .transform_point(&Vector3::new(e.size[0] / 2.0 - HANDLE_BAR_PRIOR / 2.0, 0.0, 0.0).into())

@@ -13,15 +13,17 @@ pub const RIM_BAND_M: f64 = 0.006;
 const TOP_QUANTILE: f64 = 0.98;
 /// The circle is fitted to at least this many rim points.
 pub const MIN_RIM_POINTS: usize = 40;
-/// Only points within this of the estimate's outer radius from its axis are the mug's, metres.
-const NEAR_AXIS_M: f64 = 0.015;
+/// Only points within this of the estimate's outer radius from its axis are the mug's, metres
+/// (a learned estimate's axis may be 3 cm off).
+const NEAR_AXIS_M: f64 = 0.03;
 /// After a first fit, points farther than this from the circle (the handle, a neighbour's
 /// edge) are dropped and the circle fitted again, metres.
 const RESIDUAL_M: f64 = 0.004;
 /// The fit is believed only when its centre lies this close to the estimate's axis, metres…
-const MAX_SHIFT_M: f64 = 0.02;
-/// …and its radius is within this share of the estimate's outer radius.
-const RADIUS_SHARE: (f64, f64) = (0.6, 1.02);
+const MAX_SHIFT_M: f64 = 0.035;
+/// …and its radius is within this share of the estimate's outer radius (a learned estimate's
+/// size may be 15% short).
+const RADIUS_SHARE: (f64, f64) = (0.6, 1.2);
 /// The estimate's axis must be this close to vertical (cosine) for its rim to be a level ring.
 const UPRIGHT_COS: f64 = 0.97;
 

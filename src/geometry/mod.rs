@@ -7,7 +7,10 @@ mod camera;
 mod points;
 
 pub use camera::{CameraPose, Intrinsics, mujoco_camera_to_opencv};
-pub use points::{PixelRect, backproject, backproject_indexed, backproject_pixel, largest_cluster};
+pub use points::{
+    PixelRect, backproject, backproject_indexed, backproject_pixel, largest_cluster,
+    sorted_quantile,
+};
 
 /// A rigid transform (rotation + translation) in double precision.
 pub type Pose = nalgebra::Isometry3<f64>;

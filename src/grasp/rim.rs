@@ -3,7 +3,7 @@
 //! pinch placed from the box alone then lands a finger on the rim's top. The camera, looking
 //! down, sees the rim's whole ring: a circle fitted to the highest points is where the wall is.
 
-use crate::geometry::Vector3;
+use crate::geometry::{Vector3, sorted_quantile};
 use crate::perception::crops::object_cluster;
 use crate::perception::stages::{Estimate, Grounding, Observation};
 
@@ -77,7 +77,7 @@ fn top_band(points: &[Vector3]) -> Option<Vec<[f64; 2]>> {
     }
     let mut heights: Vec<f64> = points.iter().map(|p| p.z).collect();
     heights.sort_by(f64::total_cmp);
-    let top = heights[((heights.len() - 1) as f64 * TOP_QUANTILE).round() as usize];
+    let top = sorted_quantile(&heights, TOP_QUANTILE);
     let ring: Vec<[f64; 2]> = points
         .iter()
         .filter(|p| p.z > top - RIM_BAND_M)

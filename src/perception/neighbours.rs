@@ -9,7 +9,7 @@
 use super::crops::object_cluster;
 use super::silhouette;
 use super::stages::{Estimate, Grounding, Observation};
-use crate::geometry::{Pose, Vector3};
+use crate::geometry::{Pose, Vector3, sorted_quantile};
 use crate::objects::Category;
 use crate::sim::TABLE;
 use nalgebra::{Rotation3, Translation3, UnitQuaternion};
@@ -65,8 +65,10 @@ fn from_depth(obs: &Observation, g: &Grounding) -> Option<Estimate> {
 /// The [`SPREAD_QUANTILES`] of `values`.
 fn quantiles(mut values: Vec<f64>) -> (f64, f64) {
     values.sort_by(f64::total_cmp);
-    let at = |q: f64| values[((values.len() - 1) as f64 * q).round() as usize];
-    (at(SPREAD_QUANTILES.0), at(SPREAD_QUANTILES.1))
+    (
+        sorted_quantile(&values, SPREAD_QUANTILES.0),
+        sorted_quantile(&values, SPREAD_QUANTILES.1),
+    )
 }
 
 /// An upright cylinder standing on the table at (x, y) as an [`Estimate`] (canonical y up).

@@ -21,16 +21,18 @@ const SEED: u64 = 515151;
 const FLOOR_MASK_AP50: f64 = 53.0;
 const FLOOR_RECALL50: f64 = 91.0;
 const FLOOR_CATEGORY_ACC: f64 = 66.0;
-/// Floors of both stages: what they measured on this set (mask AP50, AP75, recall50 and
-/// category accuracy 100, colour accuracy 93.1 — one of the 29 instances is 3.4 points), less
-/// about 5 points.
+/// Floors of both stages: what they measured on this set (mask AP50, AP75, recall50, category
+/// and colour accuracy 100; colour 93.1 before the pixels named hues), less 5 points.
 const TWO_STAGE_FLOORS: Floors = Floors {
     mask_ap50: 95.0,
     mask_ap75: 95.0,
     recall50: 95.0,
     category_acc: 95.0,
-    colour_acc: 88.0,
+    colour_acc: 95.0,
 };
+/// Floor of the depth baseline's colour accuracy: 96.3 measured on this set (the name nearest
+/// to the mean RGB, before the pixels' vote, scored 38.9 on seed 1's 60 images), less 5 points.
+const FLOOR_DEPTH_COLOUR_ACC: f64 = 91.0;
 
 struct Floors {
     mask_ap50: f64,
@@ -94,4 +96,5 @@ fn the_committed_proposal_network_and_the_baselines_score_on_a_fixed_set() {
     // Depth alone cannot name a can (it has no such rule) nor see glass.
     assert!(d.recall50.unwrap() > 50.0, "{d:?}");
     assert_eq!(depth.report["can"].category_acc, Some(0.0));
+    assert!(d.colour_acc.unwrap() >= FLOOR_DEPTH_COLOUR_ACC, "{d:?}");
 }

@@ -11,9 +11,11 @@
 //! - [`neighbours`]: the frame's other objects completed to upright cylinders, for the planner;
 //! - [`proposal_net`], [`proposal_head`]: the learned proposals, first and second stage;
 //! - [`proposals`]: every object in the frame (box, mask, category, colour, feature);
+//! - [`colour`]: an object's colour name by the vote of its pixels;
 //! - [`onnx`]: loading a network and checking it against its stage's contract;
 //! - [`language`]: the sentence encoder (tokenizers + MiniLM through ort).
 
+pub mod colour;
 pub mod crops;
 pub mod grounding;
 pub mod language;

@@ -2,9 +2,11 @@
 //! candidate of the first stages — the proposal network's objects and the depth surfaces — is
 //! cut from the full-resolution frame as a square window, [`HEAD_SIZE`]² pixels, and a small
 //! network decides object or background, the category and the colour, and redraws the mask at
-//! the crop's resolution. The crop's preparation and the meaning of the output live here, for
-//! the training crate and the runtime alike.
+//! the crop's resolution. Where the mask's pixels show a hue, they name the colour instead of the
+//! network ([`super::colour`]). The crop's preparation and the meaning of the output live here,
+//! for the training crate and the runtime alike.
 
+use super::colour::with_seen_colour;
 use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session, run_one_f32};
 use super::proposal_net::{CATEGORY_CHANNELS, LearnedProposals, bilinear};
 use super::proposals::{DepthProposals, Proposal, ProposalSource};
@@ -432,7 +434,10 @@ impl ProposalSource for TwoStageProposals {
         for p in distinct(candidates_of(&mut self.candidates, obs)?, width) {
             out.extend(self.refine(obs, &p)?);
         }
-        Ok(without_duplicates(out, obs.intrinsics.width as usize))
+        Ok(without_duplicates(out, width)
+            .into_iter()
+            .map(|p| with_seen_colour(p, obs.rgb, width))
+            .collect())
     }
 }
 

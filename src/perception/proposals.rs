@@ -6,9 +6,10 @@
 //! the table plane found in the depth and removed, the rest split into surfaces that touch in
 //! 3D). A source implements [`ProposalSource`] and sees the [`Observation`] only.
 
+use super::colour::colour_of_pixels;
 use super::stages::{Observation, StageError};
 use crate::geometry::{PixelRect, Point3, Vector3, backproject_pixel};
-use crate::objects::{COLOUR_NAMES, COLOURS, Category, TRANSPARENT};
+use crate::objects::{COLOUR_NAMES, Category};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -165,7 +166,7 @@ const BOWL_RATIO: f64 = 0.55;
 /// The model-free baseline: the table plane fitted to the depth (RANSAC) and removed, the
 /// points above it split into 4-connected surfaces whose neighbouring points lie within
 /// [`JOIN_M`] in 3D; the category from the shape's height-to-width ratio, the colour the
-/// nearest name to the mean RGB. It cannot see what returns no depth (glass).
+/// name most of its pixels take ([`colour_of_pixels`]). It cannot see what returns no depth (glass).
 #[derive(Clone, Debug, Default)]
 pub struct DepthProposals {
     /// Each pixel's point above the table, kept between frames: a fresh frame-sized buffer cost
@@ -330,7 +331,9 @@ fn depth_proposal(
     let mut category_probs = [0.0; 4];
     category_probs[category_slot(category)] = 1.0;
     let mut colour_probs = [0.0; COLOUR_NAMES.len()];
-    colour_probs[nearest_colour([feature[0], feature[1], feature[2]])] = 1.0;
+    if let Some(c) = colour_of_pixels(obs.rgb, pixels.iter().copied()) {
+        colour_probs[c] = 1.0;
+    }
     let area = pixels.len();
     let mut mask = vec![false; obs.depth_m.len()];
     pixels.into_iter().for_each(|i| mask[i] = true);
@@ -414,20 +417,6 @@ fn extent(pixels: &[usize], points: &[Option<Point3>], plane: &Plane) -> (f64, f
         hi - lo
     };
     (height, span(&e1).max(span(&e2)))
-}
-
-/// The index in [`COLOUR_NAMES`] of the named colour nearest to `rgb` (0–1 sRGB); never
-/// [`TRANSPARENT`], which has no colour of its own.
-pub fn nearest_colour(rgb: [f32; 3]) -> usize {
-    let d = |c: &[f64; 3]| -> f64 { (0..3).map(|i| (c[i] - rgb[i] as f64).powi(2)).sum() };
-    let best = COLOURS
-        .iter()
-        .enumerate()
-        .min_by(|a, b| d(&a.1.1).total_cmp(&d(&b.1.1)))
-        .map(|(i, _)| i)
-        .unwrap_or(0);
-    debug_assert_ne!(COLOUR_NAMES[best], TRANSPARENT);
-    best
 }
 
 #[cfg(test)]

@@ -2,12 +2,14 @@
 //! library colour that, dimmed or brightened by the light, comes closest to it, and the name
 //! most of the object's pixels take is the object's.
 //!
-//! Why a vote and not the networks' colour output: both networks had learned each training
-//! instance's look. On an unseen blue bottle with yellow stripes they answered "gray", "black"
-//! or "purple" (17 of 17 times on 150 renders of seed 3), and white bottles read as gray. A
-//! pattern's second colour covers less of the body than the first (the library's stripes are
-//! the even bands of an odd number, a two-tone's upper part is 45% of the height and, on a
-//! bottle, narrower), so the plurality of pixels names the main colour.
+//! Why the pixels name an object's hue rather than the networks: both networks had learned
+//! each training instance's look, and on an unseen blue bottle with yellow stripes they
+//! answered "gray", "black" or "purple" (17 of 17 times on 150 renders of seed 3). A pattern's
+//! second colour covers less of the body than the first (the library's stripes are the even
+//! bands of an odd number, a two-tone's upper part is 45% of the height and, on a bottle,
+//! narrower), so the plurality of pixels names the main colour. White, gray and black are
+//! left to the network ([`with_seen_colour`]); the model-free depth baseline, which has none,
+//! takes the vote for every colour.
 
 use std::sync::OnceLock;
 

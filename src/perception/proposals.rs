@@ -166,7 +166,8 @@ const BOWL_RATIO: f64 = 0.55;
 /// The model-free baseline: the table plane fitted to the depth (RANSAC) and removed, the
 /// points above it split into 4-connected surfaces whose neighbouring points lie within
 /// [`JOIN_M`] in 3D; the category from the shape's height-to-width ratio, the colour the
-/// name most of its pixels take ([`colour_of_pixels`]). It cannot see what returns no depth (glass).
+/// name most of its pixels take ([`colour_of_pixels`]). It cannot see what returns no depth
+/// (glass).
 #[derive(Clone, Debug, Default)]
 pub struct DepthProposals {
     /// Each pixel's point above the table, kept between frames: a fresh frame-sized buffer cost

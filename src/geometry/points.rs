@@ -58,6 +58,12 @@ impl PixelRect {
         u >= self.x0 && u < self.x1 && v >= self.y0 && v < self.y1
     }
 
+    /// The row-major indices of its pixels in an image `width` pixels wide, row by row.
+    pub fn indices(&self, width: usize) -> impl Iterator<Item = usize> + use<> {
+        let (x0, x1) = (self.x0 as usize, self.x1 as usize);
+        (self.y0 as usize..self.y1 as usize).flat_map(move |y| (x0..x1).map(move |x| y * width + x))
+    }
+
     /// This rectangle clipped to the image.
     pub fn clipped(&self, k: &Intrinsics) -> PixelRect {
         PixelRect {

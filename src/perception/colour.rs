@@ -99,10 +99,7 @@ pub fn with_seen_colour(mut p: Proposal, rgb: &[u8], width: usize) -> Proposal {
     if p.colour() == COLOUR_NAMES[glass] {
         return p;
     }
-    let b = p.bbox;
-    let pixels = (b.y0 as usize..b.y1 as usize)
-        .flat_map(|y| (b.x0 as usize..b.x1 as usize).map(move |x| y * width + x))
-        .filter(|&i| p.mask[i]);
+    let pixels = p.bbox.indices(width).filter(|&i| p.mask[i]);
     if let Some(c) = colour_of_pixels(rgb, pixels).filter(|&c| !ACHROMATIC.contains(&COLOURS[c].0))
     {
         let clear = p.transparent();
@@ -118,10 +115,7 @@ mod tests {
     use super::*;
 
     fn index(name: &str) -> usize {
-        COLOURS
-            .iter()
-            .position(|c| c.0 == name)
-            .expect("a library colour")
+        crate::objects::colour_index(name).expect("a library colour")
     }
 
     fn rgb8(rgb: [f64; 3], k: f64) -> [u8; 3] {

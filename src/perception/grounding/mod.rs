@@ -27,8 +27,8 @@ pub fn metric_extent(obs: &Observation, p: &Proposal) -> (f64, f64) {
     let w = obs.intrinsics.width as usize;
     let b = p.bbox;
     let median = |keep: &dyn Fn(usize) -> bool| {
-        let mut depths: Vec<f32> = (b.y0 as usize..b.y1 as usize)
-            .flat_map(|v| (b.x0 as usize..b.x1 as usize).map(move |u| v * w + u))
+        let mut depths: Vec<f32> = b
+            .indices(w)
             .filter(|&i| keep(i) && obs.depth_m[i] > 0.0)
             .map(|i| obs.depth_m[i])
             .collect();

@@ -228,6 +228,23 @@ fn clamped(x: f32, n: usize) -> f32 {
     x.clamp(0.0, (n - 1) as f32)
 }
 
+/// Per input column x0 (of `w`), the full-resolution columns (of `fw`) whose [`bilinear`] mix
+/// has x0 as its left corner: a run of them, in order.
+fn full_columns(fw: usize, w: usize) -> Vec<std::ops::Range<usize>> {
+    let scale = DOWNSAMPLE as f32;
+    let mut runs = vec![0..0; w];
+    for u in 0..fw {
+        let x0 = lower_corner((u as f32 + 0.5) / scale - 0.5, w);
+        let run = &mut runs[x0];
+        *run = if run.end == 0 {
+            u..u + 1
+        } else {
+            run.start..u + 1
+        };
+    }
+    runs
+}
+
 /// Bilinear sample of plane `p` (w × h) at input-pixel coordinates (x, y), clamped at the edges.
 pub(crate) fn bilinear(p: &[f32], w: usize, h: usize, x: f32, y: f32) -> f32 {
     let (x0, y0) = (lower_corner(x, w), lower_corner(y, h));
@@ -269,10 +286,16 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
     let foreground: Vec<f32> = (0..plane).map(|i| 1.0 - categories[i]).collect();
     let (dx, dy) = (channel(OFFSET_CHANNEL), channel(OFFSET_CHANNEL + 1));
     let nearest = |x: f32, y: f32| -> usize {
+        // The first of the nearest, as `min_by` would pick, each distance found once.
         let d = |c: &(usize, usize, f32)| (c.0 as f32 - x).powi(2) + (c.1 as f32 - y).powi(2);
-        (0..centres.len())
-            .min_by(|&a, &b| d(&centres[a]).total_cmp(&d(&centres[b])))
-            .expect("there are centres")
+        let mut best = (0, d(&centres[0]));
+        for (j, c) in centres.iter().enumerate().skip(1) {
+            let dj = d(c);
+            if dj.total_cmp(&best.1).is_lt() {
+                best = (j, dj);
+            }
+        }
+        best.0
     };
     // Input pixels first: they carry the category, colour and feature means.
     let n = centres.len();
@@ -306,7 +329,9 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
         }
     }
     let (fw, fh) = (k.width as usize, k.height as usize);
-    let mut masks = vec![vec![false; fw * fh]; n];
+    // Each mask allocated zeroed, not cloned from one: the pages nothing is drawn on are never
+    // touched.
+    let mut masks: Vec<Vec<bool>> = (0..n).map(|_| vec![false; fw * fh]).collect();
     // Each mask's pixel count and tight box, kept while it is drawn.
     let mut pixels = vec![0usize; n];
     let mut boxes = vec![(usize::MAX, usize::MAX, 0usize, 0usize); n];
@@ -315,19 +340,25 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
     // are background, so is the bilinear mix of them. Whether any of them is, per input pixel
     // (as the top-left of the four), is found once.
     let near_object = near_foreground(&foreground, w, h);
+    let columns = full_columns(fw, w);
     for v in 0..fh {
         let y = (v as f32 + 0.5) / scale - 0.5;
         let row = lower_corner(y, h) * w;
-        for u in 0..fw {
-            let x = (u as f32 + 0.5) / scale - 0.5;
-            if !near_object[row + lower_corner(x, w)] || bilinear(&foreground, w, h, x, y) < 0.5 {
+        for (x0, us) in columns.iter().enumerate() {
+            if !near_object[row + x0] {
                 continue;
             }
-            let j = nearest(x + bilinear(dx, w, h, x, y), y + bilinear(dy, w, h, x, y));
-            masks[j][v * fw + u] = true;
-            pixels[j] += 1;
-            let b = &mut boxes[j];
-            *b = (b.0.min(u), b.1.min(v), b.2.max(u + 1), b.3.max(v + 1));
+            for u in us.clone() {
+                let x = (u as f32 + 0.5) / scale - 0.5;
+                if bilinear(&foreground, w, h, x, y) < 0.5 {
+                    continue;
+                }
+                let j = nearest(x + bilinear(dx, w, h, x, y), y + bilinear(dy, w, h, x, y));
+                masks[j][v * fw + u] = true;
+                pixels[j] += 1;
+                let b = &mut boxes[j];
+                *b = (b.0.min(u), b.1.min(v), b.2.max(u + 1), b.3.max(v + 1));
+            }
         }
     }
     let mut out = Vec::new();

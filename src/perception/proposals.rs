@@ -154,6 +154,9 @@ const PLANE_STRIDE: u32 = 4;
 const PLANE_TRIES: usize = 200;
 /// A point within this of the plane is the table (the depth model's noise included), metres.
 const PLANE_BAND_M: f64 = 0.008;
+/// Margin below the band within which a pixel's height from its ray slopes is not trusted and
+/// the exact point is found (their difference is some 1e-15 m).
+const ROUGH_HEIGHT_M: f64 = 1e-6;
 /// Neighbouring pixels whose points are closer than this belong to one surface, metres.
 const JOIN_M: f64 = 0.012;
 /// Surfaces with fewer pixels than this are noise.
@@ -185,10 +188,30 @@ impl ProposalSource for DepthProposals {
         let k = &obs.intrinsics;
         let (w, h) = (k.width as usize, k.height as usize);
         self.points.clear();
-        self.points.extend((0..h * w).map(|i| {
-            backproject_pixel(k, obs.depth_m, (i % w) as u32, (i / w) as u32)
-                .filter(|p| plane.height(p) > PLANE_BAND_M)
-        }));
+        // Row by row (a division per pixel to find its row and column cost more than the rest),
+        // and the table's pixels, most of the frame, told apart without dividing: their height
+        // from the pixel's ray slopes (divided once per row and column) is within the band by
+        // far more than the few ulps it can differ from the exact point's.
+        let n = plane.normal;
+        let slopes_x: Vec<f64> = (0..w).map(|u| (u as f64 - k.cx) / k.fx).collect();
+        for v in 0..h {
+            let along = n.y * ((v as f64 - k.cy) / k.fy) + n.z;
+            let depths = &obs.depth_m[v * w..(v + 1) * w];
+            self.points.extend(
+                depths
+                    .iter()
+                    .zip(&slopes_x)
+                    .enumerate()
+                    .map(|(u, (&z, sx))| {
+                        let rough = z as f64 * (n.x * sx + along) - plane.offset;
+                        if !(rough > PLANE_BAND_M - ROUGH_HEIGHT_M) {
+                            return None;
+                        }
+                        backproject_pixel(k, obs.depth_m, u as u32, v as u32)
+                            .filter(|p| plane.height(p) > PLANE_BAND_M)
+                    }),
+            );
+        }
         let points = &self.points;
         Ok(connected_surfaces(points, w, h)
             .into_iter()

@@ -55,30 +55,42 @@ pub fn network_input(k: &Intrinsics, rgb: &[u8], depth_m: &[f32]) -> Vec<f32> {
     let plane = w * h;
     let mut out = vec![0.0f32; INPUT_CHANNELS * plane];
     let block = (DOWNSAMPLE * DOWNSAMPLE) as f32;
+    // A block row's sums, one per input pixel, gathered a full-resolution row at a time (each
+    // pixel's depths in the same order as block by block; the colours as integers, exact).
+    let mut colour = vec![[0u32; 3]; w];
+    let mut z = vec![0.0f32; w];
+    let mut valid = vec![0.0f32; w];
     for y in 0..h {
-        for x in 0..w {
-            let (mut c, mut z, mut valid) = ([0.0f32; 3], 0.0f32, 0.0f32);
-            for dy in 0..DOWNSAMPLE {
-                let i0 = (y * DOWNSAMPLE + dy) * full_w + x * DOWNSAMPLE;
-                let colours = &rgb[3 * i0..3 * (i0 + DOWNSAMPLE)];
-                for (pixel, &d) in colours.chunks_exact(3).zip(&depth_m[i0..i0 + DOWNSAMPLE]) {
-                    for (v, &byte) in c.iter_mut().zip(pixel) {
-                        *v += byte as f32;
+        colour.fill([0; 3]);
+        z.fill(0.0);
+        valid.fill(0.0);
+        for dy in 0..DOWNSAMPLE {
+            let row = (y * DOWNSAMPLE + dy) * full_w;
+            let colours = rgb[3 * row..3 * (row + full_w)].chunks_exact(3 * DOWNSAMPLE);
+            let depths = depth_m[row..row + full_w].chunks_exact(DOWNSAMPLE);
+            for (x, (pixels, ds)) in colours.zip(depths).enumerate() {
+                for pixel in pixels.chunks_exact(3) {
+                    for (v, &byte) in colour[x].iter_mut().zip(pixel) {
+                        *v += u32::from(byte);
                     }
+                }
+                for &d in ds {
                     if d > 0.0 && d.is_finite() {
-                        z += d;
-                        valid += 1.0;
+                        z[x] += d;
+                        valid[x] += 1.0;
                     }
                 }
             }
+        }
+        for x in 0..w {
             let o = y * w + x;
-            for (ch, v) in c.iter().enumerate() {
-                out[ch * plane + o] = v / (255.0 * block);
+            for (ch, &v) in colour[x].iter().enumerate() {
+                out[ch * plane + o] = v as f32 / (255.0 * block);
             }
-            if valid > 0.0 {
-                out[3 * plane + o] = (z / valid - DEPTH_MEAN_M) / DEPTH_SPREAD_M;
+            if valid[x] > 0.0 {
+                out[3 * plane + o] = (z[x] / valid[x] - DEPTH_MEAN_M) / DEPTH_SPREAD_M;
             }
-            out[4 * plane + o] = valid / block;
+            out[4 * plane + o] = valid[x] / block;
         }
     }
     out

@@ -175,7 +175,47 @@ const BOWL_RATIO: f64 = 0.55;
 pub struct DepthProposals {
     /// Each pixel's point above the table, kept between frames: a fresh frame-sized buffer cost
     /// more in page faults than filling it.
-    points: Vec<Option<Point3>>,
+    points: AboveTable,
+}
+
+/// The points above the table, by pixel: each pixel's slot in a list of them, so that the
+/// table's pixels, most of a frame, cost four bytes each rather than an optional point.
+#[derive(Clone, Debug, Default)]
+struct AboveTable {
+    /// Per pixel, row-major: its point's index in `points`, or [`AboveTable::NONE`].
+    slots: Vec<u32>,
+    /// The points, in pixel order.
+    points: Vec<Point3>,
+}
+
+impl AboveTable {
+    const NONE: u32 = u32::MAX;
+
+    fn clear(&mut self) {
+        self.slots.clear();
+        self.points.clear();
+    }
+
+    fn push(&mut self, point: Option<Point3>) {
+        self.slots.push(match point {
+            Some(p) => {
+                self.points.push(p);
+                (self.points.len() - 1) as u32
+            }
+            None => Self::NONE,
+        });
+    }
+
+    /// Pixel `i`'s point, if it is above the table.
+    fn get(&self, i: usize) -> Option<Point3> {
+        let slot = self.slots[i];
+        (slot != Self::NONE).then(|| self.points[slot as usize])
+    }
+
+    /// Whether pixel `i` is above the table.
+    fn has(&self, i: usize) -> bool {
+        self.slots[i] != Self::NONE
+    }
 }
 
 impl ProposalSource for DepthProposals {
@@ -197,20 +237,15 @@ impl ProposalSource for DepthProposals {
         for v in 0..h {
             let along = n.y * ((v as f64 - k.cy) / k.fy) + n.z;
             let depths = &obs.depth_m[v * w..(v + 1) * w];
-            self.points.extend(
-                depths
-                    .iter()
-                    .zip(&slopes_x)
-                    .enumerate()
-                    .map(|(u, (&z, sx))| {
-                        let rough = z as f64 * (n.x * sx + along) - plane.offset;
-                        if !(rough > PLANE_BAND_M - ROUGH_HEIGHT_M) {
-                            return None;
-                        }
-                        backproject_pixel(k, obs.depth_m, u as u32, v as u32)
-                            .filter(|p| plane.height(p) > PLANE_BAND_M)
-                    }),
-            );
+            for (u, (&z, sx)) in depths.iter().zip(&slopes_x).enumerate() {
+                let rough = z as f64 * (n.x * sx + along) - plane.offset;
+                self.points.push(if rough > PLANE_BAND_M - ROUGH_HEIGHT_M {
+                    backproject_pixel(k, obs.depth_m, u as u32, v as u32)
+                        .filter(|p| plane.height(p) > PLANE_BAND_M)
+                } else {
+                    None
+                });
+            }
         }
         let points = &self.points;
         Ok(connected_surfaces(points, w, h)
@@ -233,18 +268,30 @@ impl Plane {
         self.normal.dot(&p.coords) - self.offset
     }
 
-    /// How many of the points (by coordinate) lie within [`PLANE_BAND_M`] of the plane; the
-    /// same sum as [`Plane::height`]'s, term by term.
-    fn inliers(&self, xs: &[f64], ys: &[f64], zs: &[f64]) -> usize {
+    /// How many of the points (by coordinate) lie within [`PLANE_BAND_M`] of the plane (the
+    /// same sum as [`Plane::height`]'s, term by term), or None as soon as they cannot number
+    /// more than `beat`: most random planes are far worse than the best one found.
+    fn inliers(&self, xs: &[f64], ys: &[f64], zs: &[f64], beat: Option<usize>) -> Option<usize> {
+        const CHUNK: usize = 1024;
         let n = self.normal;
-        xs.iter()
-            .zip(ys)
-            .zip(zs)
-            .map(|((x, y), z)| {
-                let h = n.x * x + n.y * y + n.z * z - self.offset;
-                usize::from(h.abs() < PLANE_BAND_M)
-            })
-            .sum()
+        let mut count = 0;
+        let mut left = xs.len();
+        for ((xs, ys), zs) in xs.chunks(CHUNK).zip(ys.chunks(CHUNK)).zip(zs.chunks(CHUNK)) {
+            count += xs
+                .iter()
+                .zip(ys)
+                .zip(zs)
+                .map(|((x, y), z)| {
+                    let h = n.x * x + n.y * y + n.z * z - self.offset;
+                    usize::from(h.abs() < PLANE_BAND_M)
+                })
+                .sum::<usize>();
+            left -= xs.len();
+            if beat.is_some_and(|b| count + left <= b) {
+                return None;
+            }
+        }
+        Some(count)
     }
 }
 
@@ -282,8 +329,8 @@ fn table_plane(obs: &Observation) -> Option<Plane> {
             normal: n,
             offset: n.dot(&a.coords),
         };
-        let inliers = plane.inliers(&xs, &ys, &zs);
-        if best.as_ref().is_none_or(|(count, _)| inliers > *count) {
+        let beat = best.as_ref().map(|(count, _)| *count);
+        if let Some(inliers) = plane.inliers(&xs, &ys, &zs, beat) {
             best = Some((inliers, plane));
         }
     }
@@ -294,12 +341,12 @@ fn table_plane(obs: &Observation) -> Option<Plane> {
 /// within [`JOIN_M`], each as its pixels' indices in row-major order. (Pixel lists, not masks:
 /// the depth noise leaves hundreds of specks, and walking a frame-sized mask for each cost a
 /// frame's time.)
-fn connected_surfaces(points: &[Option<Point3>], w: usize, h: usize) -> Vec<Vec<usize>> {
+fn connected_surfaces(points: &AboveTable, w: usize, h: usize) -> Vec<Vec<usize>> {
     let mut labelled = vec![false; w * h];
     let mut surfaces = Vec::new();
     let mut stack = Vec::new();
     for start in 0..w * h {
-        if points[start].is_none() || labelled[start] {
+        if !points.has(start) || labelled[start] {
             continue;
         }
         let mut group = Vec::new();
@@ -308,7 +355,7 @@ fn connected_surfaces(points: &[Option<Point3>], w: usize, h: usize) -> Vec<Vec<
         while let Some(i) = stack.pop() {
             group.push(i);
             let (x, y) = (i % w, i / w);
-            let p = points[i].expect("labelled pixels have points");
+            let p = points.get(i).expect("labelled pixels have points");
             let neighbours = [
                 (x > 0).then(|| i - 1),
                 (x + 1 < w).then(|| i + 1),
@@ -319,7 +366,7 @@ fn connected_surfaces(points: &[Option<Point3>], w: usize, h: usize) -> Vec<Vec<
                 if labelled[j] {
                     continue;
                 }
-                if let Some(q) = points[j]
+                if let Some(q) = points.get(j)
                     && (q - p).norm() < JOIN_M
                 {
                     labelled[j] = true;
@@ -338,7 +385,7 @@ fn connected_surfaces(points: &[Option<Point3>], w: usize, h: usize) -> Vec<Vec<
 fn depth_proposal(
     obs: &Observation,
     pixels: Vec<usize>,
-    points: &[Option<Point3>],
+    points: &AboveTable,
     plane: &Plane,
 ) -> Option<Proposal> {
     let bbox = PixelRect::of_pixels(pixels.iter().copied(), &obs.intrinsics)?;
@@ -388,7 +435,7 @@ fn pixels_of(mask: &[bool]) -> Vec<usize> {
 fn plain_features(
     obs: &Observation,
     pixels: &[usize],
-    geometry: Option<(&[Option<Point3>], &Plane)>,
+    geometry: Option<(&AboveTable, &Plane)>,
 ) -> Vec<f32> {
     let mut sum = [0.0f64; 3];
     let mut sq = [0.0f64; 3];
@@ -417,8 +464,8 @@ fn plain_features(
 
 /// The highest point's height above `plane` and the widest horizontal spread (along the plane)
 /// of the points of `pixels`, metres.
-fn extent(pixels: &[usize], points: &[Option<Point3>], plane: &Plane) -> (f64, f64) {
-    let pts: Vec<Point3> = pixels.iter().filter_map(|&i| points[i]).collect();
+fn extent(pixels: &[usize], points: &AboveTable, plane: &Plane) -> (f64, f64) {
+    let pts: Vec<Point3> = pixels.iter().filter_map(|&i| points.get(i)).collect();
     if pts.is_empty() {
         return (0.0, 0.0);
     }
@@ -469,7 +516,8 @@ mod tests {
             .iter()
             .filter(|p| plane.height(p).abs() < PLANE_BAND_M)
             .count();
-        assert_eq!(plane.inliers(&xs, &ys, &zs), by_height);
+        assert_eq!(plane.inliers(&xs, &ys, &zs, None), Some(by_height));
+        assert_eq!(plane.inliers(&xs, &ys, &zs, Some(by_height)), None);
         assert!(by_height > 0 && by_height < pts.len());
     }
 

@@ -8,7 +8,7 @@
 
 use super::colour::with_seen_colour;
 use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session, run_one_f32};
-use super::proposal_net::{CATEGORY_CHANNELS, LearnedProposals, bilinear};
+use super::proposal_net::{CATEGORY_CHANNELS, LearnedProposals, bilinear, lower_corner, near_any};
 use super::proposals::{DepthProposals, Proposal, ProposalSource};
 use super::stages::{Observation, StageError};
 use crate::geometry::{Intrinsics, PixelRect};
@@ -181,14 +181,23 @@ pub fn paste_mask(
     let u1 = ((window.x0 + window.side).ceil().max(0.0) as usize).min(fw);
     let v1 = ((window.y0 + window.side).ceil().max(0.0) as usize).min(fh);
     let n = HEAD_SIZE as f32;
+    let within = |x: f32| (-0.5..=n - 0.5).contains(&x);
+    // Each column's crop coordinate and left corner, found once; cells with no positive
+    // corner skipped ([`near_any`]).
+    let columns: Vec<(usize, f32, usize)> = (u0..u1)
+        .map(|u| (u, (u as f32 + 0.5 - window.x0) * scale - 0.5))
+        .filter(|&(_, x)| within(x))
+        .map(|(u, x)| (u, x, lower_corner(x, HEAD_SIZE)))
+        .collect();
+    let positive = near_any(logits, HEAD_SIZE, HEAD_SIZE, |l| l > 0.0);
     for v in v0..v1 {
-        for u in u0..u1 {
-            let x = (u as f32 + 0.5 - window.x0) * scale - 0.5;
-            let y = (v as f32 + 0.5 - window.y0) * scale - 0.5;
-            if x < -0.5 || y < -0.5 || x > n - 0.5 || y > n - 0.5 {
-                continue;
-            }
-            if bilinear(logits, HEAD_SIZE, HEAD_SIZE, x, y) > 0.0 {
+        let y = (v as f32 + 0.5 - window.y0) * scale - 0.5;
+        if !within(y) {
+            continue;
+        }
+        let row = lower_corner(y, HEAD_SIZE) * HEAD_SIZE;
+        for &(u, x, x0) in &columns {
+            if positive[row + x0] && bilinear(logits, HEAD_SIZE, HEAD_SIZE, x, y) > 0.0 {
                 mask[v * fw + u] = true;
                 let b = bbox.get_or_insert(PixelRect {
                     x0: u as u32,

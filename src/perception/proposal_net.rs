@@ -212,9 +212,10 @@ fn peaks(heat: &[f32], w: usize, h: usize) -> Vec<(usize, usize, f32)> {
     found
 }
 
-/// Per pixel (x0, y0) of the probability plane `p` (w × h): whether any of the four values that
-/// [`bilinear`] mixes with (x0, y0) as the top-left corner is at least 0.5.
-fn near_foreground(p: &[f32], w: usize, h: usize) -> Vec<bool> {
+/// Per pixel (x0, y0) of the plane `p` (w × h): whether any of the four values that
+/// [`bilinear`] mixes with (x0, y0) as the top-left corner is `hit`. Where none is at least a
+/// threshold, neither is their mix: a full-resolution pass skips those pixels.
+pub(crate) fn near_any(p: &[f32], w: usize, h: usize, hit: impl Fn(f32) -> bool) -> Vec<bool> {
     let mut near = vec![false; w * h];
     for y0 in 0..h {
         let y1 = (y0 + 1).min(h - 1);
@@ -222,7 +223,7 @@ fn near_foreground(p: &[f32], w: usize, h: usize) -> Vec<bool> {
             let x1 = (x0 + 1).min(w - 1);
             near[y0 * w + x0] = [y0 * w + x0, y0 * w + x1, y1 * w + x0, y1 * w + x1]
                 .iter()
-                .any(|&i| p[i] >= 0.5);
+                .any(|&i| hit(p[i]));
         }
     }
     near
@@ -230,7 +231,7 @@ fn near_foreground(p: &[f32], w: usize, h: usize) -> Vec<bool> {
 
 /// The input pixel whose value [`bilinear`] mixes first (the top-left of its four) along an
 /// axis of `n` pixels, at coordinate `x`.
-fn lower_corner(x: f32, n: usize) -> usize {
+pub(crate) fn lower_corner(x: f32, n: usize) -> usize {
     // Clamped to at least 0, the truncation is the floor (and needs no call to libm's floorf).
     clamped(x, n) as usize
 }
@@ -351,7 +352,7 @@ pub fn group(heads: &[f32], k: &Intrinsics) -> Vec<Proposal> {
     // Most of a frame is table: where all four input pixels that a full-resolution pixel mixes
     // are background, so is the bilinear mix of them. Whether any of them is, per input pixel
     // (as the top-left of the four), is found once.
-    let near_object = near_foreground(&foreground, w, h);
+    let near_object = near_any(&foreground, w, h, |p| p >= 0.5);
     let columns = full_columns(fw, w);
     for v in 0..fh {
         let y = (v as f32 + 0.5) / scale - 0.5;

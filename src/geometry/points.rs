@@ -1,7 +1,7 @@
 //! Back-projection of depth pixels to 3D points in the camera frame.
 
 use super::{Intrinsics, Point3, Vector3};
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 /// An axis-aligned pixel rectangle, `x0..x1` × `y0..y1` (end-exclusive).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -137,24 +137,27 @@ pub fn sorted_quantile(sorted: &[f64], q: f64) -> f64 {
 
 /// The points of the largest group of touching voxels of side `voxel_m` (26-neighbourhood).
 pub fn largest_cluster(points: &[Vector3], voxel_m: f64) -> Vec<Vector3> {
-    let mut cells: HashMap<Voxel, Vec<usize>> = HashMap::new();
-    for (i, p) in points.iter().enumerate() {
-        cells.entry(voxel(p, voxel_m)).or_default().push(i);
+    // Fx hashing: the voxels are few small integers, and the labels do not depend on the maps'
+    // order (the walks start from the sorted voxels), only their speed does.
+    let mut cells: FxHashMap<Voxel, usize> = FxHashMap::default();
+    for p in points {
+        *cells.entry(voxel(p, voxel_m)).or_default() += 1;
     }
     let mut keys: Vec<Voxel> = cells.keys().copied().collect();
-    keys.sort();
-    let mut label: HashMap<Voxel, usize> = HashMap::new();
+    keys.sort_unstable();
+    let mut label: FxHashMap<Voxel, usize> = FxHashMap::default();
     let mut sizes: Vec<usize> = Vec::new();
+    let mut stack = Vec::new();
     for start in keys {
         if label.contains_key(&start) {
             continue;
         }
         let id = sizes.len();
         let mut size = 0;
-        let mut stack = vec![start];
+        stack.push(start);
         label.insert(start, id);
         while let Some(v) = stack.pop() {
-            size += cells[&v].len();
+            size += cells[&v];
             for dx in -1..=1 {
                 for dy in -1..=1 {
                     for dz in -1..=1 {

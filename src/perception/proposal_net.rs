@@ -470,26 +470,48 @@ mod tests {
         assert!(found[0].score > 0.9);
     }
 
-    #[test]
-    fn a_pixel_the_foreground_test_skips_mixes_to_below_one_half() {
-        // A plane with foreground specks of every height, and full-resolution sample points
-        // across it, the frame's edges included (where the mix is clamped).
-        let (w, h) = (16, 12);
-        let p: Vec<f32> = (0..w * h)
-            .map(|i| ((i * 37 % 23) as f32 / 22.0).powi(3))
-            .collect();
-        let near = near_foreground(&p, w, h);
+    /// Full-resolution sample points across `plane` (w × h), the frame's edges included (where
+    /// the mix is clamped): every one that [`near_any`] with `kept` skips mixes to a value not
+    /// `kept`, and some are skipped.
+    fn assert_skips_only_unkept(plane: &[f32], w: usize, h: usize, kept: fn(f32) -> bool) {
+        let near = near_any(plane, w, h, kept);
         let mut skipped = 0;
         for v in 0..4 * h {
             for u in 0..4 * w {
                 let (x, y) = ((u as f32 + 0.5) / 4.0 - 0.5, (v as f32 + 0.5) / 4.0 - 0.5);
                 if !near[lower_corner(y, h) * w + lower_corner(x, w)] {
                     skipped += 1;
-                    assert!(bilinear(&p, w, h, x, y) < 0.5, "({u}, {v})");
+                    assert!(!kept(bilinear(plane, w, h, x, y)), "({u}, {v})");
                 }
             }
         }
         assert!(skipped > 0, "the test skips some pixels");
+    }
+
+    #[test]
+    fn a_pixel_the_corner_test_skips_mixes_to_below_its_threshold() {
+        // Specks of every height, tested as the grouping tests probabilities against one half
+        // and as the head's paste tests logits against zero.
+        let (w, h) = (16, 12);
+        let p: Vec<f32> = (0..w * h)
+            .map(|i| ((i * 37 % 23) as f32 / 22.0).powi(3))
+            .collect();
+        assert_skips_only_unkept(&p, w, h, |v| v >= 0.5);
+        let logits: Vec<f32> = p.iter().map(|v| v - 0.3).collect();
+        assert_skips_only_unkept(&logits, w, h, |l| l > 0.0);
+    }
+
+    #[test]
+    fn the_full_columns_of_each_input_column_cover_the_frame_once_in_order() {
+        let runs = full_columns(640, 160);
+        let all: Vec<usize> = runs.iter().flat_map(|r| r.clone()).collect();
+        assert_eq!(all, (0..640).collect::<Vec<_>>());
+        for (x0, run) in runs.iter().enumerate() {
+            for u in run.clone() {
+                let x = (u as f32 + 0.5) / DOWNSAMPLE as f32 - 0.5;
+                assert_eq!(lower_corner(x, 160), x0);
+            }
+        }
     }
 
     #[test]

@@ -402,6 +402,11 @@ struct EvalProposalsArgs {
     /// its missed instances (red) as overlay_NNNNNN.png in this folder.
     #[arg(long)]
     overlays: Option<PathBuf>,
+    /// Also print where the time per frame goes: each step of the stage (its input, each
+    /// network's ONNX Runtime run, the grouping, the depth surfaces…), ms per frame and runs per
+    /// frame.
+    #[arg(long)]
+    profile: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -1202,12 +1207,40 @@ fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
         t.p90,
         t.max
     );
+    if args.profile
+        && let ProposalStage::Perceives(source) = &stage
+    {
+        eprint!("{}", step_table(&source.step_times(), ms.len()));
+    }
     write_report(
         &evaluation.report,
         &evaluation.results,
         args.out.as_deref(),
         args.dump.as_deref(),
     )
+}
+
+/// A stage's step times as a table: ms per frame and runs per frame over `frames` frames, and
+/// the share of the steps' sum.
+fn step_table(times: &langgrasp::timing::StepTimes, frames: usize) -> String {
+    let frames = frames.max(1) as f64;
+    let total: f64 = times.steps().iter().map(|s| s.total.as_secs_f64()).sum();
+    let mut out = format!(
+        "{:<34} {:>12} {:>14} {:>7}\n",
+        "step", "ms / frame", "runs / frame", "share"
+    );
+    for s in times.steps() {
+        let secs = s.total.as_secs_f64();
+        out += &format!(
+            "{:<34} {:>12.2} {:>14.1} {:>6.1}%\n",
+            s.name,
+            secs * 1e3 / frames,
+            s.calls as f64 / frames,
+            100.0 * secs / total.max(1e-12)
+        );
+    }
+    out += &format!("{:<34} {:>12.2}\n", "all steps", total * 1e3 / frames);
+    out
 }
 
 /// Stage 1 of a grounder and a proposal source from the command line.

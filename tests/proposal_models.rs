@@ -56,6 +56,25 @@ fn score(stage: &mut ProposalStage, dir: &std::path::Path) -> ProposalEvaluation
     evaluate_proposals(stage, dir, &Library::default_dir(), None, None, &|| {}).unwrap()
 }
 
+/// The two-stage source kept an account of its steps (`eval-proposals --profile`): one network
+/// run and one table plane per frame, at least one head run per frame.
+fn assert_profiled(stage: &ProposalStage, frames: usize) {
+    let ProposalStage::Perceives(source) = stage else {
+        panic!("a perceiving stage")
+    };
+    let times = source.step_times();
+    let runs = |name: &str| {
+        times
+            .steps()
+            .iter()
+            .find(|s| s.name == name)
+            .map_or(0, |s| s.calls)
+    };
+    assert_eq!(runs("network: ONNX Runtime"), frames, "{times:?}");
+    assert_eq!(runs("depth: table plane"), frames, "{times:?}");
+    assert!(runs("head: ONNX Runtime") >= frames, "{times:?}");
+}
+
 #[test]
 fn the_committed_proposal_network_and_the_baselines_score_on_a_fixed_set() {
     let dir = fixed_set();
@@ -74,10 +93,11 @@ fn the_committed_proposal_network_and_the_baselines_score_on_a_fixed_set() {
     assert!(l.recall50.unwrap() >= FLOOR_RECALL50, "{l:?}");
     assert!(l.category_acc.unwrap() >= FLOOR_CATEGORY_ACC, "{l:?}");
 
-    let mut two_stage = ProposalStage::Perceives(Box::new(
+    let mut stage = ProposalStage::Perceives(Box::new(
         TwoStageProposals::in_dir(&default_models_dir()).unwrap(),
     ));
-    let two_stage = score(&mut two_stage, &dir);
+    let two_stage = score(&mut stage, &dir);
+    assert_profiled(&stage, two_stage.frame_s.len());
     let t = &two_stage.report["all"];
     eprintln!("both stages on the fixed set: {t:?}");
     let f = TWO_STAGE_FLOORS;

@@ -14,6 +14,8 @@ use super::stages::{Observation, StageError};
 use crate::geometry::{Intrinsics, PixelRect};
 use crate::metrics::{mask_iou_in_boxes, mask_overlap_in_boxes};
 use crate::objects::{COLOUR_NAMES, Category};
+use crate::timing::StepTimes;
+use std::time::Instant;
 
 /// The crop's side, pixels.
 pub const HEAD_SIZE: usize = 48;
@@ -321,6 +323,8 @@ pub struct TwoStageProposals {
     pub candidates: Vec<Box<dyn ProposalSource>>,
     /// The head.
     pub head: ProposalHead,
+    /// Time per step of its own (the candidates' sources keep theirs).
+    pub times: StepTimes,
 }
 
 /// The first stages [`TwoStageProposals`] uses: the proposal network at `first` and the depth
@@ -355,6 +359,7 @@ impl TwoStageProposals {
         Ok(TwoStageProposals {
             candidates: candidate_sources(first)?,
             head: ProposalHead::load(head)?,
+            times: StepTimes::default(),
         })
     }
 
@@ -375,19 +380,27 @@ impl TwoStageProposals {
         obs: &Observation,
         candidate: &Proposal,
     ) -> Result<Option<Proposal>, StageError> {
+        let started = Instant::now();
         let window = Window::around(&candidate.bbox);
         let input = head_input(obs, &candidate.mask, &window);
+        self.times.add("head: input", started);
+        let started = Instant::now();
         let mut raw = self.head.run(input.clone())?;
+        self.times.add("head: ONNX Runtime", started);
         if top_category_share(&raw) < MIRROR_BELOW {
+            let started = Instant::now();
             let mirror = self.head.run(mirrored(input))?;
+            self.times.add("head: ONNX Runtime, mirrored", started);
             for (a, b) in raw[..CATEGORY_CHANNELS].iter_mut().zip(&mirror) {
                 *a = 0.5 * (*a + b);
             }
         }
+        let started = Instant::now();
         let mut refined = refined(&obs.intrinsics, &raw, &window);
         if let Some(p) = refined.as_mut() {
             p.score *= agreement(candidate, p, obs.intrinsics.width as usize);
         }
+        self.times.add("head: mask pasted, scored", started);
         Ok(refined)
     }
 }
@@ -439,14 +452,31 @@ fn distinct(candidates: Vec<Proposal>, width: usize) -> Vec<Proposal> {
 impl ProposalSource for TwoStageProposals {
     fn propose(&mut self, obs: &Observation) -> Result<Vec<Proposal>, StageError> {
         let width = obs.intrinsics.width as usize;
+        let candidates = candidates_of(&mut self.candidates, obs)?;
+        let started = Instant::now();
+        let candidates = distinct(candidates, width);
+        self.times.add("candidates: repeats dropped", started);
         let mut out = Vec::new();
-        for p in distinct(candidates_of(&mut self.candidates, obs)?, width) {
+        for p in candidates {
             out.extend(self.refine(obs, &p)?);
         }
-        Ok(without_duplicates(out, width)
+        let started = Instant::now();
+        let kept = without_duplicates(out, width);
+        self.times.add("duplicates dropped", started);
+        let started = Instant::now();
+        let named = kept
             .into_iter()
             .map(|p| with_seen_colour(p, obs.rgb, width))
-            .collect())
+            .collect();
+        self.times.add("colours from the pixels", started);
+        Ok(named)
+    }
+
+    fn step_times(&self) -> StepTimes {
+        self.candidates
+            .iter()
+            .fold(StepTimes::default(), |all, s| all.merged(&s.step_times()))
+            .merged(&self.times)
     }
 }
 

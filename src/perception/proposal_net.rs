@@ -8,6 +8,8 @@ use super::proposals::{Proposal, ProposalSource};
 use super::stages::{Observation, StageError};
 use crate::geometry::{Intrinsics, PixelRect};
 use crate::objects::{COLOUR_NAMES, Category};
+use crate::timing::StepTimes;
+use std::time::Instant;
 
 /// The frame is read at 1/`DOWNSAMPLE` of its resolution.
 pub const DOWNSAMPLE: usize = 4;
@@ -128,6 +130,7 @@ pub struct LearnedProposals {
     session: ort::session::Session,
     input: String,
     path: std::path::PathBuf,
+    times: StepTimes,
 }
 
 impl LearnedProposals {
@@ -139,6 +142,7 @@ impl LearnedProposals {
             session,
             input,
             path: path.to_path_buf(),
+            times: StepTimes::default(),
         })
     }
 
@@ -156,15 +160,27 @@ impl LearnedProposals {
                 obs.intrinsics.width, obs.intrinsics.height
             )));
         }
+        let started = Instant::now();
         let x = network_input(&obs.intrinsics, obs.rgb, obs.depth_m);
-        run_one_f32(&mut self.session, &self.input, [1, INPUT_CHANNELS, h, w], x).map_err(fail)
+        self.times.add("network: input", started);
+        let started = Instant::now();
+        let heads = run_one_f32(&mut self.session, &self.input, [1, INPUT_CHANNELS, h, w], x);
+        self.times.add("network: ONNX Runtime", started);
+        heads.map_err(fail)
     }
 }
 
 impl ProposalSource for LearnedProposals {
     fn propose(&mut self, obs: &Observation) -> Result<Vec<Proposal>, StageError> {
         let heads = self.heads(obs)?;
-        Ok(group(&heads, &obs.intrinsics))
+        let started = Instant::now();
+        let proposals = group(&heads, &obs.intrinsics);
+        self.times.add("network: grouping", started);
+        Ok(proposals)
+    }
+
+    fn step_times(&self) -> StepTimes {
+        self.times.clone()
     }
 }
 

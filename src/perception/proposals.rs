@@ -10,8 +10,10 @@ use super::colour::colour_of_pixels;
 use super::stages::{Observation, StageError};
 use crate::geometry::{PixelRect, Point3, Vector3, backproject_pixel};
 use crate::objects::{COLOUR_NAMES, Category};
+use crate::timing::StepTimes;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::time::Instant;
 
 /// Length of a proposal's feature vector from the model-free sources: mean RGB (0–1), its
 /// spread, and the object's height and width above the table (metres).
@@ -71,6 +73,12 @@ fn argmax(v: &[f32]) -> usize {
 pub trait ProposalSource: Send {
     /// Every object found in `obs`.
     fn propose(&mut self, obs: &Observation) -> Result<Vec<Proposal>, StageError>;
+
+    /// The time its steps have taken over every call so far (none for a source that keeps no
+    /// account).
+    fn step_times(&self) -> StepTimes {
+        StepTimes::default()
+    }
 }
 
 /// A method's proposal stage: a source that perceives, or the ground truth.
@@ -176,6 +184,8 @@ pub struct DepthProposals {
     /// Each pixel's point above the table, kept between frames: a fresh frame-sized buffer cost
     /// more in page faults than filling it.
     points: AboveTable,
+    /// Time per step.
+    times: StepTimes,
 }
 
 /// The points above the table, by pixel: each pixel's slot in a list of them, so that the
@@ -206,6 +216,32 @@ impl AboveTable {
         });
     }
 
+    /// Fills the table with `obs`'s points above `plane`.
+    fn fill(&mut self, obs: &Observation, plane: &Plane) {
+        let k = &obs.intrinsics;
+        let (w, h) = (k.width as usize, k.height as usize);
+        self.clear();
+        // Row by row (a division per pixel to find its row and column cost more than the rest),
+        // and the table's pixels, most of the frame, told apart without dividing: their height
+        // from the pixel's ray slopes (divided once per row and column) is within the band by
+        // far more than the few ulps it can differ from the exact point's.
+        let n = plane.normal;
+        let slopes_x: Vec<f64> = (0..w).map(|u| (u as f64 - k.cx) / k.fx).collect();
+        for v in 0..h {
+            let along = n.y * ((v as f64 - k.cy) / k.fy) + n.z;
+            let depths = &obs.depth_m[v * w..(v + 1) * w];
+            for (u, (&z, sx)) in depths.iter().zip(&slopes_x).enumerate() {
+                let rough = z as f64 * (n.x * sx + along) - plane.offset;
+                self.push(if rough > PLANE_BAND_M - ROUGH_HEIGHT_M {
+                    backproject_pixel(k, obs.depth_m, u as u32, v as u32)
+                        .filter(|p| plane.height(p) > PLANE_BAND_M)
+                } else {
+                    None
+                });
+            }
+        }
+    }
+
     /// Pixel `i`'s point, if it is above the table.
     fn get(&self, i: usize) -> Option<Point3> {
         let slot = self.slots[i];
@@ -224,34 +260,30 @@ impl ProposalSource for DepthProposals {
             stage: "depth proposals",
             why: why.into(),
         };
+        let started = Instant::now();
         let plane = table_plane(obs).ok_or_else(|| fail("no plane in the depth"))?;
-        let k = &obs.intrinsics;
-        let (w, h) = (k.width as usize, k.height as usize);
-        self.points.clear();
-        // Row by row (a division per pixel to find its row and column cost more than the rest),
-        // and the table's pixels, most of the frame, told apart without dividing: their height
-        // from the pixel's ray slopes (divided once per row and column) is within the band by
-        // far more than the few ulps it can differ from the exact point's.
-        let n = plane.normal;
-        let slopes_x: Vec<f64> = (0..w).map(|u| (u as f64 - k.cx) / k.fx).collect();
-        for v in 0..h {
-            let along = n.y * ((v as f64 - k.cy) / k.fy) + n.z;
-            let depths = &obs.depth_m[v * w..(v + 1) * w];
-            for (u, (&z, sx)) in depths.iter().zip(&slopes_x).enumerate() {
-                let rough = z as f64 * (n.x * sx + along) - plane.offset;
-                self.points.push(if rough > PLANE_BAND_M - ROUGH_HEIGHT_M {
-                    backproject_pixel(k, obs.depth_m, u as u32, v as u32)
-                        .filter(|p| plane.height(p) > PLANE_BAND_M)
-                } else {
-                    None
-                });
-            }
-        }
-        let points = &self.points;
-        Ok(connected_surfaces(points, w, h)
+        self.times.add("depth: table plane", started);
+        let started = Instant::now();
+        self.points.fill(obs, &plane);
+        self.times.add("depth: points above the table", started);
+        let started = Instant::now();
+        let (w, h) = (
+            obs.intrinsics.width as usize,
+            obs.intrinsics.height as usize,
+        );
+        let surfaces = connected_surfaces(&self.points, w, h);
+        self.times.add("depth: connected surfaces", started);
+        let started = Instant::now();
+        let proposals = surfaces
             .into_iter()
-            .filter_map(|pixels| depth_proposal(obs, pixels, points, &plane))
-            .collect())
+            .filter_map(|pixels| depth_proposal(obs, pixels, &self.points, &plane))
+            .collect();
+        self.times.add("depth: their proposals", started);
+        Ok(proposals)
+    }
+
+    fn step_times(&self) -> StepTimes {
+        self.times.clone()
     }
 }
 

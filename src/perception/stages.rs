@@ -142,6 +142,10 @@ pub struct Choice {
 pub trait Grounder: Send {
     /// Scores every proposal against `obs.instruction` and chooses one, or none.
     fn choose(&mut self, obs: &Observation, proposals: &[Proposal]) -> Result<Choice, StageError>;
+
+    /// Called before the first instruction on a new frame's proposals: a grounder that keeps
+    /// what it derives from a frame's proposals (for its later instructions) drops it here.
+    fn new_frame(&mut self) {}
 }
 
 /// Stage 1 from the ground truth.
@@ -233,6 +237,9 @@ impl GroundingStage {
             } => {
                 let key = frame_fingerprint(obs);
                 if last.as_ref().is_none_or(|(k, _)| *k != key) {
+                    if let Chooser::Perceives(g) = chooser {
+                        g.new_frame();
+                    }
                     *last = Some((key, proposals.propose(obs, truth.instance, truth.labels)?));
                 }
                 let found = &last.as_ref().expect("set above").1;

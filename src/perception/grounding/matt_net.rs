@@ -5,7 +5,8 @@
 //! once the no-match gate has passed the instruction.
 
 use super::matt_inputs::{
-    CONTEXT, LOCATION, MAX_OBJECTS, MAX_WORDS, NEIGHBOURS, VISUAL, object_inputs, word_inputs,
+    CONTEXT, LOCATION, MAX_OBJECTS, MAX_WORDS, NEIGHBOURS, ObjectInputs, VISUAL, object_inputs,
+    word_inputs,
 };
 use super::sentences::{Sentences, joined};
 use crate::perception::language::TOKEN_FEATURE_DIM;
@@ -125,6 +126,9 @@ impl GrounderNet {
 pub struct MattGrounder {
     net: GrounderNet,
     sentences: Sentences,
+    /// The current frame's object inputs: they depend on its proposals alone, so a scene's
+    /// instructions share them (dropped by [`Grounder::new_frame`]).
+    frame: Option<ObjectInputs>,
 }
 
 impl MattGrounder {
@@ -133,6 +137,7 @@ impl MattGrounder {
         Ok(MattGrounder {
             net: GrounderNet::load(path)?,
             sentences: Sentences::load_default()?,
+            frame: None,
         })
     }
 }
@@ -158,7 +163,10 @@ impl Grounder for MattGrounder {
             ));
         }
         let note = joined(spelled, cut);
-        let objects = object_inputs(obs, proposals);
+        let objects = self
+            .frame
+            .get_or_insert_with(|| object_inputs(obs, proposals))
+            .clone();
         let out = self.net.run([
             words.words,
             words.mask,
@@ -179,5 +187,9 @@ impl Grounder for MattGrounder {
             chosen: Ok(chosen),
             note,
         })
+    }
+
+    fn new_frame(&mut self) {
+        self.frame = None;
     }
 }

@@ -229,8 +229,9 @@ fn peaks(heat: &[f32], w: usize, h: usize) -> Vec<(usize, usize, f32)> {
 }
 
 /// Per pixel (x0, y0) of the plane `p` (w × h): whether any of the four values that
-/// [`bilinear`] mixes with (x0, y0) as the top-left corner is `hit`. Where none is at least a
-/// threshold, neither is their mix: a full-resolution pass skips those pixels.
+/// [`bilinear`] mixes with (x0, y0) as the top-left corner is `hit`. For a threshold test (at
+/// least, or above, a value), where none of the four passes neither does their mix, a weighted
+/// mean: a full-resolution pass skips those pixels.
 pub(crate) fn near_any(p: &[f32], w: usize, h: usize, hit: impl Fn(f32) -> bool) -> Vec<bool> {
     let mut near = vec![false; w * h];
     for y0 in 0..h {

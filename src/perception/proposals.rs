@@ -223,12 +223,13 @@ impl AboveTable {
         self.clear();
         // Row by row (a division per pixel to find its row and column cost more than the rest),
         // and the table's pixels, most of the frame, told apart without dividing: their height
-        // from the pixel's ray slopes (divided once per row and column) is within the band by
-        // far more than the few ulps it can differ from the exact point's.
+        // from the pixel's ray slopes (its point at unit depth, found once per row and column)
+        // is within the band by far more than the few ulps it can differ from the exact point's.
         let n = plane.normal;
-        let slopes_x: Vec<f64> = (0..w).map(|u| (u as f64 - k.cx) / k.fx).collect();
+        let slope = |u: usize, v: usize| k.unproject(u as f64, v as f64, 1.0);
+        let slopes_x: Vec<f64> = (0..w).map(|u| slope(u, 0).x).collect();
         for v in 0..h {
-            let along = n.y * ((v as f64 - k.cy) / k.fy) + n.z;
+            let along = n.y * slope(0, v).y + n.z;
             let depths = &obs.depth_m[v * w..(v + 1) * w];
             for (u, (&z, sx)) in depths.iter().zip(&slopes_x).enumerate() {
                 let rough = z as f64 * (n.x * sx + along) - plane.offset;

@@ -367,7 +367,9 @@ struct EvalGroundingArgs {
     /// Write the report JSON here (`{"all": {...}, "by_type": {...}, ...}`).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Write one JSON line per instruction here (its text, type, category, hit).
+    /// Write one JSON line per instruction here: its scene, instruction id, text, type and
+    /// category, the target's object id, the object chosen (`chosen`, null when nothing was),
+    /// hit, no_match and why.
     #[arg(long)]
     dump: Option<PathBuf>,
 }

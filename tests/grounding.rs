@@ -3,7 +3,7 @@
 //! recorded no-match, and the paraphrase set fits the committed scenes.
 
 use langgrasp::bench::grounding::{
-    GroundingEvaluation, evaluate_grounding, ground_texts, read_paraphrases,
+    Grounded, GroundingEvaluation, evaluate_grounding, ground_texts, read_paraphrases,
 };
 use langgrasp::bench::run::{generate_scene_set, load_scenes};
 use langgrasp::method::parse_composition;
@@ -36,6 +36,10 @@ fn fixed_scenes() -> &'static PathBuf {
 }
 
 fn evaluate(stage: &str) -> GroundingEvaluation {
+    evaluate_each(stage).0
+}
+
+fn evaluate_each(stage: &str) -> (GroundingEvaluation, Vec<Grounded>) {
     let composition = parse_composition(stage).unwrap();
     evaluate_grounding(
         &composition,
@@ -46,13 +50,28 @@ fn evaluate(stage: &str) -> GroundingEvaluation {
         &|| {},
     )
     .unwrap()
-    .0
 }
 
 #[test]
 fn the_learned_grounder_holds_its_floor_with_true_and_learned_proposals() {
-    let truth = evaluate("proposals=truth,grounding=learned,pose=none");
+    let (truth, each) = evaluate_each("proposals=truth,grounding=learned,pose=none");
     let learned = evaluate("proposals=learned,grounding=learned,pose=none");
+    // The dump names what was chosen: a hit chose its target, a miss some other object.
+    for g in &each {
+        assert!(
+            !g.instruction.is_empty() && g.chosen.is_some() && g.why.is_none(),
+            "{g:?}"
+        );
+        assert_eq!(
+            g.hit,
+            g.chosen.as_deref() == Some(g.target.as_str()),
+            "{g:?}"
+        );
+    }
+    assert!(
+        each.iter().any(|g| !g.hit),
+        "the fixed set has misses to name"
+    );
     assert!(truth.scenes.all.instructions > 50, "{truth:?}");
     assert!(
         truth.scenes.all.accuracy >= FLOOR_LEARNED_TRUTH,

@@ -91,16 +91,25 @@ pub struct GroundingEvaluation {
 pub struct Grounded {
     /// Scene.
     pub scene: String,
+    /// The scene instruction's id (a paraphrase's: the one it rewords).
+    pub instruction: String,
     /// Text.
     pub text: String,
     /// Type.
     pub kind: InstructionType,
     /// Target category.
     pub category: Category,
+    /// The target's object id.
+    pub target: String,
+    /// The object id of the scene object the grounding covers most (None: nothing grounded, or
+    /// a grounding on no object).
+    pub chosen: Option<String>,
     /// Hit.
     pub hit: bool,
     /// Grounded to nothing.
     pub no_match: bool,
+    /// Why nothing was grounded.
+    pub why: Option<String>,
     /// A paraphrase's (else the scene's own instruction).
     pub paraphrase: bool,
 }
@@ -135,17 +144,28 @@ pub fn evaluate_grounding(
                 why,
             }
         })?;
-        let asked = scene
-            .instructions
-            .iter()
-            .map(|i| (i.text.as_str(), i.target.as_str(), i.kind, false));
-        let asked_again = extra
-            .iter()
-            .filter(|p| p.scene == *name)
-            .map(|p| (p.text.as_str(), p.target.as_str(), p.kind, true));
-        for (text, target, kind, paraphrase) in asked.chain(asked_again) {
+        let asked = scene.instructions.iter().map(|i| {
+            (
+                i.id.as_str(),
+                i.text.as_str(),
+                i.target.as_str(),
+                i.kind,
+                false,
+            )
+        });
+        let asked_again = extra.iter().filter(|p| p.scene == *name).map(|p| {
+            (
+                p.of.as_str(),
+                p.text.as_str(),
+                p.target.as_str(),
+                p.kind,
+                true,
+            )
+        });
+        for (id, text, target, kind, paraphrase) in asked.chain(asked_again) {
             let started = Instant::now();
             let mut g = ground_one(&mut stage, &run, scene, text, target, kind);
+            g.instruction = id.to_string();
             g.paraphrase = paraphrase;
             elapsed_s += started.elapsed().as_secs_f64();
             if paraphrase {
@@ -190,13 +210,22 @@ fn ground_one(
         .ok()
         .and_then(|g| g.mask.as_ref())
         .is_some_and(|m| mask_iou(m, &target_mask) >= GROUNDING_IOU);
+    let chosen = outcome
+        .as_ref()
+        .ok()
+        .and_then(|g| super::episode::chosen_object(run, g))
+        .map(|i| scene.objects[i].id.clone());
     Grounded {
         scene: run.name.clone(),
+        instruction: String::new(),
         text: text.to_string(),
         kind,
         category: run.truths[index].category,
+        target: target.to_string(),
+        chosen,
         hit,
         no_match: matches!(outcome, Err(GroundingFailure::NoMatch(_))),
+        why: outcome.as_ref().err().map(ToString::to_string),
         paraphrase: false,
     }
 }

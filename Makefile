@@ -6,6 +6,8 @@ OUT ?= results/render
 .PHONY: deps build bench regress reference browser test-slurm soak fuzz test test-train lint fmt clippy profile clean-deps train train-stage2 train-proposals train-head train-grounder eval-grounding
 
 TRAIN_IMAGES ?= 800
+# The grounder learns from more scenes than the networks (its first 800 are theirs).
+GROUNDER_IMAGES ?= 1600
 EVAL_IMAGES ?= 60
 
 # Fetch MuJoCo, ONNX Runtime and the language model (pinned, checksummed) into .deps/.
@@ -73,7 +75,7 @@ profile: build
 # benchmark images and on the scenes.
 train: build
 	./target/release/langgrasp objects generate --no-sheet
-	./target/release/langgrasp dataset --split train --images $(TRAIN_IMAGES) --out out/train-data
+	./target/release/langgrasp dataset --split train --images $(GROUNDER_IMAGES) --out out/train-data
 	$(CARGO) build --release --locked -p langgrasp-train --bins
 	$(MAKE) -j2 train-stage2 train-proposals
 	$(MAKE) -j2 train-head train-grounder
@@ -104,16 +106,16 @@ eval-grounding: build
 # Stage 2 and the proposal network train on one core each, side by side; the proposal head and
 # the grounder learn from the proposal network's output, so they come after, side by side too.
 train-stage2:
-	$(CARGO) run --release --locked -p langgrasp-train -- --data out/train-data --out models
+	$(CARGO) run --release --locked -p langgrasp-train -- --data out/train-data --images $(TRAIN_IMAGES) --out models
 
 train-proposals:
-	$(CARGO) run --release --locked -p langgrasp-train --bin train-proposals -- --data out/train-data --out models
+	$(CARGO) run --release --locked -p langgrasp-train --bin train-proposals -- --data out/train-data --images $(TRAIN_IMAGES) --out models
 
 train-head:
-	$(CARGO) run --release --locked -p langgrasp-train --bin train-proposal-head -- --data out/train-data --models models
+	$(CARGO) run --release --locked -p langgrasp-train --bin train-proposal-head -- --data out/train-data --images $(TRAIN_IMAGES) --models models
 
 train-grounder:
-	$(CARGO) run --release --locked -p langgrasp-train --bin train-grounder -- --data out/train-data --models models
+	$(CARGO) run --release --locked -p langgrasp-train --bin train-grounder -- --data out/train-data --images $(GROUNDER_IMAGES) --models models
 
 fmt:
 	$(CARGO) fmt --check

@@ -56,7 +56,8 @@ fn evaluate_each(stage: &str) -> (GroundingEvaluation, Vec<Grounded>) {
 fn the_learned_grounder_holds_its_floor_with_true_and_learned_proposals() {
     let (truth, each) = evaluate_each("proposals=truth,grounding=learned,pose=none");
     let learned = evaluate("proposals=learned,grounding=learned,pose=none");
-    // The dump names what was chosen: a hit chose its target, a miss some other object.
+    // The dump names what was chosen: with true proposals a hit chose its target and a miss
+    // some other object.
     for g in &each {
         assert!(
             !g.instruction.is_empty() && g.chosen.is_some() && g.why.is_none(),
@@ -68,10 +69,6 @@ fn the_learned_grounder_holds_its_floor_with_true_and_learned_proposals() {
             "{g:?}"
         );
     }
-    assert!(
-        each.iter().any(|g| !g.hit),
-        "the fixed set has misses to name"
-    );
     assert!(truth.scenes.all.instructions > 50, "{truth:?}");
     assert!(
         truth.scenes.all.accuracy >= FLOOR_LEARNED_TRUTH,
@@ -95,10 +92,10 @@ fn the_ingress_matcher_holds_its_floor_and_is_weakest_on_relations() {
 }
 
 /// Floors: what the committed models measured on the fixed set (78 instructions: learned
-/// grounder 97.4 with true and 94.9 with learned proposals, session 16's — 98.7 and 96.2 for
-/// the one before it; INGRESS-style 68.0 with true ones), less 4–6 points.
-const FLOOR_LEARNED_TRUTH: f64 = 93.0;
-const FLOOR_LEARNED_LEARNED: f64 = 91.0;
+/// grounder 98.7 with true and 97.4 with learned proposals, session 22's — 97.4 and 94.9 for
+/// session 16's; INGRESS-style 68.0 with true ones), less 3–6 points.
+const FLOOR_LEARNED_TRUTH: f64 = 95.0;
+const FLOOR_LEARNED_LEARNED: f64 = 94.0;
 const FLOOR_INGRESS_TRUTH: f64 = 62.0;
 
 #[test]

@@ -144,31 +144,25 @@ pub fn evaluate_grounding(
                 why,
             }
         })?;
-        let asked = scene.instructions.iter().map(|i| {
-            (
-                i.id.as_str(),
-                i.text.as_str(),
-                i.target.as_str(),
-                i.kind,
-                false,
-            )
+        let asked = scene.instructions.iter().map(|i| Request {
+            id: &i.id,
+            text: &i.text,
+            target: &i.target,
+            kind: i.kind,
+            paraphrase: false,
         });
-        let asked_again = extra.iter().filter(|p| p.scene == *name).map(|p| {
-            (
-                p.of.as_str(),
-                p.text.as_str(),
-                p.target.as_str(),
-                p.kind,
-                true,
-            )
+        let asked_again = extra.iter().filter(|p| p.scene == *name).map(|p| Request {
+            id: &p.of,
+            text: &p.text,
+            target: &p.target,
+            kind: p.kind,
+            paraphrase: true,
         });
-        for (id, text, target, kind, paraphrase) in asked.chain(asked_again) {
+        for request in asked.chain(asked_again) {
             let started = Instant::now();
-            let mut g = ground_one(&mut stage, &run, scene, text, target, kind);
-            g.instruction = id.to_string();
-            g.paraphrase = paraphrase;
+            let g = ground_one(&mut stage, &run, scene, &request);
             elapsed_s += started.elapsed().as_secs_f64();
-            if paraphrase {
+            if request.paraphrase {
                 reworded.push(g);
             } else {
                 own.push(g);
@@ -187,15 +181,30 @@ pub fn evaluate_grounding(
     Ok((evaluation, own))
 }
 
+/// One instruction to ground: a scene's own, or a paraphrase of one (`id` is the instruction
+/// it rewords).
+struct Request<'a> {
+    id: &'a str,
+    text: &'a str,
+    target: &'a str,
+    kind: InstructionType,
+    paraphrase: bool,
+}
+
 /// Grounds one instruction on a prepared scene and judges the hit.
 fn ground_one(
     stage: &mut crate::perception::stages::GroundingStage,
     run: &SceneRun,
     scene: &SceneFile,
-    text: &str,
-    target: &str,
-    kind: InstructionType,
+    request: &Request,
 ) -> Grounded {
+    let &Request {
+        id,
+        text,
+        target,
+        kind,
+        paraphrase,
+    } = request;
     let index = scene
         .objects
         .iter()
@@ -217,7 +226,7 @@ fn ground_one(
         .map(|i| scene.objects[i].id.clone());
     Grounded {
         scene: run.name.clone(),
-        instruction: String::new(),
+        instruction: id.to_string(),
         text: text.to_string(),
         kind,
         category: run.truths[index].category,
@@ -226,7 +235,7 @@ fn ground_one(
         hit,
         no_match: matches!(outcome, Err(GroundingFailure::NoMatch(_))),
         why: outcome.as_ref().err().map(ToString::to_string),
-        paraphrase: false,
+        paraphrase,
     }
 }
 

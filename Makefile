@@ -87,11 +87,11 @@ train: build
 	./target/release/langgrasp eval-pose --data out/eval-data --models models --proposals learned --out models/eval_learned_crops.json
 	$(MAKE) eval-grounding
 
-# Grounding accuracy on the committed scenes (and their paraphrases) and on two fresh ten-scene
+# Grounding accuracy on the committed scenes (and their paraphrases) and on three fresh ten-scene
 # seeds nobody tuned for (each with its own paraphrases, scenes/paraphrases_seedS.json; seed 4's
-# were written by someone who saw only its scene files), for each grounder with true and with
-# learned proposals.
-GROUNDING_SEEDS ?= 3 4
+# and seed 5's were written by helpers who saw only their scene files), for each grounder with
+# true and with learned proposals. Seed 2's scenes and paraphrases are the tuning set.
+GROUNDING_SEEDS ?= 3 4 5
 eval-grounding: build
 	for s in $(GROUNDING_SEEDS); do \
 	  ./target/release/langgrasp scenes generate --seed $$s --count 10 --out out/fresh-scenes-$$s > /dev/null || exit 1; \

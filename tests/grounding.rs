@@ -198,18 +198,22 @@ fn the_paraphrases_fit_the_committed_scenes_and_are_not_the_generators_words() {
     assert_not_generators_words(&paraphrases, &scenes);
 }
 
-/// The second, held-out set is written for the ten scenes of seed 3 (make eval-grounding).
+/// The held-out sets are written for the ten scenes of seeds 3, 4 and 5 (make eval-grounding),
+/// the tuning set for seed 2's.
 #[test]
-fn the_seed_3_paraphrases_fit_the_seed_3_scenes_and_are_not_the_generators_words() {
-    let library = Library::load(&Library::default_dir()).unwrap();
-    let dir = std::env::temp_dir().join(format!("langgrasp-seed3-{}", std::process::id()));
-    let made = generate_scene_set(&library, &Library::default_dir(), 3, 10, &dir, &|| {}).unwrap();
-    let scenes = load_scenes(&made, &library).unwrap();
-    let file = langgrasp::scene::default_dir().join("paraphrases_seed3.json");
-    let paraphrases = read_paraphrases(&file, &scenes).unwrap();
-    assert!(paraphrases.len() >= 60);
-    assert_not_generators_words(&paraphrases, &scenes);
-    std::fs::remove_dir_all(&dir).ok();
+fn the_seeded_paraphrases_fit_their_scenes_and_are_not_the_generators_words() {
+    for (seed, at_least) in [(2, 60), (3, 60), (4, 60), (5, 60)] {
+        let library = Library::load(&Library::default_dir()).unwrap();
+        let dir = std::env::temp_dir().join(format!("langgrasp-seed{seed}-{}", std::process::id()));
+        let made =
+            generate_scene_set(&library, &Library::default_dir(), seed, 10, &dir, &|| {}).unwrap();
+        let scenes = load_scenes(&made, &library).unwrap();
+        let file = langgrasp::scene::default_dir().join(format!("paraphrases_seed{seed}.json"));
+        let paraphrases = read_paraphrases(&file, &scenes).unwrap();
+        assert!(paraphrases.len() >= at_least, "{}", file.display());
+        assert_not_generators_words(&paraphrases, &scenes);
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }
 
 fn assert_not_generators_words(
@@ -230,7 +234,7 @@ fn assert_not_generators_words(
 }
 
 #[test]
-fn the_generators_words_are_read_as_written_and_single_typos_of_nouns_corrected() {
+fn the_generators_words_are_read_as_written_and_typos_and_a_persons_words_are_not() {
     use langgrasp::perception::grounding::sentences::Sentences;
     let sentences = Sentences::load_default().unwrap();
     let library = Library::load(&Library::default_dir()).unwrap();
@@ -245,6 +249,14 @@ fn the_generators_words_are_read_as_written_and_single_typos_of_nouns_corrected(
     assert_eq!(
         note.as_deref(),
         Some("read \"botle\" as \"bottle\", \"mgu\" as \"mug\"")
+    );
+    let (text, note) = sentences.as_read("The pink dsih on the right-hand side of the flask");
+    assert_eq!(text, "The pink bowl on the right of the bottle");
+    assert_eq!(
+        note.as_deref(),
+        Some(
+            "read \"dsih\" as \"dish\", \"dish\" as \"bowl\", \"right-hand side\" as \"right\", \"flask\" as \"bottle\""
+        )
     );
 }
 

@@ -6,6 +6,8 @@
 //! - [`ingress`]: the INGRESS-style caption matcher (MiniLM sentence similarity, a
 //!   self-referential then a relational step; nothing trained on this project's instructions);
 //! - [`sentences`]: MiniLM sentence vectors, computed once per text, and the no-match gate;
+//! - [`spelling`] and [`synonyms`]: typos corrected and a person's words read as the
+//!   generator's, before either grounder reads the instruction;
 //! - [`vocabulary`]: what the gate compares an instruction with.
 
 pub mod captions;
@@ -14,6 +16,7 @@ pub mod matt_inputs;
 pub mod matt_net;
 pub mod sentences;
 pub mod spelling;
+pub mod synonyms;
 pub mod vocabulary;
 
 pub use ingress::IngressGrounder;

@@ -3,6 +3,7 @@
 //! the no-match gate of [`super::vocabulary`].
 
 use super::spelling::{corrected, known_words};
+use super::synonyms::with_synonyms;
 use super::vocabulary::{
     GENERIC_THINGS, colour_words_in, gate_nouns, has_words, subject_phrase, with_article,
 };
@@ -52,18 +53,21 @@ impl Sentences {
     }
 
     /// `instruction` as the grounders read it: typos of the known words corrected
-    /// ([`super::spelling`]), with a note of what was read as what.
+    /// ([`super::spelling`]), then a person's words for the generator's read as the generator's
+    /// ([`super::synonyms`]), with a note of what was read as what.
     pub fn as_read(&self, instruction: &str) -> (String, Option<String>) {
-        match corrected(instruction, &self.known, |w| self.encoder.knows_word(w)) {
-            Some((text, changes)) => {
-                let read: Vec<String> = changes
-                    .iter()
-                    .map(|(typed, read)| format!("\"{typed}\" as \"{read}\""))
-                    .collect();
-                (text, Some(format!("read {}", read.join(", "))))
-            }
-            None => (instruction.to_string(), None),
+        let spelled = corrected(instruction, &self.known, |w| self.encoder.knows_word(w));
+        let (text, mut changes) = spelled.unwrap_or_else(|| (instruction.to_string(), Vec::new()));
+        let (text, synonyms) = with_synonyms(&text).unwrap_or((text, Vec::new()));
+        changes.extend(synonyms);
+        if changes.is_empty() {
+            return (text, None);
         }
+        let read: Vec<String> = changes
+            .iter()
+            .map(|(typed, read)| format!("\"{typed}\" as \"{read}\""))
+            .collect();
+        (text, Some(format!("read {}", read.join(", "))))
     }
 
     fn encode(&mut self, text: &str) -> Result<TokenFeatures, StageError> {

@@ -7,6 +7,7 @@
 //! household things it lacks (so "the lpatop" still reads as a laptop and matches nothing), and
 //! the generator's longer words for sizes, locations and relations.
 
+use super::synonyms::synonym_words;
 use super::vocabulary::OTHER_THINGS;
 use crate::objects::{COLOUR_NAMES, Category};
 use crate::scene::wording::{colour_words, nouns, spatial_and_size_words};
@@ -31,7 +32,8 @@ pub fn known_words() -> Vec<String> {
     let nouns = Category::ALL
         .iter()
         .flat_map(|&c| nouns(c).iter().copied())
-        .chain(OTHER_THINGS);
+        .chain(OTHER_THINGS)
+        .chain(synonym_words());
     let mut words: Vec<String> = nouns
         .flat_map(|n| n.split(' '))
         .flat_map(|w| [w.to_string(), format!("{w}s")])

@@ -58,8 +58,8 @@ fn words_of(text: &str) -> Vec<Word> {
     out
 }
 
-/// Whether `words` start with the phrase `said` (its words split at spaces and hyphens), the
-/// gaps between them in `text` being spaces or hyphens only.
+/// How many of `words` the phrase `said` (its words split at spaces and hyphens) takes when
+/// they start with it, the gaps between them in `text` being spaces or hyphens only.
 fn starts_with_phrase(text: &str, words: &[Word], said: &str) -> Option<usize> {
     let parts: Vec<&str> = said.split([' ', '-']).collect();
     let found = words.get(..parts.len())?;

@@ -202,7 +202,7 @@ fn the_paraphrases_fit_the_committed_scenes_and_are_not_the_generators_words() {
 /// the tuning set for seed 2's.
 #[test]
 fn the_seeded_paraphrases_fit_their_scenes_and_are_not_the_generators_words() {
-    for (seed, at_least) in [(2, 60), (3, 60), (4, 60), (5, 60)] {
+    for seed in [2, 3, 4, 5] {
         let library = Library::load(&Library::default_dir()).unwrap();
         let dir = std::env::temp_dir().join(format!("langgrasp-seed{seed}-{}", std::process::id()));
         let made =
@@ -210,7 +210,7 @@ fn the_seeded_paraphrases_fit_their_scenes_and_are_not_the_generators_words() {
         let scenes = load_scenes(&made, &library).unwrap();
         let file = langgrasp::scene::default_dir().join(format!("paraphrases_seed{seed}.json"));
         let paraphrases = read_paraphrases(&file, &scenes).unwrap();
-        assert!(paraphrases.len() >= at_least, "{}", file.display());
+        assert!(paraphrases.len() >= 60, "{}", file.display());
         assert_not_generators_words(&paraphrases, &scenes);
         std::fs::remove_dir_all(&dir).ok();
     }

@@ -58,12 +58,11 @@ fn words_of(text: &str) -> Vec<Word> {
     out
 }
 
-/// How many of `words` the phrase `said` (its words split at spaces and hyphens) takes when
-/// they start with it, the gaps between them in `text` being spaces or hyphens only.
-fn starts_with_phrase(text: &str, words: &[Word], said: &str) -> Option<usize> {
-    let parts: Vec<&str> = said.split([' ', '-']).collect();
+/// How many of `words` the phrase of `parts` takes when they start with it, the gaps between
+/// them in `text` being spaces or hyphens only.
+fn starts_with_phrase(text: &str, words: &[Word], parts: &[&str]) -> Option<usize> {
     let found = words.get(..parts.len())?;
-    let same = found.iter().zip(&parts).all(|(w, p)| w.lower == *p);
+    let same = found.iter().zip(parts).all(|(w, p)| w.lower == *p);
     let joined = found.windows(2).all(|w| {
         text[w[0].end..w[1].start]
             .chars()
@@ -76,12 +75,17 @@ fn starts_with_phrase(text: &str, words: &[Word], said: &str) -> Option<usize> {
 /// as what; `None` when there was none.
 pub fn with_synonyms(text: &str) -> Option<(String, Vec<(String, String)>)> {
     let words = words_of(text);
+    // Each phrase split into its words once, not at every word of the text.
+    let phrases: Vec<(Vec<&str>, &str)> = SYNONYMS
+        .iter()
+        .map(|(said, means)| (said.split([' ', '-']).collect(), *means))
+        .collect();
     let mut out = String::with_capacity(text.len());
     let mut changes = Vec::new();
     let (mut copied, mut i) = (0, 0);
     while i < words.len() {
-        let hit = SYNONYMS.iter().find_map(|(said, means)| {
-            starts_with_phrase(text, &words[i..], said).map(|n| (n, *means))
+        let hit = phrases.iter().find_map(|(parts, means)| {
+            starts_with_phrase(text, &words[i..], parts).map(|n| (n, *means))
         });
         let Some((n, means)) = hit else {
             i += 1;

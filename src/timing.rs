@@ -1,9 +1,15 @@
 //! The one summary of measured times (benchmarks and `--profile` runs).
 
 /// Where the `q` quantile of `len` sorted values lies by the nearest-rank rule (the one rule
-/// for the summaries here and for the grounder's measured heights and widths).
+/// for the summaries here and for the shapes the depth measures).
 pub fn nearest_rank_index(len: usize, q: f64) -> usize {
     ((len - 1) as f64 * q).round() as usize
+}
+
+/// The `q` quantile (nearest rank) of non-empty `values`, which it reorders.
+pub fn quantile(values: &mut [f64], q: f64) -> f64 {
+    let at = nearest_rank_index(values.len(), q);
+    *values.select_nth_unstable_by(at, f64::total_cmp).1
 }
 
 /// Mean, median, 90th percentile and maximum of a set of measurements (in their own unit).

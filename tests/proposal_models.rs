@@ -3,13 +3,17 @@
 //! depth baseline misses what returns no depth, so that a broken model or a broken metric cannot
 //! land.
 
+use langgrasp::dataset::eval_proposals::observation;
 use langgrasp::dataset::eval_proposals::{ProposalEvaluation, evaluate_proposals};
-use langgrasp::dataset::render::render_image;
+use langgrasp::dataset::render::{load_image, load_rgb, render_image};
+use langgrasp::objects::{COLOUR_NAMES, Category};
 use langgrasp::objects::{Library, Split};
 use langgrasp::perception::pose_net::default_models_dir;
 use langgrasp::perception::proposal_head::TwoStageProposals;
 use langgrasp::perception::proposal_net::{LearnedProposals, PROPOSALS_FILE};
+use langgrasp::perception::proposals::Proposal;
 use langgrasp::perception::proposals::{DepthProposals, ProposalStage};
+use langgrasp::perception::shape::{rules_out, shape_of, with_shape_category};
 use std::path::PathBuf;
 
 /// Images in the fixed set, and its seed (not the evaluation set's, not the training set's).
@@ -42,8 +46,9 @@ struct Floors {
     colour_acc: f64,
 }
 
-fn fixed_set() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("langgrasp-proposals-{}", std::process::id()));
+/// The fixed set rendered into a folder of its own for the test `name`.
+fn fixed_set(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("langgrasp-{name}-{}", std::process::id()));
     let lib_dir = Library::default_dir();
     let library = Library::load(&lib_dir).unwrap();
     for i in 0..IMAGES {
@@ -77,7 +82,7 @@ fn assert_profiled(stage: &ProposalStage, frames: usize) {
 
 #[test]
 fn the_committed_proposal_network_and_the_baselines_score_on_a_fixed_set() {
-    let dir = fixed_set();
+    let dir = fixed_set("proposals");
     let truth = score(&mut ProposalStage::Truth, &dir);
     let all = &truth.report["all"];
     assert_eq!(all.mask_ap50, Some(100.0), "the truth scores 100: {all:?}");
@@ -117,4 +122,70 @@ fn the_committed_proposal_network_and_the_baselines_score_on_a_fixed_set() {
     assert!(d.recall50.unwrap() > 50.0, "{d:?}");
     assert_eq!(depth.report["can"].category_acc, Some(0.0));
     assert!(d.colour_acc.unwrap() >= FLOOR_DEPTH_COLOUR_ACC, "{d:?}");
+}
+
+/// A proposal of `mask` labelled `category` with probabilities `probs`, and opaque.
+fn labelled(
+    mask: Vec<bool>,
+    bbox: langgrasp::geometry::PixelRect,
+    category: Category,
+    probs: [f32; 4],
+) -> Proposal {
+    let mut colour_probs = [0.0; COLOUR_NAMES.len()];
+    colour_probs[0] = 1.0;
+    Proposal {
+        bbox,
+        mask,
+        category,
+        category_probs: probs,
+        score: 1.0,
+        colour_probs,
+        feature: Vec::new(),
+    }
+}
+
+#[test]
+fn the_depth_shape_keeps_every_true_category_and_corrects_a_can_called_a_bottle() {
+    let dir = fixed_set("shape");
+    let (mut measured, mut corrected) = (0, 0);
+    for i in 0..IMAGES {
+        let image = load_image(&dir, i).unwrap();
+        let rgb = load_rgb(&dir, i).unwrap();
+        let obs = observation(&image.meta, &image, &rgb);
+        for (inst, mask, bbox) in image.evaluable() {
+            let truth = labelled(mask.clone(), bbox, inst.category, [0.25; 4]);
+            let Some(shape) = shape_of(&obs, &truth) else {
+                continue;
+            };
+            measured += 1;
+            assert!(
+                !rules_out(&shape, inst.category),
+                "{}: {shape:?}",
+                inst.object
+            );
+            if inst.category != Category::Can || !rules_out(&shape, Category::Bottle) {
+                continue;
+            }
+            // The head's mistake on a white can: sure it is a bottle.
+            let called = labelled(mask, bbox, Category::Bottle, [0.8, 0.0, 0.0, 0.2]);
+            let mut glass = called.clone();
+            glass.colour_probs = [0.0; COLOUR_NAMES.len()];
+            glass.colour_probs[COLOUR_NAMES.len() - 1] = 1.0;
+            let checked = with_shape_category(called, &obs);
+            assert_eq!(
+                checked.category,
+                Category::Can,
+                "{}: {shape:?}",
+                inst.object
+            );
+            assert_eq!(checked.category_probs, [0.2, 0.0, 0.0, 0.8]);
+            // Through glass the depth is what lies behind: left to the head.
+            assert_eq!(with_shape_category(glass.clone(), &obs), glass);
+            corrected += 1;
+        }
+    }
+    eprintln!("{measured} shapes measured, {corrected} cans called bottles corrected");
+    assert!(measured >= 15, "only {measured} shapes measured");
+    assert!(corrected >= 1, "no can to correct in the fixed set");
+    let _ = std::fs::remove_dir_all(&dir);
 }

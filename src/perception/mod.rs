@@ -12,6 +12,7 @@
 //! - [`proposal_net`], [`proposal_head`]: the learned proposals, first and second stage;
 //! - [`proposals`]: every object in the frame (box, mask, category, colour, feature);
 //! - [`colour`]: an object's colour name by the vote of its pixels;
+//! - [`shape`]: a proposal's category checked against the shape its depth shows;
 //! - [`onnx`]: loading a network and checking it against its stage's contract;
 //! - [`language`]: the sentence encoder (tokenizers + MiniLM through ort).
 
@@ -26,6 +27,7 @@ pub mod pose_net;
 pub mod proposal_head;
 pub mod proposal_net;
 pub mod proposals;
+pub mod shape;
 pub mod silhouette;
 pub mod stages;
 

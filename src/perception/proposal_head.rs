@@ -10,6 +10,7 @@ use super::colour::with_seen_colour;
 use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session, run_one_f32};
 use super::proposal_net::{CATEGORY_CHANNELS, LearnedProposals, bilinear, lower_corner, near_any};
 use super::proposals::{DepthProposals, Proposal, ProposalSource};
+use super::shape::with_shape_category;
 use super::stages::{Observation, StageError};
 use crate::geometry::{Intrinsics, PixelRect};
 use crate::metrics::{mask_iou_in_boxes, mask_overlap_in_boxes};
@@ -464,12 +465,18 @@ impl ProposalSource for TwoStageProposals {
         let kept = without_duplicates(out, width);
         self.times.add("duplicates dropped", started);
         let started = Instant::now();
-        let named = kept
+        let named: Vec<Proposal> = kept
             .into_iter()
             .map(|p| with_seen_colour(p, obs.rgb, width))
             .collect();
         self.times.add("colours from the pixels", started);
-        Ok(named)
+        let started = Instant::now();
+        let checked = named
+            .into_iter()
+            .map(|p| with_shape_category(p, obs))
+            .collect();
+        self.times.add("categories checked by shape", started);
+        Ok(checked)
     }
 
     fn step_times(&self) -> StepTimes {

@@ -166,7 +166,7 @@ const PLANE_BAND_M: f64 = 0.008;
 /// the exact point is found (their difference is some 1e-15 m).
 const ROUGH_HEIGHT_M: f64 = 1e-6;
 /// Neighbouring pixels whose points are closer than this belong to one surface, metres.
-const JOIN_M: f64 = 0.012;
+pub const JOIN_M: f64 = 0.012;
 /// Surfaces with fewer pixels than this are noise.
 const MIN_PIXELS: usize = 150;
 /// Above this height-to-width ratio an object is called a bottle…

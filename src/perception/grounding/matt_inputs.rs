@@ -21,13 +21,13 @@
 //! [`MAX_WORDS`] tokens read.
 
 use crate::geometry::{PixelRect, Vector3};
-use crate::grasp::clearance::TABLE_BAND_M;
 use crate::objects::COLOUR_NAMES;
 use crate::perception::language::{TOKEN_FEATURE_DIM, TokenFeatures};
 use crate::perception::proposals::Proposal;
-use crate::perception::stages::{Observation, pixel_on_table};
+use crate::perception::stages::{Observation, mask_points_above_table, pixel_on_table};
 use crate::scene::resolve::table_axes;
 use crate::sim::TABLE;
+use crate::timing::quantile;
 
 /// Proposals scored per frame.
 pub const MAX_OBJECTS: usize = 8;
@@ -209,12 +209,10 @@ pub fn measure(obs: &Observation, p: &Proposal, extent: (f64, f64)) -> Measured 
         let from_eye = w.xy() - eye;
         (from_eye.dot(&ahead), from_eye.dot(&right))
     };
-    let points: Vec<Vector3> =
-        crate::geometry::backproject(&obs.intrinsics, obs.depth_m, p.bbox, |i| p.mask[i])
-            .iter()
-            .map(|c| obs.camera.to_world(c).coords)
-            .filter(|w| w.z > TABLE.top_z + TABLE_BAND_M)
-            .collect();
+    let points: Vec<Vector3> = mask_points_above_table(obs, p)
+        .into_iter()
+        .map(|(_, w)| w)
+        .collect();
     if points.len() < MIN_POINTS_ABOVE_TABLE {
         return measured_from_box(obs, p, extent, on_table);
     }
@@ -303,12 +301,6 @@ fn widest_rows(obs: &Observation, p: &Proposal, depth: Option<f64>) -> Option<f6
         }
     }
     (!widths.is_empty()).then(|| quantile(&mut widths, 0.9))
-}
-
-/// The `q` quantile (nearest rank) of non-empty `values`, which it reorders.
-fn quantile(values: &mut [f64], q: f64) -> f64 {
-    let at = crate::timing::nearest_rank_index(values.len(), q);
-    *values.select_nth_unstable_by(at, f64::total_cmp).1
 }
 
 /// Fills the last four subject values: volume and height over the largest and over the

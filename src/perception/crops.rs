@@ -63,13 +63,26 @@ pub fn crop_points(
 }
 
 /// The crop's depth points above the table (the table's plane is a fixed part of the cell:
-/// points within [`TABLE_BAND_M`] of it are it), in the world, and of those the largest cluster
-/// of [`CLUSTER_VOXEL_M`] voxels: the object's own, without a neighbour the crop takes in.
+/// points within [`TABLE_BAND_M`] of it are it), in the world, each with its row-major pixel
+/// index.
+pub fn points_above_table(
+    obs: &Observation,
+    rect: PixelRect,
+    mask: Option<&[bool]>,
+) -> Vec<(usize, Vector3)> {
+    crop_pixels(&obs.intrinsics, obs.depth_m, rect, mask)
+        .into_iter()
+        .map(|(i, p)| (i, obs.camera.to_world(&p).coords))
+        .filter(|(_, p)| p.z > TABLE.top_z + TABLE_BAND_M)
+        .collect()
+}
+
+/// Of [`points_above_table`], the largest cluster of [`CLUSTER_VOXEL_M`] voxels: the object's
+/// own, without a neighbour the crop takes in.
 pub fn object_cluster(obs: &Observation, rect: PixelRect, mask: Option<&[bool]>) -> Vec<Vector3> {
-    let above: Vec<Vector3> = crop_points(&obs.intrinsics, obs.depth_m, rect, mask)
-        .iter()
-        .map(|p| obs.camera.to_world(p).coords)
-        .filter(|p| p.z > TABLE.top_z + TABLE_BAND_M)
+    let above: Vec<Vector3> = points_above_table(obs, rect, mask)
+        .into_iter()
+        .map(|(_, p)| p)
         .collect();
     largest_cluster(&above, CLUSTER_VOXEL_M)
 }

@@ -166,7 +166,7 @@ const PLANE_BAND_M: f64 = 0.008;
 /// the exact point is found (their difference is some 1e-15 m).
 const ROUGH_HEIGHT_M: f64 = 1e-6;
 /// Neighbouring pixels whose points are closer than this belong to one surface, metres.
-pub const JOIN_M: f64 = 0.012;
+const JOIN_M: f64 = 0.012;
 /// Surfaces with fewer pixels than this are noise.
 const MIN_PIXELS: usize = 150;
 /// Above this height-to-width ratio an object is called a bottle…
@@ -375,11 +375,29 @@ fn table_plane(obs: &Observation) -> Option<Plane> {
 /// the depth noise leaves hundreds of specks, and walking a frame-sized mask for each cost a
 /// frame's time.)
 fn connected_surfaces(points: &AboveTable, w: usize, h: usize) -> Vec<Vec<usize>> {
+    let starts = (0..w * h).filter(|&i| points.has(i));
+    let mut surfaces = touching_groups(starts, |i| points.get(i), w, h);
+    surfaces.retain(|g| g.len() >= MIN_PIXELS);
+    for g in &mut surfaces {
+        g.sort_unstable();
+    }
+    surfaces
+}
+
+/// The groups of the pixels `starts` (of a `w` × `h` frame; each pixel's point by `point`)
+/// that the depth surfaces join: 4-neighbours with points within [`JOIN_M`] of each other, a
+/// group grown from each start not yet in one, in the order of `starts`.
+pub fn touching_groups(
+    starts: impl Iterator<Item = usize>,
+    point: impl Fn(usize) -> Option<Point3>,
+    w: usize,
+    h: usize,
+) -> Vec<Vec<usize>> {
     let mut labelled = vec![false; w * h];
-    let mut surfaces = Vec::new();
+    let mut groups = Vec::new();
     let mut stack = Vec::new();
-    for start in 0..w * h {
-        if !points.has(start) || labelled[start] {
+    for start in starts {
+        if labelled[start] {
             continue;
         }
         let mut group = Vec::new();
@@ -388,7 +406,7 @@ fn connected_surfaces(points: &AboveTable, w: usize, h: usize) -> Vec<Vec<usize>
         while let Some(i) = stack.pop() {
             group.push(i);
             let (x, y) = (i % w, i / w);
-            let p = points.get(i).expect("labelled pixels have points");
+            let p = point(i).expect("labelled pixels have points");
             let neighbours = [
                 (x > 0).then(|| i - 1),
                 (x + 1 < w).then(|| i + 1),
@@ -399,7 +417,7 @@ fn connected_surfaces(points: &AboveTable, w: usize, h: usize) -> Vec<Vec<usize>
                 if labelled[j] {
                     continue;
                 }
-                if let Some(q) = points.get(j)
+                if let Some(q) = point(j)
                     && (q - p).norm() < JOIN_M
                 {
                     labelled[j] = true;
@@ -407,12 +425,9 @@ fn connected_surfaces(points: &AboveTable, w: usize, h: usize) -> Vec<Vec<usize>
                 }
             }
         }
-        if group.len() >= MIN_PIXELS {
-            group.sort_unstable();
-            surfaces.push(group);
-        }
+        groups.push(group);
     }
-    surfaces
+    groups
 }
 
 fn depth_proposal(

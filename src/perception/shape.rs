@@ -18,13 +18,15 @@
 //! neighbour may hide a top and a frame's edge may cut one, so a measured height only rules out
 //! the categories it exceeds, never those it falls short of.
 
-use super::proposals::{JOIN_M, Proposal, category_slot};
-use super::stages::{Observation, mask_points_above_table};
-use crate::geometry::{PixelRect, Vector3};
+use super::crops::points_above_table;
+use super::proposals::{Proposal, category_slot, touching_groups};
+use super::stages::Observation;
+use crate::geometry::{Point3, Vector3};
 use crate::objects::Category;
 use crate::scene::resolve::table_axes;
 use crate::sim::TABLE;
 use crate::timing::quantile;
+use rustc_hash::FxHashMap;
 
 /// The tallest training object of each category ([`Category::ALL`]'s order) plus 5 mm for the
 /// depth's noise, metres.
@@ -65,16 +67,15 @@ pub struct Shape {
 /// The shape of `p`'s points above the table (those of its largest surface), or None with too
 /// few of them, with most of them not on one surface, or with its top at the frame's edge.
 pub fn shape_of(obs: &Observation, p: &Proposal) -> Option<Shape> {
-    let all = mask_points_above_table(obs, p);
-    let count = all.len() as f64;
-    let points = largest_surface(all, &p.bbox, obs.intrinsics.width);
-    if points.len() < MIN_POINTS || (points.len() as f64) < ONE_SURFACE_SHARE * count {
+    let k = &obs.intrinsics;
+    let (w, h) = (k.width as usize, k.height as usize);
+    let above = points_above_table(obs, p.bbox, Some(&p.mask));
+    let points = largest_surface(&above, w, h);
+    if points.len() < MIN_POINTS || (points.len() as f64) < ONE_SURFACE_SHARE * above.len() as f64 {
         return None;
     }
     let mut heights: Vec<f64> = points.iter().map(|(_, w)| w.z - TABLE.top_z).collect();
     let height = quantile(&mut heights, 0.95);
-    let k = &obs.intrinsics;
-    let (w, h) = (k.width as usize, k.height as usize);
     let at_edge = |i: usize| {
         let (u, v) = (i % w, i / w);
         u < EDGE_PX || v < EDGE_PX || u + EDGE_PX >= w || v + EDGE_PX >= h
@@ -108,65 +109,22 @@ pub fn shape_of(obs: &Observation, p: &Proposal) -> Option<Shape> {
     })
 }
 
-/// Of `points` (pixel index, world point) inside `bbox`, those of the largest surface: joined
-/// through 4-neighbouring pixels whose points lie within [`JOIN_M`]. A mask that strays onto a
-/// neighbour would otherwise measure the neighbour's top.
-fn largest_surface(
-    points: Vec<(usize, Vector3)>,
-    bbox: &PixelRect,
-    width: u32,
-) -> Vec<(usize, Vector3)> {
-    let (x0, y0) = (bbox.x0 as usize, bbox.y0 as usize);
-    let bw = (bbox.x1 - bbox.x0) as usize;
-    let bh = (bbox.y1 - bbox.y0) as usize;
-    let w = width as usize;
-    let mut slot = vec![usize::MAX; bw * bh];
-    let local = |i: usize| (i / w - y0) * bw + (i % w - x0);
-    for (n, (i, _)) in points.iter().enumerate() {
-        slot[local(*i)] = n;
-    }
-    let mut label = vec![usize::MAX; points.len()];
-    let mut sizes = Vec::new();
-    let mut stack = Vec::new();
-    for start in 0..points.len() {
-        if label[start] != usize::MAX {
-            continue;
-        }
-        let id = sizes.len();
-        let mut size = 0;
-        label[start] = id;
-        stack.push(start);
-        while let Some(n) = stack.pop() {
-            size += 1;
-            let l = local(points[n].0);
-            let (x, y) = (l % bw, l / bw);
-            let neighbours = [
-                (x > 0).then(|| l - 1),
-                (x + 1 < bw).then(|| l + 1),
-                (y > 0).then(|| l - bw),
-                (y + 1 < bh).then(|| l + bw),
-            ];
-            for m in neighbours.into_iter().flatten().map(|l| slot[l]) {
-                if m != usize::MAX
-                    && label[m] == usize::MAX
-                    && (points[m].1 - points[n].1).norm() < JOIN_M
-                {
-                    label[m] = id;
-                    stack.push(m);
-                }
-            }
-        }
-        sizes.push(size);
-    }
-    let Some(biggest) = (0..sizes.len()).max_by_key(|&id| (sizes[id], usize::MAX - id)) else {
-        return points;
+/// Of `above` (pixel index, world point) in a `w` × `h` frame, the points of the largest
+/// surface as the depth surfaces join them ([`touching_groups`]).
+fn largest_surface(above: &[(usize, Vector3)], w: usize, h: usize) -> Vec<(usize, Vector3)> {
+    let at: FxHashMap<usize, Vector3> = above.iter().copied().collect();
+    let groups = touching_groups(
+        above.iter().map(|(i, _)| *i),
+        |i| at.get(&i).map(|&v| Point3::from(v)),
+        w,
+        h,
+    );
+    let Some(largest) = groups.iter().rev().max_by_key(|g| g.len()) else {
+        return Vec::new();
     };
-    points
-        .into_iter()
-        .zip(label)
-        .filter(|(_, l)| *l == biggest)
-        .map(|(p, _)| p)
-        .collect()
+    let mut members: Vec<(usize, Vector3)> = largest.iter().map(|&i| (i, at[&i])).collect();
+    members.sort_unstable_by_key(|(i, _)| *i);
+    members
 }
 
 /// Whether `shape` rules out category `c`.

@@ -12,7 +12,6 @@
 use super::proposals::ProposalSource;
 use super::proposals::{LabelledInstance, Proposal, ProposalStage};
 use crate::geometry::{CameraPose, Intrinsics, PixelRect, Pose, Vector3, backproject};
-use crate::grasp::clearance::TABLE_BAND_M;
 use crate::objects::Category;
 use crate::sim::Percept;
 
@@ -383,16 +382,6 @@ impl PoseStage {
             PoseStage::Oracle(p) => p.estimate(obs, grounding, truth).map(Some),
         }
     }
-}
-
-/// The world points of `p`'s mask pixels that lie above the table top (by more than
-/// [`TABLE_BAND_M`]), each with its row-major pixel index, in pixel order.
-pub fn mask_points_above_table(obs: &Observation, p: &Proposal) -> Vec<(usize, Vector3)> {
-    crate::geometry::backproject_indexed(&obs.intrinsics, obs.depth_m, p.bbox, |i| p.mask[i])
-        .into_iter()
-        .map(|(i, c)| (i, obs.camera.to_world(&c).coords))
-        .filter(|(_, w)| w.z > crate::sim::TABLE.top_z + TABLE_BAND_M)
-        .collect()
 }
 
 /// Where the ray through pixel (u, v) meets the table top, in the world (`None` when it does

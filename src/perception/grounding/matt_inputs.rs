@@ -22,9 +22,10 @@
 
 use crate::geometry::{PixelRect, Vector3};
 use crate::objects::COLOUR_NAMES;
+use crate::perception::crops::points_above_table;
 use crate::perception::language::{TOKEN_FEATURE_DIM, TokenFeatures};
 use crate::perception::proposals::Proposal;
-use crate::perception::stages::{Observation, mask_points_above_table, pixel_on_table};
+use crate::perception::stages::{Observation, pixel_on_table};
 use crate::scene::resolve::table_axes;
 use crate::sim::TABLE;
 use crate::timing::quantile;
@@ -209,7 +210,7 @@ pub fn measure(obs: &Observation, p: &Proposal, extent: (f64, f64)) -> Measured 
         let from_eye = w.xy() - eye;
         (from_eye.dot(&ahead), from_eye.dot(&right))
     };
-    let points: Vec<Vector3> = mask_points_above_table(obs, p)
+    let points: Vec<Vector3> = points_above_table(obs, p.bbox, Some(&p.mask))
         .into_iter()
         .map(|(_, w)| w)
         .collect();

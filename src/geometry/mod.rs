@@ -8,8 +8,8 @@ mod points;
 
 pub use camera::{CameraPose, Intrinsics, mujoco_camera_to_opencv};
 pub use points::{
-    PixelRect, backproject, backproject_indexed, backproject_pixel, largest_cluster,
-    sorted_quantile,
+    PixelRect, backproject, backproject_indexed, backproject_pixel, in_largest_cluster,
+    largest_cluster, sorted_quantile,
 };
 
 /// A rigid transform (rotation + translation) in double precision.

@@ -137,6 +137,16 @@ pub fn sorted_quantile(sorted: &[f64], q: f64) -> f64 {
 
 /// The points of the largest group of touching voxels of side `voxel_m` (26-neighbourhood).
 pub fn largest_cluster(points: &[Vector3], voxel_m: f64) -> Vec<Vector3> {
+    points
+        .iter()
+        .zip(in_largest_cluster(points, voxel_m))
+        .filter(|(_, keep)| *keep)
+        .map(|(p, _)| *p)
+        .collect()
+}
+
+/// Whether each of `points` belongs to [`largest_cluster`]'s group (all false when empty).
+pub fn in_largest_cluster(points: &[Vector3], voxel_m: f64) -> Vec<bool> {
     // Fx hashing: the voxels are few small integers, and the labels do not depend on the maps'
     // order (the walks start from the sorted voxels), only their speed does.
     let mut cells: FxHashMap<Voxel, usize> = FxHashMap::default();
@@ -177,8 +187,7 @@ pub fn largest_cluster(points: &[Vector3], voxel_m: f64) -> Vec<Vector3> {
     };
     points
         .iter()
-        .filter(|p| label[&voxel(p, voxel_m)] == best)
-        .copied()
+        .map(|p| label[&voxel(p, voxel_m)] == best)
         .collect()
 }
 

@@ -5,7 +5,8 @@
 
 use super::stages::Observation;
 use crate::geometry::{
-    Intrinsics, PixelRect, Point3, Pose, Vector3, backproject_indexed, largest_cluster,
+    Intrinsics, PixelRect, Point3, Pose, Vector3, backproject_indexed, in_largest_cluster,
+    largest_cluster,
 };
 use crate::grasp::clearance::TABLE_BAND_M;
 use crate::grasp::ingress::CLUSTER_VOXEL_M;
@@ -85,6 +86,38 @@ pub fn object_cluster(obs: &Observation, rect: PixelRect, mask: Option<&[bool]>)
         .map(|(_, p)| p)
         .collect();
     largest_cluster(&above, CLUSTER_VOXEL_M)
+}
+
+/// Fewest points of a mask crop's largest cluster for [`mask_crop_points`] to keep it alone.
+const MIN_CLUSTER_POINTS: usize = 30;
+
+/// The camera-frame points of a mask crop, less those above the table outside the largest
+/// cluster of them ([`object_cluster`]'s): a predicted mask that strays onto a neighbour would
+/// give stage 2 the neighbour's points too. The table's own points stay, as in training.
+pub fn mask_crop_points(obs: &Observation, rect: PixelRect, mask: &[bool]) -> Vec<Point3> {
+    let pixels = crop_pixels(&obs.intrinsics, obs.depth_m, rect, Some(mask));
+    let world: Vec<Vector3> = pixels
+        .iter()
+        .map(|(_, p)| obs.camera.to_world(p).coords)
+        .collect();
+    let above: Vec<usize> = (0..world.len())
+        .filter(|&n| world[n].z > TABLE.top_z + TABLE_BAND_M)
+        .collect();
+    let above_points: Vec<Vector3> = above.iter().map(|&n| world[n]).collect();
+    let members = in_largest_cluster(&above_points, CLUSTER_VOXEL_M);
+    if members.iter().filter(|m| **m).count() < MIN_CLUSTER_POINTS {
+        return pixels.into_iter().map(|(_, p)| p).collect();
+    }
+    let mut keep = vec![true; pixels.len()];
+    for (&n, member) in above.iter().zip(members) {
+        keep[n] = member;
+    }
+    pixels
+        .into_iter()
+        .zip(keep)
+        .filter(|(_, k)| *k)
+        .map(|((_, p), _)| p)
+        .collect()
 }
 
 /// Evenly spread indices (deterministic, for inference).
@@ -215,5 +248,54 @@ mod tests {
             .collect();
         assert_eq!(got, vec![0, 4, 5]);
         assert_eq!(crop_points(&k, &depth, PixelRect::full(&k), None).len(), 5);
+    }
+
+    #[test]
+    fn a_mask_crop_drops_a_neighbour_it_strays_onto_and_keeps_the_table() {
+        let k = Intrinsics {
+            width: 64,
+            height: 48,
+            fx: 60.0,
+            fy: 60.0,
+            cx: 31.5,
+            cy: 23.5,
+        };
+        let eye = Point3::new(0.0, 0.0, TABLE.top_z + 0.5);
+        let camera =
+            crate::geometry::CameraPose::looking_at(eye, Point3::new(0.1, 0.0, TABLE.top_z));
+        // Heights above the table seen at each pixel: an object's top (100 pixels) and, far
+        // from it, a patch of a neighbour (9 pixels); the table elsewhere.
+        let height = |u: usize, v: usize| match (u, v) {
+            (20..30, 15..25) => 0.10,
+            (50..53, 5..8) => 0.05,
+            _ => 0.0,
+        };
+        let depth: Vec<f32> = (0..64 * 48)
+            .map(|i| {
+                let (u, v) = (i % 64, i / 64);
+                let ray =
+                    camera.world_from_camera.rotation * k.unproject(u as f64, v as f64, 1.0).coords;
+                ((TABLE.top_z + height(u, v) - eye.z) / ray.z) as f32
+            })
+            .collect();
+        let obs = Observation {
+            rgb: &[],
+            depth_m: &depth,
+            intrinsics: k,
+            camera,
+            instruction: "",
+        };
+        let mask = vec![true; 64 * 48];
+        let got = mask_crop_points(&obs, PixelRect::full(&k), &mask);
+        assert_eq!(got.len(), 64 * 48 - 9);
+        let highest = got
+            .iter()
+            .map(|p| camera.to_world(p).z - TABLE.top_z)
+            .fold(0.0, f64::max);
+        assert!((highest - 0.10).abs() < 1e-6, "{highest}");
+        // Without a cluster big enough to be an object, every point stays.
+        let small = |i: usize| (50..53).contains(&(i % 64)) && (5..8).contains(&(i / 64));
+        let mask: Vec<bool> = (0..64 * 48).map(small).collect();
+        assert_eq!(mask_crop_points(&obs, PixelRect::full(&k), &mask).len(), 9);
     }
 }

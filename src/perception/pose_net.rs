@@ -4,8 +4,8 @@
 //! (train/) and committed under models/.
 
 use super::crops::{
-    CropKind, POSE_POINTS, SEG_POINTS, centroid, crop_points, normalise, pose_from_output,
-    spread_indices,
+    CropKind, POSE_POINTS, SEG_POINTS, centroid, crop_points, mask_crop_points, normalise,
+    pose_from_output, spread_indices,
 };
 use super::onnx::{Contract, Dtype, ModelError, TensorSpec, check_finite, load_session};
 use super::silhouette;
@@ -266,11 +266,10 @@ impl PoseEstimator for LearnedPose {
         {
             return silhouette::upright_estimate(obs, grounding);
         }
-        let mask = match self.crop {
-            CropKind::Mask => grounding.mask.as_deref(),
-            CropKind::Bbox => None,
+        let points = match (self.crop, grounding.mask.as_deref()) {
+            (CropKind::Mask, Some(mask)) => mask_crop_points(obs, grounding.bbox, mask),
+            _ => crop_points(&obs.intrinsics, obs.depth_m, grounding.bbox, None),
         };
-        let points = crop_points(&obs.intrinsics, obs.depth_m, grounding.bbox, mask);
         let (pose, size) = self.estimate_in_camera(&points, grounding.category)?;
         Ok(Estimate {
             category: grounding.category,

@@ -11,6 +11,7 @@ use crate::geometry::{
 use crate::grasp::clearance::TABLE_BAND_M;
 use crate::grasp::ingress::CLUSTER_VOXEL_M;
 use crate::sim::TABLE;
+use rustc_hash::FxHashSet;
 
 /// Points per segmentation crop.
 pub const SEG_POINTS: usize = 512;
@@ -95,28 +96,22 @@ const MIN_CLUSTER_POINTS: usize = 30;
 /// cluster of them ([`object_cluster`]'s): a predicted mask that strays onto a neighbour would
 /// give stage 2 the neighbour's points too. The table's own points stay, as in training.
 pub fn mask_crop_points(obs: &Observation, rect: PixelRect, mask: &[bool]) -> Vec<Point3> {
-    let pixels = crop_pixels(&obs.intrinsics, obs.depth_m, rect, Some(mask));
-    let world: Vec<Vector3> = pixels
-        .iter()
-        .map(|(_, p)| obs.camera.to_world(p).coords)
-        .collect();
-    let above: Vec<usize> = (0..world.len())
-        .filter(|&n| world[n].z > TABLE.top_z + TABLE_BAND_M)
-        .collect();
-    let above_points: Vec<Vector3> = above.iter().map(|&n| world[n]).collect();
-    let members = in_largest_cluster(&above_points, CLUSTER_VOXEL_M);
+    let above = points_above_table(obs, rect, Some(mask));
+    let world: Vec<Vector3> = above.iter().map(|(_, p)| *p).collect();
+    let members = in_largest_cluster(&world, CLUSTER_VOXEL_M);
+    let all = crop_pixels(&obs.intrinsics, obs.depth_m, rect, Some(mask));
     if members.iter().filter(|m| **m).count() < MIN_CLUSTER_POINTS {
-        return pixels.into_iter().map(|(_, p)| p).collect();
+        return all.into_iter().map(|(_, p)| p).collect();
     }
-    let mut keep = vec![true; pixels.len()];
-    for (&n, member) in above.iter().zip(members) {
-        keep[n] = member;
-    }
-    pixels
-        .into_iter()
-        .zip(keep)
-        .filter(|(_, k)| *k)
-        .map(|((_, p), _)| p)
+    let strays: FxHashSet<usize> = above
+        .iter()
+        .zip(&members)
+        .filter(|(_, member)| !**member)
+        .map(|((i, _), _)| *i)
+        .collect();
+    all.into_iter()
+        .filter(|(i, _)| !strays.contains(i))
+        .map(|(_, p)| p)
         .collect()
 }
 

@@ -21,12 +21,11 @@
 use super::crops::points_above_table;
 use super::proposals::{Proposal, category_slot, touching_groups};
 use super::stages::Observation;
-use crate::geometry::{Point3, Vector3};
+use crate::geometry::{PixelRect, Point3, Vector3};
 use crate::objects::Category;
 use crate::scene::resolve::table_axes;
 use crate::sim::TABLE;
 use crate::timing::quantile;
-use rustc_hash::FxHashMap;
 
 /// The tallest training object of each category ([`Category::ALL`]'s order) plus 5 mm for the
 /// depth's noise, metres.
@@ -70,11 +69,11 @@ pub fn shape_of(obs: &Observation, p: &Proposal) -> Option<Shape> {
     let k = &obs.intrinsics;
     let (w, h) = (k.width as usize, k.height as usize);
     let above = points_above_table(obs, p.bbox, Some(&p.mask));
-    let points = largest_surface(&above, w, h);
+    let points = largest_surface(&above, &p.bbox.clipped(k), w);
     if points.len() < MIN_POINTS || (points.len() as f64) < ONE_SURFACE_SHARE * above.len() as f64 {
         return None;
     }
-    let mut heights: Vec<f64> = points.iter().map(|(_, w)| w.z - TABLE.top_z).collect();
+    let mut heights: Vec<f64> = points.iter().map(|(_, wp)| wp.z - TABLE.top_z).collect();
     let height = quantile(&mut heights, 0.95);
     let at_edge = |i: usize| {
         let (u, v) = (i % w, i / w);
@@ -109,22 +108,31 @@ pub fn shape_of(obs: &Observation, p: &Proposal) -> Option<Shape> {
     })
 }
 
-/// Of `above` (pixel index, world point) in a `w` × `h` frame, the points of the largest
-/// surface as the depth surfaces join them ([`touching_groups`]).
-fn largest_surface(above: &[(usize, Vector3)], w: usize, h: usize) -> Vec<(usize, Vector3)> {
-    let at: FxHashMap<usize, Vector3> = above.iter().copied().collect();
-    let groups = touching_groups(
-        above.iter().map(|(i, _)| *i),
-        |i| at.get(&i).map(|&v| Point3::from(v)),
-        w,
-        h,
-    );
+/// Of `above` (pixel index, world point) inside `bbox` of a `w`-pixel-wide frame, the points of
+/// the largest surface as the depth surfaces join them ([`touching_groups`], walked over the
+/// box's pixels alone), in the walk's order.
+fn largest_surface(
+    above: &[(usize, Vector3)],
+    bbox: &PixelRect,
+    w: usize,
+) -> Vec<(usize, Vector3)> {
+    let (x0, y0) = (bbox.x0 as usize, bbox.y0 as usize);
+    let bw = bbox.x1 as usize - x0;
+    let bh = bbox.y1 as usize - y0;
+    let local = |i: usize| (i / w - y0) * bw + (i % w - x0);
+    let mut slot = vec![u32::MAX; bw * bh];
+    for (n, (i, _)) in above.iter().enumerate() {
+        slot[local(*i)] = n as u32;
+    }
+    let point = |l: usize| {
+        let n = slot[l];
+        (n != u32::MAX).then(|| Point3::from(above[n as usize].1))
+    };
+    let groups = touching_groups(above.iter().map(|(i, _)| local(*i)), point, bw, bh);
     let Some(largest) = groups.iter().rev().max_by_key(|g| g.len()) else {
         return Vec::new();
     };
-    let mut members: Vec<(usize, Vector3)> = largest.iter().map(|&i| (i, at[&i])).collect();
-    members.sort_unstable_by_key(|(i, _)| *i);
-    members
+    largest.iter().map(|&l| above[slot[l] as usize]).collect()
 }
 
 /// Whether `shape` rules out category `c`.
@@ -181,8 +189,8 @@ mod tests {
 
     #[test]
     fn the_limits_hold_for_every_training_object() {
-        let library = crate::objects::Library::load(std::path::Path::new("objects"))
-            .expect("the committed object library");
+        let dir = crate::objects::Library::default_dir();
+        let library = crate::objects::Library::load(&dir).expect("the committed object library");
         for c in Category::ALL {
             let tallest = library
                 .objects

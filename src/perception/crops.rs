@@ -11,7 +11,6 @@ use crate::geometry::{
 use crate::grasp::clearance::TABLE_BAND_M;
 use crate::grasp::ingress::CLUSTER_VOXEL_M;
 use crate::sim::TABLE;
-use rustc_hash::FxHashSet;
 
 /// Points per segmentation crop.
 pub const SEG_POINTS: usize = 512;
@@ -75,8 +74,13 @@ pub fn points_above_table(
     crop_pixels(&obs.intrinsics, obs.depth_m, rect, mask)
         .into_iter()
         .map(|(i, p)| (i, obs.camera.to_world(&p).coords))
-        .filter(|(_, p)| p.z > TABLE.top_z + TABLE_BAND_M)
+        .filter(|(_, p)| above_table(p))
         .collect()
+}
+
+/// Whether world point `p` lies above the table top by more than [`TABLE_BAND_M`].
+fn above_table(p: &Vector3) -> bool {
+    p.z > TABLE.top_z + TABLE_BAND_M
 }
 
 /// Of [`points_above_table`], the largest cluster of [`CLUSTER_VOXEL_M`] voxels: the object's
@@ -96,22 +100,28 @@ const MIN_CLUSTER_POINTS: usize = 30;
 /// cluster of them ([`object_cluster`]'s): a predicted mask that strays onto a neighbour would
 /// give stage 2 the neighbour's points too. The table's own points stay, as in training.
 pub fn mask_crop_points(obs: &Observation, rect: PixelRect, mask: &[bool]) -> Vec<Point3> {
-    let above = points_above_table(obs, rect, Some(mask));
-    let world: Vec<Vector3> = above.iter().map(|(_, p)| *p).collect();
-    let members = in_largest_cluster(&world, CLUSTER_VOXEL_M);
-    let all = crop_pixels(&obs.intrinsics, obs.depth_m, rect, Some(mask));
-    if members.iter().filter(|m| **m).count() < MIN_CLUSTER_POINTS {
-        return all.into_iter().map(|(_, p)| p).collect();
-    }
-    let strays: FxHashSet<usize> = above
+    let pixels = crop_pixels(&obs.intrinsics, obs.depth_m, rect, Some(mask));
+    let world: Vec<Vector3> = pixels
         .iter()
-        .zip(&members)
-        .filter(|(_, member)| !**member)
-        .map(|((i, _), _)| *i)
+        .map(|(_, p)| obs.camera.to_world(p).coords)
         .collect();
-    all.into_iter()
-        .filter(|(i, _)| !strays.contains(i))
-        .map(|(_, p)| p)
+    let above: Vec<usize> = (0..world.len())
+        .filter(|&n| above_table(&world[n]))
+        .collect();
+    let above_points: Vec<Vector3> = above.iter().map(|&n| world[n]).collect();
+    let members = in_largest_cluster(&above_points, CLUSTER_VOXEL_M);
+    if members.iter().filter(|m| **m).count() < MIN_CLUSTER_POINTS {
+        return pixels.into_iter().map(|(_, p)| p).collect();
+    }
+    let mut keep = vec![true; pixels.len()];
+    for (&n, member) in above.iter().zip(members) {
+        keep[n] = member;
+    }
+    pixels
+        .into_iter()
+        .zip(keep)
+        .filter(|(_, k)| *k)
+        .map(|((_, p), _)| p)
         .collect()
 }
 

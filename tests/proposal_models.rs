@@ -26,13 +26,16 @@ const FLOOR_MASK_AP50: f64 = 53.0;
 const FLOOR_RECALL50: f64 = 91.0;
 const FLOOR_CATEGORY_ACC: f64 = 66.0;
 /// Floors of both stages: what they measured on this set (mask AP50, AP75, recall50, category
-/// and colour accuracy 100; colour 93.1 before the pixels named hues), less 5 points.
+/// and colour accuracy 100; colour 93.1 before the pixels named hues), less 5 points; and their
+/// mean mask IoU, 0.974, above the 0.966 the head's masks scored before their depth surfaces
+/// completed them.
 const TWO_STAGE_FLOORS: Floors = Floors {
     mask_ap50: 95.0,
     mask_ap75: 95.0,
     recall50: 95.0,
     category_acc: 95.0,
     colour_acc: 95.0,
+    mean_mask_iou: 0.97,
 };
 /// Floor of the depth baseline's colour accuracy: 96.3 measured on this set (the name nearest
 /// to the mean RGB, before the pixels' vote, scored 38.9 on seed 1's 60 images), less 5 points.
@@ -44,6 +47,7 @@ struct Floors {
     recall50: f64,
     category_acc: f64,
     colour_acc: f64,
+    mean_mask_iou: f64,
 }
 
 /// The fixed set rendered into a folder of its own for the test `name`.
@@ -62,7 +66,8 @@ fn score(stage: &mut ProposalStage, dir: &std::path::Path) -> ProposalEvaluation
 }
 
 /// The two-stage source kept an account of its steps (`eval-proposals --profile`): one network
-/// run and one table plane per frame, at least one head run per frame.
+/// run, one table plane and one completion of the masks per frame, at least one head run per
+/// frame.
 fn assert_profiled(stage: &ProposalStage, frames: usize) {
     let ProposalStage::Perceives(source) = stage else {
         panic!("a perceiving stage")
@@ -78,6 +83,11 @@ fn assert_profiled(stage: &ProposalStage, frames: usize) {
     assert_eq!(runs("network: ONNX Runtime"), frames, "{times:?}");
     assert_eq!(runs("depth: table plane"), frames, "{times:?}");
     assert!(runs("head: ONNX Runtime") >= frames, "{times:?}");
+    assert_eq!(
+        runs("masks completed by depth outlines"),
+        frames,
+        "{times:?}"
+    );
 }
 
 #[test]
@@ -111,6 +121,7 @@ fn the_committed_proposal_network_and_the_baselines_score_on_a_fixed_set() {
     assert!(t.recall50.unwrap() >= f.recall50, "{t:?}");
     assert!(t.category_acc.unwrap() >= f.category_acc, "{t:?}");
     assert!(t.colour_acc.unwrap() >= f.colour_acc, "{t:?}");
+    assert!(t.mean_mask_iou.unwrap() >= f.mean_mask_iou, "{t:?}");
 
     let depth = score(
         &mut ProposalStage::Perceives(Box::new(DepthProposals::default())),

@@ -64,6 +64,16 @@ impl PixelRect {
         (self.y0 as usize..self.y1 as usize).flat_map(move |y| (x0..x1).map(move |x| y * width + x))
     }
 
+    /// The smallest rectangle holding this one and `other`.
+    pub fn hull(&self, other: &PixelRect) -> PixelRect {
+        PixelRect {
+            x0: self.x0.min(other.x0),
+            y0: self.y0.min(other.y0),
+            x1: self.x1.max(other.x1),
+            y1: self.y1.max(other.y1),
+        }
+    }
+
     /// This rectangle clipped to the image.
     pub fn clipped(&self, k: &Intrinsics) -> PixelRect {
         PixelRect {

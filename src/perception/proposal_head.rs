@@ -62,6 +62,12 @@ pub const SAME_CANDIDATE_IOU: f64 = 0.5;
 /// images of seed 2: mask AP50 97.4 → 98.4, the same as mirroring every crop, at a fraction of
 /// its time.
 pub const MIRROR_BELOW: f32 = 0.9;
+/// A depth surface whose mask overlaps a refined proposal's at least this much (IoU) is the
+/// same object, and completes its mask ([`completed_by_outline`]). Chosen on 150 benchmark
+/// images of seed 2 over 0.85 and 0.8 (and over taking the surface's mask instead of the union,
+/// which lost mugs' handles): mean mask IoU 0.955 → 0.962, Table II from learned masks 93.4 /
+/// 84.0 → 93.8 / 84.2.
+pub const OUTLINE_SAME_IOU: f64 = 0.9;
 
 /// The head's ONNX contract.
 pub const HEAD_CONTRACT: Contract = Contract {
@@ -316,39 +322,65 @@ impl ProposalHead {
     }
 }
 
-/// The two-stage learned proposals: candidates from the first stages — the proposal network,
-/// and the model-free depth surfaces, which draw opaque objects' outlines sharply but miss glass
-/// — each refined by the head; background and duplicates dropped.
+/// The first stages of [`TwoStageProposals`]: the proposal network, and the model-free depth
+/// surfaces, which draw opaque objects' outlines sharply but miss glass.
+pub struct FirstStages {
+    /// The proposal network.
+    pub network: LearnedProposals,
+    /// The depth surfaces.
+    pub surfaces: DepthProposals,
+}
+
+/// What [`FirstStages`] found in one frame: the network's candidates, then the depth surfaces.
+pub struct Candidates {
+    /// Every candidate, the network's first.
+    pub all: Vec<Proposal>,
+    /// Where the depth surfaces start in `all`.
+    pub first_surface: usize,
+}
+
+impl Candidates {
+    /// The depth surfaces among the candidates.
+    pub fn surfaces(&self) -> &[Proposal] {
+        &self.all[self.first_surface..]
+    }
+}
+
+impl FirstStages {
+    /// Loads the proposal network from `first`.
+    pub fn load(first: &std::path::Path) -> Result<FirstStages, ModelError> {
+        Ok(FirstStages {
+            network: LearnedProposals::load(first)?,
+            surfaces: DepthProposals::default(),
+        })
+    }
+
+    /// Every candidate both stages find in `obs`.
+    pub fn candidates(&mut self, obs: &Observation) -> Result<Candidates, StageError> {
+        let mut all = self.network.propose(obs)?;
+        let first_surface = all.len();
+        all.extend(self.surfaces.propose(obs)?);
+        Ok(Candidates { all, first_surface })
+    }
+
+    /// Time per step of both stages.
+    pub fn step_times(&self) -> StepTimes {
+        self.network
+            .step_times()
+            .merged(&self.surfaces.step_times())
+    }
+}
+
+/// The two-stage learned proposals: the candidates of the [`FirstStages`], each refined by the
+/// head; background and duplicates dropped, and each opaque object's mask completed by its depth
+/// surface ([`completed_by_outline`]).
 pub struct TwoStageProposals {
-    /// The candidates' sources.
-    pub candidates: Vec<Box<dyn ProposalSource>>,
+    /// The first stages.
+    pub first: FirstStages,
     /// The head.
     pub head: ProposalHead,
-    /// Time per step of its own (the candidates' sources keep theirs).
+    /// Time per step of its own (the first stages keep theirs).
     pub times: StepTimes,
-}
-
-/// The first stages [`TwoStageProposals`] uses: the proposal network at `first` and the depth
-/// surfaces.
-pub fn candidate_sources(
-    first: &std::path::Path,
-) -> Result<Vec<Box<dyn ProposalSource>>, ModelError> {
-    Ok(vec![
-        Box::new(LearnedProposals::load(first)?),
-        Box::new(DepthProposals::default()),
-    ])
-}
-
-/// Every candidate of `sources` for `obs`, in source order.
-pub fn candidates_of(
-    sources: &mut [Box<dyn ProposalSource>],
-    obs: &Observation,
-) -> Result<Vec<Proposal>, StageError> {
-    let mut all = Vec::new();
-    for s in sources {
-        all.extend(s.propose(obs)?);
-    }
-    Ok(all)
 }
 
 impl TwoStageProposals {
@@ -358,7 +390,7 @@ impl TwoStageProposals {
         head: &std::path::Path,
     ) -> Result<TwoStageProposals, ModelError> {
         Ok(TwoStageProposals {
-            candidates: candidate_sources(first)?,
+            first: FirstStages::load(first)?,
             head: ProposalHead::load(head)?,
             times: StepTimes::default(),
         })
@@ -450,12 +482,41 @@ fn distinct(candidates: Vec<Proposal>, width: usize) -> Vec<Proposal> {
     kept
 }
 
+/// `p` with the pixels of the depth surface that overlaps it most added, where that surface is
+/// the same object (mask IoU at least [`OUTLINE_SAME_IOU`]) and `p` is not glass: the head draws
+/// its mask at [`HEAD_SIZE`]² and the paste back to full resolution rounds off an opaque
+/// object's rim and a mug's handle, which its depth surface draws pixel for pixel.
+pub fn completed_by_outline(mut p: Proposal, outlines: &[Proposal], width: usize) -> Proposal {
+    if p.transparent() > 0.5 {
+        return p;
+    }
+    let best = outlines
+        .iter()
+        .map(|o| {
+            (
+                mask_iou_in_boxes((&o.mask, &o.bbox), (&p.mask, &p.bbox), width),
+                o,
+            )
+        })
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    if let Some((iou, outline)) = best
+        && iou >= OUTLINE_SAME_IOU
+    {
+        for i in outline.bbox.indices(width) {
+            p.mask[i] |= outline.mask[i];
+        }
+        p.bbox = p.bbox.hull(&outline.bbox);
+    }
+    p
+}
+
 impl ProposalSource for TwoStageProposals {
     fn propose(&mut self, obs: &Observation) -> Result<Vec<Proposal>, StageError> {
         let width = obs.intrinsics.width as usize;
-        let candidates = candidates_of(&mut self.candidates, obs)?;
+        let candidates = self.first.candidates(obs)?;
+        let outlines = candidates.surfaces().to_vec();
         let started = Instant::now();
-        let candidates = distinct(candidates, width);
+        let candidates = distinct(candidates.all, width);
         self.times.add("candidates: repeats dropped", started);
         let mut out = Vec::new();
         for p in candidates {
@@ -464,6 +525,12 @@ impl ProposalSource for TwoStageProposals {
         let started = Instant::now();
         let kept = without_duplicates(out, width);
         self.times.add("duplicates dropped", started);
+        let started = Instant::now();
+        let kept: Vec<Proposal> = kept
+            .into_iter()
+            .map(|p| completed_by_outline(p, &outlines, width))
+            .collect();
+        self.times.add("masks completed by depth outlines", started);
         let started = Instant::now();
         let named: Vec<Proposal> = kept
             .into_iter()
@@ -480,10 +547,7 @@ impl ProposalSource for TwoStageProposals {
     }
 
     fn step_times(&self) -> StepTimes {
-        self.candidates
-            .iter()
-            .fold(StepTimes::default(), |all, s| all.merged(&s.step_times()))
-            .merged(&self.times)
+        self.first.step_times().merged(&self.times)
     }
 }
 
@@ -651,5 +715,22 @@ mod tests {
         let neighbour = proposal(150, 100, 190, 300);
         let kept = without_duplicates(vec![neck, whole.clone(), neighbour.clone()], w);
         assert_eq!(kept, vec![whole, neighbour]);
+    }
+
+    #[test]
+    fn a_mask_gains_its_own_surface_s_rim_and_not_a_neighbour_or_a_glass_one() {
+        let w = Intrinsics::D415_640X480.width as usize;
+        let drawn = rectangle(101, 101, 139, 199);
+        let surface = rectangle(100, 100, 140, 200);
+        let neighbour = rectangle(120, 100, 160, 200);
+        let outlines = [neighbour.clone(), surface.clone()];
+        let completed = completed_by_outline(drawn.clone(), &outlines, w);
+        assert_eq!(completed.mask, surface.mask);
+        assert_eq!(completed.bbox, surface.bbox);
+        let alone = completed_by_outline(drawn.clone(), &[neighbour], w);
+        assert_eq!(alone, drawn);
+        let mut glass = drawn.clone();
+        *glass.colour_probs.last_mut().unwrap() = 1.0;
+        assert_eq!(completed_by_outline(glass.clone(), &outlines, w), glass);
     }
 }

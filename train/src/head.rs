@@ -18,12 +18,12 @@ use langgrasp::dataset::eval_proposals::{labels_of, observation};
 use langgrasp::dataset::render::{load_image, load_rgb};
 use langgrasp::geometry::PixelRect;
 use langgrasp::objects::{COLOUR_NAMES, Library, colour_index};
-use langgrasp::perception::proposal_head::candidates_of;
 use langgrasp::perception::proposal_head::{
-    HEAD_CHANNELS, HEAD_COLOUR, HEAD_FEATURE, HEAD_MASK, HEAD_SIZE, Window, head_input, mirror_rows,
+    FirstStages, HEAD_CHANNELS, HEAD_COLOUR, HEAD_FEATURE, HEAD_MASK, HEAD_SIZE, Window,
+    head_input, mirror_rows,
 };
 use langgrasp::perception::proposal_net::{CATEGORY_CHANNELS, DOWNSAMPLE};
-use langgrasp::perception::proposals::{ProposalSource, category_slot};
+use langgrasp::perception::proposals::category_slot;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
@@ -123,12 +123,12 @@ fn mask_target(k: &langgrasp::geometry::Intrinsics, truth: &[bool], w: &Window) 
 }
 
 /// The samples of the first `images` images of the dataset in `dir`: around the candidates of
-/// `sources`, around every instance and its fragments, and of random background.
+/// the `first` stages, around every instance and its fragments, and of random background.
 pub fn head_samples(
     dir: &Path,
     library_dir: &Path,
     images: usize,
-    sources: &mut [Box<dyn ProposalSource>],
+    first: &mut FirstStages,
     seed: u64,
     mut progress: impl FnMut(usize),
 ) -> anyhow::Result<Vec<HeadSample>> {
@@ -157,7 +157,7 @@ pub fn head_samples(
                 mask_target(&k, &t.0, &w)
             }),
         };
-        for p in candidates_of(sources, &obs)? {
+        for p in first.candidates(&obs)?.all {
             let area = p.area().max(1) as f64;
             let best = truths
                 .iter()

@@ -5,7 +5,7 @@
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use langgrasp::perception::proposal_head::{HEAD_FILE, ProposalHead, candidate_sources};
+use langgrasp::perception::proposal_head::{FirstStages, HEAD_FILE, ProposalHead};
 use langgrasp::perception::proposal_net::PROPOSALS_FILE;
 use langgrasp_train::head::{export_head, head_burn, head_samples, train_head};
 use langgrasp_train::{TrainConfig, max_abs_difference};
@@ -53,13 +53,13 @@ fn main() {
 fn run(args: Args) -> Result<()> {
     let started = Instant::now();
     let images = langgrasp_train::images_to_use(&args.data, args.images)?;
-    let mut sources = candidate_sources(&args.models.join(PROPOSALS_FILE))?;
+    let mut first = FirstStages::load(&args.models.join(PROPOSALS_FILE))?;
     eprintln!("cutting crops from {images} images");
     let samples = head_samples(
         &args.data,
         &args.objects,
         images,
-        &mut sources,
+        &mut first,
         args.seed,
         |_| {},
     )?;

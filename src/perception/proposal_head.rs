@@ -471,9 +471,9 @@ pub fn agreement(candidate: &Proposal, refined: &Proposal, width: usize) -> f32 
 /// The candidates less those that repeat an earlier one of the later sources (mask IoU above
 /// [`SAME_CANDIDATE_IOU`]): the depth surfaces come last and outline opaque objects sharpest, so
 /// they are kept first.
-fn distinct(candidates: Vec<Proposal>, width: usize) -> Vec<Proposal> {
-    let mut kept: Vec<Proposal> = Vec::new();
-    for p in candidates.into_iter().rev() {
+fn distinct(candidates: &[Proposal], width: usize) -> Vec<&Proposal> {
+    let mut kept: Vec<&Proposal> = Vec::new();
+    for p in candidates.iter().rev() {
         let iou = |q: &Proposal| mask_iou_in_boxes((&q.mask, &q.bbox), (&p.mask, &p.bbox), width);
         if kept.iter().all(|q| iou(q) <= SAME_CANDIDATE_IOU) {
             kept.push(p);
@@ -514,13 +514,13 @@ impl ProposalSource for TwoStageProposals {
     fn propose(&mut self, obs: &Observation) -> Result<Vec<Proposal>, StageError> {
         let width = obs.intrinsics.width as usize;
         let candidates = self.first.candidates(obs)?;
-        let outlines = candidates.surfaces().to_vec();
+        let outlines = candidates.surfaces();
         let started = Instant::now();
-        let candidates = distinct(candidates.all, width);
+        let distinct = distinct(&candidates.all, width);
         self.times.add("candidates: repeats dropped", started);
         let mut out = Vec::new();
-        for p in candidates {
-            out.extend(self.refine(obs, &p)?);
+        for p in distinct {
+            out.extend(self.refine(obs, p)?);
         }
         let started = Instant::now();
         let kept = without_duplicates(out, width);
@@ -528,7 +528,7 @@ impl ProposalSource for TwoStageProposals {
         let started = Instant::now();
         let kept: Vec<Proposal> = kept
             .into_iter()
-            .map(|p| completed_by_outline(p, &outlines, width))
+            .map(|p| completed_by_outline(p, outlines, width))
             .collect();
         self.times.add("masks completed by depth outlines", started);
         let started = Instant::now();

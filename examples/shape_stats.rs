@@ -1,15 +1,18 @@
-//! The shapes `perception::shape` measures, on the true masks of a rendered dataset: per
+//! The shapes `perception::proposals::shape` measures, on the true masks of a rendered dataset: per
 //! category, how many it measures, the spread of the top band's width over the middle band's,
 //! the shares at or under `NECKED_AT_MOST` and at or over `NECKLESS_FROM`, the tallest measured
 //! top, and how often an instance's own category is ruled out. The shape module's figures come
 //! from `cargo run --release --example shape_stats -- out/train-data`.
 
-use langgrasp::dataset::eval_proposals::observation;
+use langgrasp::dataset::render::observation;
 use langgrasp::dataset::render::{image_count, load_image, load_rgb};
 use langgrasp::objects::{COLOUR_NAMES, Category};
-use langgrasp::perception::proposals::{Proposal, category_slot};
-use langgrasp::perception::shape::{NECKED_AT_MOST, NECKLESS_FROM, Shape, rules_out, shape_of};
-use langgrasp::timing::quantile;
+use langgrasp::perception::proposals::category_slot;
+use langgrasp::perception::proposals::shape::{
+    NECKED_AT_MOST, NECKLESS_FROM, Shape, rules_out, shape_of,
+};
+use langgrasp::perception::stages::Proposal;
+use langgrasp::stats::quantile;
 use std::path::PathBuf;
 
 fn main() {

@@ -272,7 +272,7 @@ struct EvalPoseArgs {
 enum GlassArg {
     /// The estimator on the crop's depth points.
     Points,
-    /// The silhouette standing on the table (perception::silhouette).
+    /// The silhouette standing on the table (perception::pose::silhouette).
     Silhouette,
 }
 
@@ -621,7 +621,7 @@ impl Cli {
             Command::Bench(args) => bench(args),
             Command::Merge(args) => merge(args),
             Command::Report(args) => {
-                let path = langgrasp::bench::html::rewrite_report(&args.dir)?;
+                let path = langgrasp::bench::run::rewrite_report(&args.dir)?;
                 println!("wrote {}", path.display());
                 Ok(())
             }
@@ -716,7 +716,7 @@ fn profile(out: &std::path::Path) -> Result<()> {
     let harness = langgrasp::bench::profile::harness_against_bare(
         &scene::default_dir(),
         &objects::Library::default_dir(),
-        &langgrasp::perception::pose_net::default_models_dir(),
+        &langgrasp::perception::pose::net::default_models_dir(),
         "oracle",
         3,
         &out.join("mjcf"),
@@ -1168,8 +1168,8 @@ fn dataset(args: DatasetArgs) -> Result<()> {
 
 fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
     use langgrasp::dataset::eval_proposals::{ProposalEvaluation, evaluate_proposals};
-    use langgrasp::perception::proposal_head::TwoStageProposals;
-    use langgrasp::perception::proposal_net::LearnedProposals;
+    use langgrasp::perception::proposals::head::TwoStageProposals;
+    use langgrasp::perception::proposals::net::LearnedProposals;
     use langgrasp::perception::proposals::{DepthProposals, ProposalStage};
     let count = langgrasp::dataset::render::image_count(&args.data);
     let n = args.images.unwrap_or(count).min(count);
@@ -1357,9 +1357,9 @@ fn write_report<R: serde::Serialize, L: serde::Serialize>(
 
 fn eval_pose(args: EvalPoseArgs) -> Result<()> {
     use langgrasp::dataset::evaluate::{CropSource, ablation, ablation_table};
-    use langgrasp::perception::crops::CropKind;
-    use langgrasp::perception::pose_net::PoseModelFiles;
-    use langgrasp::perception::proposal_head::TwoStageProposals;
+    use langgrasp::perception::pose::crops::CropKind;
+    use langgrasp::perception::pose::net::PoseModelFiles;
+    use langgrasp::perception::proposals::head::TwoStageProposals;
     let mut learned;
     let mut source = match args.proposals {
         CropFrom::Truth => CropSource::Truth,

@@ -15,7 +15,7 @@
 //!
 //! and what they share: [`geometry`] (frames, intrinsics, back-projection), [`metrics`] (every
 //! metric definition), [`imaging`] (PNG output and drawing), [`files`] (atomic writes),
-//! [`timing`] (spreads of timings) and [`native`] (finding the fetched native libraries).
+//! [`stats`] (the one quantile), [`timing`] (spreads of timings) and [`native`] (finding the fetched native libraries).
 
 pub mod bench;
 pub mod dataset;
@@ -31,4 +31,5 @@ pub mod perception;
 pub mod robot;
 pub mod scene;
 pub mod sim;
+pub mod stats;
 pub mod timing;

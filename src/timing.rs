@@ -1,16 +1,6 @@
 //! The one summary of measured times (benchmarks and `--profile` runs).
 
-/// Where the `q` quantile of `len` sorted values lies by the nearest-rank rule (the one rule
-/// for the summaries here and for the shapes the depth measures).
-pub fn nearest_rank_index(len: usize, q: f64) -> usize {
-    ((len - 1) as f64 * q).round() as usize
-}
-
-/// The `q` quantile (nearest rank) of non-empty `values`, which it reorders.
-pub fn quantile(values: &mut [f64], q: f64) -> f64 {
-    let at = nearest_rank_index(values.len(), q);
-    *values.select_nth_unstable_by(at, f64::total_cmp).1
-}
+use crate::stats::sorted_quantile;
 
 /// Mean, median, 90th percentile and maximum of a set of measurements (in their own unit).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -38,7 +28,7 @@ impl Spread {
         }
         let mut sorted = values.to_vec();
         sorted.sort_by(f64::total_cmp);
-        let at = |f: f64| sorted[nearest_rank_index(sorted.len(), f)];
+        let at = |q: f64| sorted_quantile(&sorted, q);
         Spread {
             mean: sorted.iter().sum::<f64>() / sorted.len() as f64,
             median: at(0.5),

@@ -6,6 +6,7 @@
 mod common;
 
 use common::assert_one_line_naming;
+use langgrasp::bench::csv_rows::{EpisodeRow, read_rows};
 use std::path::{Path, PathBuf};
 
 fn langgrasp(args: &[&str]) -> (i32, String) {
@@ -69,19 +70,11 @@ fn bench_refuses(scenes: &Path, args: &[&str], needles: &[&str]) {
     assert!(!out.exists(), "a results folder was written");
 }
 
-/// Runs `bench ARGS` on `scenes` to the end and returns its episodes.csv rows as maps.
-fn bench_records(scenes: &Path, args: &[&str]) -> Vec<std::collections::HashMap<String, String>> {
+/// Runs `bench ARGS` on `scenes` to the end and returns its episodes.csv rows.
+fn bench_records(scenes: &Path, args: &[&str]) -> Vec<EpisodeRow> {
     let (code, stderr, out) = bench(scenes, args);
     assert_eq!(code, 0, "{stderr}");
-    let table = langgrasp::bench::report::parse_csv(
-        &std::fs::read_to_string(out.join("episodes.csv")).unwrap(),
-    )
-    .unwrap();
-    let header = table[0].clone();
-    table[1..]
-        .iter()
-        .map(|row| header.iter().cloned().zip(row.iter().cloned()).collect())
-        .collect()
+    read_rows(&std::fs::read_to_string(out.join("episodes.csv")).unwrap()).unwrap()
 }
 
 fn one_instruction(v: &mut serde_json::Value, text: &str) {
@@ -219,8 +212,8 @@ fn an_out_folder_that_cannot_be_made() {
 fn recorded_no_match(name: &str, text: &str, why: &str) {
     let scenes = scenes_with(name, |v| one_instruction(v, text));
     for row in bench_records(&scenes, &["--method", "ours-mask", "--method", "ingress"]) {
-        assert_eq!(row["failure"], "no_match", "{row:?}");
-        assert!(row["detail"].contains(why), "{row:?}");
+        assert_eq!(row.failure, "no_match", "{row:?}");
+        assert!(row.detail.contains(why), "{row:?}");
     }
 }
 
@@ -247,9 +240,9 @@ fn a_10000_character_instruction_is_cut_to_the_encoders_window_and_says_so() {
     let rows = bench_records(&scenes, &["--method", "ours-mask"]);
     assert_eq!(rows.len(), 1);
     assert!(
-        rows[0]["detail"].contains("the language model read its first"),
+        rows[0].detail.contains("the language model read its first"),
         "{}",
-        rows[0]["detail"]
+        rows[0].detail
     );
 }
 
@@ -263,9 +256,9 @@ fn a_target_no_arm_can_reach_is_a_recorded_unreachable() {
         v["instructions"] = serde_json::json!([first]);
     });
     let rows = bench_records(&scenes, &["--method", "oracle"]);
-    assert_eq!(rows[0]["localized"], "1", "{:?}", rows[0]);
-    assert_eq!(rows[0]["failure"], "unreachable", "{:?}", rows[0]);
-    assert!(rows[0]["detail"].contains("reaches"), "{:?}", rows[0]);
+    assert_eq!(rows[0].localized, true, "{:?}", rows[0]);
+    assert_eq!(rows[0].failure, "unreachable", "{:?}", rows[0]);
+    assert!(rows[0].detail.contains("reaches"), "{:?}", rows[0]);
 }
 
 /// The byte ranges of the float initializers' raw data in an ONNX file (ModelProto field 7 is
@@ -363,14 +356,17 @@ fn a_network_whose_output_is_nan_is_a_recorded_no_output_and_the_run_goes_on() {
     );
     assert_eq!(rows.len(), 4, "both instructions, both methods");
     for row in &rows {
-        if row["method"] == "nan-pose" {
-            assert_eq!(row["failure"], "no_output", "{row:?}");
-            assert!(row["detail"].contains("NaN"), "{row:?}");
+        if row.method == "nan-pose" {
+            assert_eq!(row.failure, "no_output", "{row:?}");
+            assert!(row.detail.contains("NaN"), "{row:?}");
         } else {
-            assert_eq!(row["grasped"], "1", "the run went on: {row:?}");
+            assert!(row.grasped, "the run went on: {row:?}");
         }
     }
 }
+
+/// Set to skip the tests that need root (mounting a full disk).
+const NO_ROOT: &str = "LANGGRASP_TEST_NO_ROOT";
 
 #[test]
 fn a_full_disk_leaves_only_whole_files() {
@@ -380,11 +376,25 @@ fn a_full_disk_leaves_only_whole_files() {
     let mounted = std::process::Command::new("mount")
         .args(["-t", "tmpfs", "-o", "size=12k", "tmpfs"])
         .arg(&mount)
-        .status()
-        .is_ok_and(|s| s.success());
-    if !mounted {
-        eprintln!("skipped: mounting a tmpfs needs root");
-        return;
+        .output();
+    let mounted = mounted.map_or_else(
+        |e| Err(e.to_string()),
+        |o| {
+            o.status
+                .success()
+                .then_some(())
+                .ok_or_else(|| String::from_utf8_lossy(&o.stderr).trim().to_string())
+        },
+    );
+    if let Err(why) = mounted {
+        // Skipping is a choice the caller makes out loud, never a quiet pass.
+        if std::env::var_os(NO_ROOT).is_some() {
+            eprintln!("skipped ({NO_ROOT} is set): {why}");
+            return;
+        }
+        panic!(
+            "mounting a 12 kB tmpfs failed ({why}): run the tests as root, as CI does, or set {NO_ROOT}=1 to skip this test"
+        );
     }
     let scenes = scenes_with("full-disk-scenes", |v| {
         let first = v["instructions"][0].clone();

@@ -1,6 +1,7 @@
 //! The benchmark run: the same episodes whatever the number of jobs, the tables written whole,
-//! and the oracle grasping what it is asked for.
+//! and every method's episodes on two committed scenes equal to the committed reference's.
 
+use langgrasp::bench::csv_rows::{EpisodeRow, read_rows};
 use langgrasp::bench::{BenchOptions, run_bench};
 use langgrasp::objects::Library;
 use std::path::{Path, PathBuf};
@@ -18,7 +19,7 @@ fn options(scenes: &Path, out: &str, jobs: usize) -> BenchOptions {
     BenchOptions {
         scenes_dir: scenes.to_path_buf(),
         objects_dir: Library::default_dir(),
-        models_dir: langgrasp::perception::pose_net::default_models_dir(),
+        models_dir: langgrasp::perception::pose::net::default_models_dir(),
         methods: langgrasp::method::named_methods(),
         out: std::env::temp_dir().join(format!("langgrasp-bench-{}-{out}", std::process::id())),
         jobs,
@@ -30,7 +31,7 @@ fn options(scenes: &Path, out: &str, jobs: usize) -> BenchOptions {
 }
 
 #[test]
-fn two_jobs_give_the_same_episodes_as_one_and_every_table_is_written() {
+fn one_or_two_jobs_give_the_reference_episodes_and_every_table_is_written() {
     let scenes = two_scenes();
     let serial = options(&scenes, "serial", 1);
     let parallel = options(&scenes, "parallel", 2);
@@ -47,18 +48,43 @@ fn two_jobs_give_the_same_episodes_as_one_and_every_table_is_written() {
     for file in ["table.md", "table.csv", "timings.csv", "run.json"] {
         assert!(parallel.out.join(file).exists(), "{file}");
     }
-    let oracle: Vec<_> = result
-        .episodes
-        .iter()
-        .filter(|e| e.method == "oracle")
-        .collect();
-    let grasped = oracle.iter().filter(|e| e.grasped).count();
-    assert!(
-        grasped * 10 >= oracle.len() * 9,
-        "oracle grasped {grasped} of {}",
-        oracle.len()
+    assert_eq!(
+        result.episodes.len(),
+        reference_rows(&["scene_03", "scene_07"]).len()
     );
-    assert!(oracle.iter().all(|e| e.localized));
+    let written: Vec<EpisodeRow> = read_rows(&read(&parallel, "episodes.csv")).unwrap();
+    assert_matches_reference(&written, &["scene_03", "scene_07"]);
+}
+
+/// The committed reference run's episodes.csv rows of `scenes`.
+fn reference_rows(scenes: &[&str]) -> Vec<EpisodeRow> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("results/reference/episodes.csv");
+    let rows: Vec<EpisodeRow> = read_rows(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    rows.into_iter()
+        .filter(|r| scenes.contains(&r.scene.as_str()))
+        .collect()
+}
+
+/// The simulation is deterministic: every method's episodes on `scenes`, learned ones included,
+/// are the reference's, field for field (a change meant to change them regenerates it).
+fn assert_matches_reference(rows: &[EpisodeRow], scenes: &[&str]) {
+    let reference = reference_rows(scenes);
+    let key = |r: &EpisodeRow| (r.scene.clone(), r.instruction.clone(), r.method.clone());
+    let mut got: Vec<&EpisodeRow> = rows.iter().collect();
+    got.sort_by_key(|r| key(r));
+    let mut want: Vec<&EpisodeRow> = reference.iter().collect();
+    want.sort_by_key(|r| key(r));
+    assert_eq!(
+        got.len(),
+        want.len(),
+        "episodes in the run and the reference"
+    );
+    for (g, w) in got.iter().zip(&want) {
+        assert_eq!(g, w, "episode {:?} differs from results/reference", key(w));
+    }
+    for method in ["ours-mask", "oracle", "ingress"] {
+        assert!(got.iter().any(|r| r.method == method), "{method} ran");
+    }
 }
 
 #[test]

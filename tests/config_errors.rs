@@ -172,7 +172,7 @@ fn a_bad_composition_names_the_key() {
 #[test]
 fn a_model_with_the_wrong_output_shape_is_refused_at_load() {
     use langgrasp::perception::onnx::{Contract, load_session};
-    use langgrasp::perception::pose_net::{ESTIMATOR_CONTRACT, SEGMENTER_CONTRACT};
+    use langgrasp::perception::pose::net::{ESTIMATOR_CONTRACT, SEGMENTER_CONTRACT};
     // The segmenter's inputs, but the estimator's output: what a pose network trained on 512
     // points would have to give. The segmenter file gives per-point logits instead.
     let wrong = Contract {

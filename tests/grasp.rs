@@ -220,7 +220,7 @@ fn a_diverging_simulation_is_recorded_as_unstable_and_the_next_run_starts_clean(
 #[test]
 fn neighbours_are_completed_to_cylinders_on_their_true_axes_glass_included() {
     use langgrasp::grasp::clearance::obstacle_cloud;
-    use langgrasp::perception::neighbours::completed;
+    use langgrasp::perception::pose::neighbours::completed;
     let near_axis = |cloud: &[langgrasp::geometry::Vector3],
                      axis: &langgrasp::geometry::Vector3| {
         cloud

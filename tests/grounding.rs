@@ -3,12 +3,12 @@
 //! recorded no-match, and the paraphrase set fits the committed scenes.
 
 use langgrasp::bench::grounding::{
-    Grounded, GroundingEvaluation, evaluate_grounding, ground_texts, read_paraphrases,
+    Accuracy, Grounded, GroundingEvaluation, evaluate_grounding, ground_texts, read_paraphrases,
 };
 use langgrasp::bench::run::{generate_scene_set, load_scenes};
 use langgrasp::method::parse_composition;
 use langgrasp::objects::Library;
-use langgrasp::perception::pose_net::default_models_dir;
+use langgrasp::perception::pose::net::default_models_dir;
 use langgrasp::perception::stages::GroundingFailure;
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -70,12 +70,9 @@ fn the_learned_grounder_holds_its_floor_with_true_and_learned_proposals() {
         );
     }
     assert!(truth.scenes.all.instructions > 50, "{truth:?}");
+    assert!(hits(&truth.scenes.all) >= FLOOR_LEARNED_TRUTH, "{truth:?}");
     assert!(
-        truth.scenes.all.accuracy >= FLOOR_LEARNED_TRUTH,
-        "{truth:?}"
-    );
-    assert!(
-        learned.scenes.all.accuracy >= FLOOR_LEARNED_LEARNED,
+        hits(&learned.scenes.all) >= FLOOR_LEARNED_LEARNED,
         "{learned:?}"
     );
     assert_eq!(
@@ -87,16 +84,22 @@ fn the_learned_grounder_holds_its_floor_with_true_and_learned_proposals() {
 #[test]
 fn the_ingress_matcher_holds_its_floor_and_is_weakest_on_relations() {
     let r = evaluate("proposals=truth,grounding=ingress,pose=none");
-    assert!(r.scenes.all.accuracy >= FLOOR_INGRESS_TRUTH, "{r:?}");
+    assert!(hits(&r.scenes.all) >= FLOOR_INGRESS_TRUTH, "{r:?}");
     assert!(r.scenes.by_type["a"] > r.scenes.by_type["d"], "{r:?}");
 }
 
-/// Floors: what the committed models measured on the fixed set (78 instructions: learned
-/// grounder 98.7 with true and 97.4 with learned proposals, session 22's — 97.4 and 94.9 for
-/// session 16's; INGRESS-style 68.0 with true ones), less 3–6 points.
-const FLOOR_LEARNED_TRUTH: f64 = 95.0;
-const FLOOR_LEARNED_LEARNED: f64 = 94.0;
-const FLOOR_INGRESS_TRUTH: f64 = 62.0;
+/// Floors, in instructions grounded of the fixed set's 78, at what the committed models measure
+/// (the harness is deterministic, so one more miss fails): the learned grounder 77 (98.7%) with
+/// true and 76 (97.4%) with learned proposals, the INGRESS-style matcher 53 (67.9%) with true
+/// ones. A change of models that is meant to move them sets them anew.
+const FLOOR_LEARNED_TRUTH: usize = 77;
+const FLOOR_LEARNED_LEARNED: usize = 76;
+const FLOOR_INGRESS_TRUTH: usize = 53;
+
+/// Instructions grounded: accuracy is their share in percent, rounded at two decimals.
+fn hits(a: &Accuracy) -> usize {
+    (a.accuracy * a.instructions as f64 / 100.0).round() as usize
+}
 
 #[test]
 fn free_form_text_is_grounded_or_a_recorded_no_match() {
@@ -135,12 +138,24 @@ fn free_form_text_is_grounded_or_a_recorded_no_match() {
                 asked[i].outcome
             );
         }
-        for a in &asked[5..] {
-            assert!(
-                matches!(a.outcome, Ok(_) | Err(GroundingFailure::NoMatch(_))),
-                "{stage}: {:?}",
-                a.outcome
-            );
+        // What each grounder makes of the rest, as measured (the harness is deterministic): the
+        // German request reads as no object in view; shouted, very long or subject-less text
+        // grounds to one object. Scene 1 has two mugs, which the grounders tell apart differently.
+        let expected: [Option<&str>; 4] = if stage.contains("learned") {
+            [None, Some("o1"), Some("o1"), Some("o5")]
+        } else {
+            [None, Some("o2"), Some("o2"), Some("o3")]
+        };
+        for ((text, a), want) in texts.iter().zip(&asked).skip(5).zip(expected) {
+            let got = match &a.outcome {
+                Ok((_, chosen)) => chosen.as_deref(),
+                Err(GroundingFailure::NoMatch(_)) => None,
+                Err(e) => panic!("{stage}: {text:?} failed: {e}"),
+            };
+            assert_eq!(got, want, "{stage}: {:?}", &text[..text.len().min(40)]);
+        }
+        if let Err(GroundingFailure::NoMatch(why)) = &asked[5].outcome {
+            assert!(why.contains("Gib mir bitte die Tasse"), "{why}");
         }
         assert!(asked[8].outcome.is_ok(), "{stage}: {:?}", asked[8].outcome);
         let Ok((g, _)) = &asked[7].outcome else {

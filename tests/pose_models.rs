@@ -4,8 +4,8 @@
 use langgrasp::dataset::evaluate::{CropSource, evaluate};
 use langgrasp::dataset::render::render_image;
 use langgrasp::objects::{Library, Split};
-use langgrasp::perception::crops::CropKind;
-use langgrasp::perception::pose_net::{LearnedPose, PoseModelFiles, default_models_dir};
+use langgrasp::perception::pose::crops::CropKind;
+use langgrasp::perception::pose::net::{LearnedPose, PoseModelFiles, default_models_dir};
 
 fn committed() -> PoseModelFiles {
     PoseModelFiles::in_dir(&default_models_dir())

@@ -3,43 +3,44 @@
 //! depth baseline misses what returns no depth, so that a broken model or a broken metric cannot
 //! land.
 
-use langgrasp::dataset::eval_proposals::observation;
 use langgrasp::dataset::eval_proposals::{ProposalEvaluation, evaluate_proposals};
+use langgrasp::dataset::render::observation;
 use langgrasp::dataset::render::{load_image, load_rgb, render_image};
 use langgrasp::objects::{COLOUR_NAMES, Category};
 use langgrasp::objects::{Library, Split};
-use langgrasp::perception::pose_net::default_models_dir;
-use langgrasp::perception::proposal_head::TwoStageProposals;
-use langgrasp::perception::proposal_net::{LearnedProposals, PROPOSALS_FILE};
-use langgrasp::perception::proposals::Proposal;
+use langgrasp::perception::pose::net::default_models_dir;
+use langgrasp::perception::proposals::head::TwoStageProposals;
+use langgrasp::perception::proposals::net::{LearnedProposals, PROPOSALS_FILE};
+use langgrasp::perception::proposals::shape::{rules_out, shape_of, with_shape_category};
 use langgrasp::perception::proposals::{DepthProposals, ProposalStage};
-use langgrasp::perception::shape::{rules_out, shape_of, with_shape_category};
+use langgrasp::perception::stages::Proposal;
 use std::path::PathBuf;
 
 /// Images in the fixed set, and its seed (not the evaluation set's, not the training set's).
 const IMAGES: usize = 8;
 const SEED: u64 = 515151;
 
-/// Floors of the first stage alone: what it measured on this set (mask AP50 58.1, recall50
-/// 96.6, category accuracy 71.4 of 29 instances to find), less 5 points.
-const FLOOR_MASK_AP50: f64 = 53.0;
-const FLOOR_RECALL50: f64 = 91.0;
-const FLOOR_CATEGORY_ACC: f64 = 66.0;
-/// Floors of both stages: what they measured on this set (mask AP50, AP75, recall50, category
-/// and colour accuracy 100; colour 93.1 before the pixels named hues), less 5 points; and their
-/// mean mask IoU, 0.974, above the 0.966 the head's masks scored before their depth surfaces
-/// completed them.
+/// Floors at what the committed models measure on this deterministic set (29 instances to
+/// find), rounded down at the second decimal: a change that loses one instance fails. A change
+/// of models that is meant to move them sets them anew. The first stage alone: mask AP50 58.08,
+/// recall50 96.55 (28 of 29), category accuracy 71.43.
+const FLOOR_MASK_AP50: f64 = 58.07;
+const FLOOR_RECALL50: f64 = 96.55;
+const FLOOR_CATEGORY_ACC: f64 = 71.42;
+/// Both stages: mask AP50, AP75, recall50, category and colour accuracy all 100; mean mask IoU
+/// 0.9743 (0.966 before the depth surfaces completed the head's masks).
 const TWO_STAGE_FLOORS: Floors = Floors {
-    mask_ap50: 95.0,
-    mask_ap75: 95.0,
-    recall50: 95.0,
-    category_acc: 95.0,
-    colour_acc: 95.0,
-    mean_mask_iou: 0.97,
+    mask_ap50: 100.0,
+    mask_ap75: 100.0,
+    recall50: 100.0,
+    category_acc: 100.0,
+    colour_acc: 100.0,
+    mean_mask_iou: 0.9743,
 };
-/// Floor of the depth baseline's colour accuracy: 96.3 measured on this set (the name nearest
-/// to the mean RGB, before the pixels' vote, scored 38.9 on seed 1's 60 images), less 5 points.
-const FLOOR_DEPTH_COLOUR_ACC: f64 = 91.0;
+/// The depth baseline: recall50 93.10 (27 of 29) and colour accuracy 96.29 (the name nearest
+/// to the mean RGB, before the pixels' vote, scored 38.9 on seed 1's 60 images).
+const FLOOR_DEPTH_RECALL50: f64 = 93.10;
+const FLOOR_DEPTH_COLOUR_ACC: f64 = 96.29;
 
 struct Floors {
     mask_ap50: f64,
@@ -130,7 +131,7 @@ fn the_committed_proposal_network_and_the_baselines_score_on_a_fixed_set() {
     let d = &depth.report["all"];
     eprintln!("depth baseline on the fixed set: {d:?}");
     // Depth alone cannot name a can (it has no such rule) nor see glass.
-    assert!(d.recall50.unwrap() > 50.0, "{d:?}");
+    assert!(d.recall50.unwrap() >= FLOOR_DEPTH_RECALL50, "{d:?}");
     assert_eq!(depth.report["can"].category_acc, Some(0.0));
     assert!(d.colour_acc.unwrap() >= FLOOR_DEPTH_COLOUR_ACC, "{d:?}");
 }

@@ -1,6 +1,6 @@
 //! Regression mode: `compare`'s exit statuses on the committed reference, shards merged into
-//! the tables of an unsharded run, a run killed at a random point and resumed to the same
-//! tables, and folders of other runs refused.
+//! the tables of an unsharded run, a run killed while its first or second scene runs and resumed
+//! to the same tables, and folders of other runs refused.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -210,15 +210,14 @@ fn oracle_only<'a>(out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
     small_bench(&["oracle"], out, extra)
 }
 
-/// The small run, whole and uninterrupted, and its wall time.
-fn whole_run() -> &'static (PathBuf, Duration) {
-    static RUN: OnceLock<(PathBuf, Duration)> = OnceLock::new();
+/// The small run, whole and uninterrupted.
+fn whole_run() -> &'static PathBuf {
+    static RUN: OnceLock<PathBuf> = OnceLock::new();
     RUN.get_or_init(|| {
         let out = temp("whole");
-        let started = Instant::now();
         let done = langgrasp(&bench_args(&out, &["--jobs", "1"]));
         assert!(done.status.success(), "{}", text(&done));
-        (out, started.elapsed())
+        out
     })
 }
 
@@ -237,7 +236,7 @@ fn assert_same_tables(a: &Path, b: &Path) {
 
 #[test]
 fn two_shards_merged_write_the_tables_of_the_unsharded_run() {
-    let (whole, _) = whole_run();
+    let whole = whole_run();
     let shards: Vec<PathBuf> = (0..2).map(|i| temp(&format!("shard{i}"))).collect();
     for (i, dir) in shards.iter().enumerate() {
         let shard = format!("{i}/2");
@@ -274,35 +273,57 @@ fn two_shards_merged_write_the_tables_of_the_unsharded_run() {
     assert_eq!(check.status.code(), Some(0), "{}", text(&check));
 }
 
-#[test]
-fn a_run_killed_at_a_random_point_resumes_to_the_uninterrupted_tables() {
-    let (whole, wall) = whole_run();
-    let seed = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap()
-        .subsec_nanos();
-    // A point between the start and the uninterrupted run's end (printed to reproduce).
-    let at = wall.mul_f64(f64::from(seed % 1000) / 1000.0);
-    println!("killing after {at:?} (of {wall:?})");
-    let out = temp("killed");
+/// Kills `bench` on the small scenes into `out` once `finished` of its three scenes are on disk
+/// (0: once its plan is), and checks that the folder holds a run cut short there.
+fn kill_after_scenes(out: &Path, finished: usize) {
     let mut child = Command::new(BIN)
-        .args(bench_args(&out, &["--jobs", "1"]))
+        .args(bench_args(out, &["--jobs", "1"]))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    std::thread::sleep(at);
-    let _ = child.kill();
-    let _ = child.wait();
-    let resumed = langgrasp(&bench_args(&out, &[]));
-    assert!(resumed.status.success(), "{}", text(&resumed));
-    assert_same_tables(whole, &out);
+    // Scene files are written whole through a temporary `.part` name: count the finished ones.
+    let scenes_done = || {
+        std::fs::read_dir(out.join("episodes")).map_or(0, |d| {
+            d.flatten()
+                .filter(|e| e.path().extension().is_some_and(|x| x == "json"))
+                .count()
+        })
+    };
+    let started = Instant::now();
+    while !(out.join(langgrasp::bench::store::PLAN_FILE).exists() && scenes_done() >= finished) {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it could be killed"
+        );
+        assert!(started.elapsed() < Duration::from_secs(300), "no progress");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(scenes_done(), finished, "killed after {finished} scenes");
+    assert!(
+        !out.join("episodes.csv").exists(),
+        "the tables were not written"
+    );
+}
+
+#[test]
+fn a_run_killed_before_or_between_scenes_resumes_to_the_uninterrupted_tables() {
+    let whole = whole_run();
+    for finished in [0, 1] {
+        let out = temp(&format!("killed-after-{finished}"));
+        kill_after_scenes(&out, finished);
+        let resumed = langgrasp(&bench_args(&out, &[]));
+        assert!(resumed.status.success(), "{}", text(&resumed));
+        assert_same_tables(whole, &out);
+    }
 }
 
 #[test]
 fn bench_check_passes_against_its_own_reference_and_refuses_another_before_running() {
-    let (whole, _) = whole_run();
+    let whole = whole_run();
     let out = temp("checked");
     let passed = langgrasp(&bench_args(&out, &["--check", whole.to_str().unwrap()]));
     assert_eq!(passed.status.code(), Some(0), "{}", text(&passed));
@@ -323,7 +344,7 @@ fn bench_check_passes_against_its_own_reference_and_refuses_another_before_runni
 
 #[test]
 fn a_folder_of_another_run_or_command_is_refused() {
-    let (whole, _) = whole_run();
+    let whole = whole_run();
     let other = langgrasp(&oracle_only(whole, &[]));
     assert!(!other.status.success());
     assert!(

@@ -2,8 +2,9 @@
 //! finished runs, each method × category's rates with 95% Wilson intervals, and a verdict
 //! (the simulation is deterministic, so by default any episode that got worse fails).
 
+use super::csv_rows::{EpisodeRow, read_rows};
 use super::provenance::Identity;
-use super::report::{TABLE_CATEGORIES, Tally, parse_csv};
+use super::report::{TABLE_CATEGORIES, Tally};
 use crate::metrics::wilson_interval_percent;
 use std::collections::HashMap;
 use std::fmt::Write;
@@ -38,39 +39,21 @@ pub struct Comparison {
     pub failed: bool,
 }
 
-/// The fields of an episodes.csv row that a comparison reads.
-#[derive(Clone, Debug, PartialEq)]
-struct Row {
-    scene: String,
-    instruction: String,
-    kind: String,
-    text: String,
-    target: String,
-    category: String,
-    method: String,
-    chosen: String,
-    localized: bool,
-    grasped: bool,
-    failure: String,
-    detail: String,
+/// The episode a row is of, in both runs.
+fn key(r: &EpisodeRow) -> (&str, &str, &str) {
+    (&r.scene, &r.instruction, &r.method)
 }
 
-impl Row {
-    fn key(&self) -> (&str, &str, &str) {
-        (&self.scene, &self.instruction, &self.method)
-    }
-
-    fn outcome(&self) -> String {
-        let why = if self.detail.is_empty() {
-            self.failure.clone()
-        } else {
-            format!("{}: {}", self.failure, self.detail)
-        };
-        match (self.localized, self.grasped) {
-            (_, true) => "grasped".into(),
-            (true, false) => format!("localized, not grasped ({why})"),
-            (false, _) => format!("not localized ({why})"),
-        }
+fn outcome(r: &EpisodeRow) -> String {
+    let why = if r.detail.is_empty() {
+        r.failure.clone()
+    } else {
+        format!("{}: {}", r.failure, r.detail)
+    };
+    match (r.localized, r.grasped) {
+        (_, true) => "grasped".into(),
+        (true, false) => format!("localized, not grasped ({why})"),
+        (false, _) => format!("not localized ({why})"),
     }
 }
 
@@ -79,7 +62,7 @@ struct Run {
     dir: PathBuf,
     identity: Identity,
     git: String,
-    rows: Vec<Row>,
+    rows: Vec<EpisodeRow>,
 }
 
 fn read_run(dir: &Path, role: &str) -> Result<Run, Unusable> {
@@ -115,74 +98,13 @@ fn read_run(dir: &Path, role: &str) -> Result<Run, Unusable> {
     };
     let csv = std::fs::read_to_string(dir.join("episodes.csv"))
         .map_err(|e| bad("episodes.csv", e.to_string()))?;
-    let rows = episode_rows(&csv).map_err(|e| bad("episodes.csv", e))?;
+    let rows = read_rows(&csv).map_err(|e| bad("episodes.csv", e))?;
     Ok(Run {
         dir: dir.to_path_buf(),
         identity,
         git,
         rows,
     })
-}
-
-fn episode_rows(csv: &str) -> Result<Vec<Row>, String> {
-    let table = parse_csv(csv)?;
-    let Some((header, body)) = table.split_first() else {
-        return Err("empty".into());
-    };
-    let column = |name: &str| {
-        header
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| format!("no `{name}` column"))
-    };
-    let names = [
-        "scene",
-        "instruction",
-        "type",
-        "text",
-        "target",
-        "category",
-        "method",
-        "chosen",
-        "localized",
-        "grasped",
-        "failure",
-        "detail",
-    ];
-    let at = names.map(column);
-    let at: Vec<usize> = at.into_iter().collect::<Result<_, _>>()?;
-    body.iter()
-        .enumerate()
-        .map(|(n, r)| {
-            let line = n + 2;
-            if r.len() != header.len() {
-                return Err(format!(
-                    "line {line}: {} fields, not {}",
-                    r.len(),
-                    header.len()
-                ));
-            }
-            let flag = |i: usize| match r[at[i]].as_str() {
-                "1" => Ok(true),
-                "0" => Ok(false),
-                v => Err(format!("line {line}: {} is `{v}`, not 0 or 1", names[i])),
-            };
-            Ok(Row {
-                scene: r[at[0]].clone(),
-                instruction: r[at[1]].clone(),
-                kind: r[at[2]].clone(),
-                text: r[at[3]].clone(),
-                target: r[at[4]].clone(),
-                category: r[at[5]].clone(),
-                method: r[at[6]].clone(),
-                chosen: r[at[7]].clone(),
-                localized: flag(8)?,
-                grasped: flag(9)?,
-                failure: r[at[10]].clone(),
-                detail: r[at[11]].clone(),
-            })
-        })
-        .collect()
 }
 
 /// Whether `run`'s methods and scenes can be compared with `reference`'s: the same, or with
@@ -257,10 +179,10 @@ pub fn compare_runs(
     let old = read_run(reference, "reference")?;
     check_inputs(&new.identity, &old.identity, opts.subset)?;
     let version_changes = check_versions(&new.identity, &old.identity, opts.allow_version_change)?;
-    let by_key: HashMap<_, &Row> = old.rows.iter().map(|r| (r.key(), r)).collect();
+    let by_key: HashMap<_, &EpisodeRow> = old.rows.iter().map(|r| (key(r), r)).collect();
     let mut pairs = Vec::new();
     for r in &new.rows {
-        let Some(o) = by_key.get(&r.key()) else {
+        let Some(o) = by_key.get(&key(r)) else {
             return Err(Unusable(format!(
                 "the reference has no episode {} {} {}",
                 r.scene, r.instruction, r.method
@@ -290,18 +212,18 @@ pub fn episodes(n: usize) -> String {
     format!("{n} episode{}", if n == 1 { "" } else { "s" })
 }
 
-fn got_worse(old: &Row, new: &Row) -> bool {
+fn got_worse(old: &EpisodeRow, new: &EpisodeRow) -> bool {
     (old.grasped && !new.grasped) || (old.localized && !new.localized)
 }
 
-fn got_better(old: &Row, new: &Row) -> bool {
+fn got_better(old: &EpisodeRow, new: &EpisodeRow) -> bool {
     !got_worse(old, new) && ((!old.grasped && new.grasped) || (!old.localized && new.localized))
 }
 
 fn judge(
     new: &Run,
     old: &Run,
-    pairs: &[(&Row, &Row)],
+    pairs: &[(&EpisodeRow, &EpisodeRow)],
     version_changes: &[String],
     opts: CompareOptions,
 ) -> Comparison {
@@ -364,14 +286,15 @@ fn judge(
     }
 }
 
-fn flip_table(md: &mut String, title: &str, rows: &[&(&Row, &Row)]) {
+fn flip_table(md: &mut String, title: &str, rows: &[&(&EpisodeRow, &EpisodeRow)]) {
     let _ = writeln!(md, "## {title}: {}\n", rows.len());
     if rows.is_empty() {
         return;
     }
     md.push_str("| scene | instruction | method | type | category | text | reference | run |\n|---|---|---|---|---|---|---|---|\n");
     for (o, n) in rows {
-        let cell = |r: &Row| format!("{} (chose {})", r.outcome(), r.chosen).replace('|', "\\|");
+        let cell =
+            |r: &EpisodeRow| format!("{} (chose {})", outcome(r), r.chosen).replace('|', "\\|");
         let _ = writeln!(
             md,
             "| {} | {} | {} | {} | {} | {} | {} | {} |",
@@ -389,7 +312,7 @@ fn flip_table(md: &mut String, title: &str, rows: &[&(&Row, &Row)]) {
 }
 
 /// The reference's (`old`) or the run's tally of a cell.
-fn tally(cell: &[&(&Row, &Row)], old: bool) -> Tally {
+fn tally(cell: &[&(&EpisodeRow, &EpisodeRow)], old: bool) -> Tally {
     let rows = cell.iter().map(|(o, n)| if old { *o } else { *n });
     rows.fold(Tally::default(), |t, r| Tally {
         episodes: t.episodes + 1,
@@ -409,7 +332,7 @@ fn rate_with_interval(hits: usize, episodes: usize) -> String {
 }
 
 /// The per method × category table, and how many cells got worse beyond the tolerance.
-fn cell_table(pairs: &[(&Row, &Row)], tolerance: f64) -> (String, usize) {
+fn cell_table(pairs: &[(&EpisodeRow, &EpisodeRow)], tolerance: f64) -> (String, usize) {
     let mut methods: Vec<&str> = Vec::new();
     for (_, n) in pairs {
         if !methods.contains(&n.method.as_str()) {

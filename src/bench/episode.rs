@@ -7,7 +7,7 @@ use crate::method::stages::StageFailure;
 use crate::method::{StageOutputs, Stages};
 use crate::metrics;
 use crate::objects::Category;
-use crate::perception::proposals::LabelledInstance;
+use crate::perception::stages::LabelledInstance;
 use crate::perception::stages::{Observation, TargetTruth, Truth, box_centre_point};
 use crate::robot::Arm;
 use crate::scene::{Instruction, InstructionType, SceneFile, SceneWorld};
@@ -74,25 +74,25 @@ pub struct EpisodeRecord {
     /// The grasped feature, if a plan was made.
     pub feature: Option<Feature>,
     /// Estimated vs true centre, cm (methods with a 3D estimate).
-    #[serde(with = "super::store::exact_float::option")]
+    #[serde(with = "super::exact_float::option")]
     pub position_error_cm: Option<f64>,
     /// Estimated vs true rotation, degrees (under the target's symmetry in this view).
-    #[serde(with = "super::store::exact_float::option")]
+    #[serde(with = "super::exact_float::option")]
     pub rotation_error_deg: Option<f64>,
     /// Perception and planning time, ms.
-    #[serde(with = "super::store::exact_float")]
+    #[serde(with = "super::exact_float")]
     pub plan_ms: f64,
     /// Of it, the perceiving stages' (grounding and pose), ms.
-    #[serde(with = "super::store::exact_float")]
+    #[serde(with = "super::exact_float")]
     pub perception_ms: f64,
     /// Physics time, ms (0 when an identical plan's run was replayed).
-    #[serde(with = "super::store::exact_float")]
+    #[serde(with = "super::exact_float")]
     pub physics_ms: f64,
     /// The scene's look's time, ms (one look serves every episode of a scene).
-    #[serde(with = "super::store::exact_float")]
+    #[serde(with = "super::exact_float")]
     pub render_ms: f64,
     /// Simulated seconds.
-    #[serde(with = "super::store::exact_float")]
+    #[serde(with = "super::exact_float")]
     pub simulated_s: f64,
 }
 
@@ -436,11 +436,25 @@ mod tests {
         }
     }
 
+    /// What each method makes of scene 1's first instruction with the damaged depth below, as
+    /// measured (deterministic): grasped, or the failure it records.
+    const DAMAGED_DEPTH_OUTCOMES: [(&str, bool, Option<&str>); 9] = [
+        ("ingress", true, None),
+        ("ours-bbox", false, Some("missed")),
+        ("ours-mask", true, None),
+        ("ours-bbox-noseg", false, Some("missed")),
+        ("ours-mask-noseg", false, Some("missed")),
+        ("oracle", true, None),
+        ("ingress-oracle", true, None),
+        ("box-centre-oracle", false, Some("unreachable")),
+        ("oracle-grounding", true, None),
+    ];
+
     /// A user's own sensor model or recorded frames may hand the stages depth that the
     /// harness's D415 model never gives: NaN and negative values must come back as a recorded
     /// failure or an estimate made of the valid pixels, never a panic or a non-finite number.
     #[test]
-    fn nan_and_negative_depth_give_recorded_failures_or_finite_estimates() {
+    fn nan_and_negative_depth_give_the_measured_outcomes_and_finite_estimates() {
         let (library, scene) = scene_01();
         let (mut run, _) =
             super::super::run::prepare_scene(&library, &Library::default_dir(), "scene_01", &scene)
@@ -458,11 +472,12 @@ mod tests {
             let mut stages = Stages::build(&method.composition, &models).unwrap();
             let outcome = run_episode(&mut run, &mut stages, &method.name, instruction);
             let r = &outcome.record;
-            assert!(
-                r.failure.is_some() || r.grasped,
-                "{}: no failure recorded",
-                method.name
-            );
+            let outcome_now = (r.grasped, r.failure.map(|f| f.name()));
+            let expected = DAMAGED_DEPTH_OUTCOMES
+                .iter()
+                .find(|(m, ..)| *m == method.name)
+                .map(|&(_, grasped, failure)| (grasped, failure));
+            assert_eq!(Some(outcome_now), expected, "{}", method.name);
             if let Some(e) = &outcome.estimate {
                 let t = e.pose.translation.vector;
                 assert!(

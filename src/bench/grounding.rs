@@ -193,7 +193,7 @@ struct Request<'a> {
 
 /// Grounds one instruction on a prepared scene and judges the hit.
 fn ground_one(
-    stage: &mut crate::perception::stages::GroundingStage,
+    stage: &mut crate::perception::slots::GroundingStage,
     run: &SceneRun,
     scene: &SceneFile,
     request: &Request,

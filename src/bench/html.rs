@@ -343,31 +343,6 @@ pub fn report_html(
     page
 }
 
-/// Writes `dir`/report.html again from the finished run there (after its pictures changed, or
-/// for a run made before the report existed).
-pub fn rewrite_report(dir: &Path) -> Result<std::path::PathBuf, super::run::BenchError> {
-    use super::run::BenchError;
-    let (_, episodes) = super::store::read_finished(dir).map_err(BenchError::Folder)?;
-    let path = dir.join("run.json");
-    let record: serde_json::Value = std::fs::read_to_string(&path)
-        .ok()
-        .and_then(|t| serde_json::from_str(&t).ok())
-        .ok_or_else(|| {
-            BenchError::Folder(format!(
-                "{} is missing or unreadable: the run has not finished",
-                path.display()
-            ))
-        })?;
-    let out = dir.join("report.html");
-    crate::files::write_atomically(&out, report_html(&episodes, &record, dir).as_bytes()).map_err(
-        |error| BenchError::Write {
-            path: out.clone(),
-            error,
-        },
-    )?;
-    Ok(out)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

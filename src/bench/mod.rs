@@ -16,7 +16,9 @@
 //! - [`grounding`]: stage 1 alone on the scenes (`eval-grounding`).
 
 pub mod compare;
+pub mod csv_rows;
 pub mod episode;
+pub mod exact_float;
 pub mod grounding;
 pub mod html;
 pub mod images;

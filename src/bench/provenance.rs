@@ -112,7 +112,7 @@ impl Versions {
             .collect::<std::io::Result<_>>()?;
         Ok(Versions {
             langgrasp: env!("CARGO_PKG_VERSION").to_string(),
-            mujoco: mujoco_rs::mujoco_version().to_string(),
+            mujoco: crate::sim::mujoco_version(),
             onnxruntime: crate::native::ORT_VERSION.to_string(),
             models,
         })

@@ -1,6 +1,7 @@
-//! The benchmark's tables from its episodes: episodes.csv, summary.csv, and the paper's
+//! The benchmark's tables from its episodes: episodes.csv, timings.csv, summary.csv, and the paper's
 //! Table IV layout (per scene × per category L_Auc and G_Suc) as table.md and table.csv.
 
+use super::csv_rows::{EpisodeRow, SummaryRow, TableRow, TimingRow, write_rows};
 use super::episode::EpisodeRecord;
 use crate::metrics::rate_percent;
 use crate::objects::Category;
@@ -51,103 +52,14 @@ fn percent(v: Option<f64>) -> String {
     v.map(|p| format!("{p:.2}")).unwrap_or_default()
 }
 
-/// A CSV field, quoted when it holds a comma, quote or newline.
-pub fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-/// Reads CSV text as [`csv_field`] writes it: rows of fields, quoted fields unquoted.
-pub fn parse_csv(text: &str) -> Result<Vec<Vec<String>>, String> {
-    let mut rows = Vec::new();
-    let (mut row, mut field) = (Vec::new(), String::new());
-    let (mut quoted, mut line) = (false, 1);
-    let mut chars = text.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (quoted, c) {
-            (true, '"') if chars.peek() == Some(&'"') => {
-                chars.next();
-                field.push('"');
-            }
-            (true, '"') => quoted = false,
-            (true, c) => {
-                line += usize::from(c == '\n');
-                field.push(c);
-            }
-            (false, '"') if field.is_empty() => quoted = true,
-            (false, ',') => row.push(std::mem::take(&mut field)),
-            (false, '\n') => {
-                row.push(std::mem::take(&mut field));
-                rows.push(std::mem::take(&mut row));
-                line += 1;
-            }
-            (false, '\r') if chars.peek() == Some(&'\n') => {}
-            (false, c) => field.push(c),
-        }
-    }
-    if quoted {
-        return Err(format!("line {line}: a quoted field is not closed"));
-    }
-    if !field.is_empty() || !row.is_empty() {
-        row.push(field);
-        rows.push(row);
-    }
-    Ok(rows)
-}
-
-fn optional(v: Option<f64>, digits: usize) -> String {
-    v.map(|x| format!("{x:.digits$}")).unwrap_or_default()
-}
-
-/// episodes.csv: one row per episode, everything the run decides (and so the same for any
-/// number of jobs); wall-clock timings go to [`timings_csv`].
+/// episodes.csv: one [`EpisodeRow`] per episode.
 pub fn episodes_csv(episodes: &[EpisodeRecord]) -> String {
-    let mut out = String::from(
-        "scene,instruction,type,text,target,category,method,chosen,localized,grasped,failure,detail,arm,feature,position_error_cm,rotation_error_deg,simulated_s\n",
-    );
-    for e in episodes {
-        let fields = [
-            e.scene.clone(),
-            e.instruction.clone(),
-            e.kind.letter().to_string(),
-            csv_field(&e.text),
-            e.target.clone(),
-            e.category.name().to_string(),
-            e.method.clone(),
-            e.chosen.clone().unwrap_or_else(|| NONE.into()),
-            u8::from(e.localized).to_string(),
-            u8::from(e.grasped).to_string(),
-            e.failure.map_or("", |f| f.name()).to_string(),
-            csv_field(&e.detail),
-            e.arm.map_or(NONE, |a| a.name()).to_string(),
-            e.feature.map_or("", |f| f.name()).to_string(),
-            optional(e.position_error_cm, 3),
-            optional(e.rotation_error_deg, 3),
-            format!("{:.3}", e.simulated_s),
-        ];
-        out.push_str(&fields.join(","));
-        out.push('\n');
-    }
-    out
+    write_rows(episodes.iter().map(EpisodeRow::from))
 }
 
-/// timings.csv: per episode, wall-clock milliseconds of perception + planning (`plan_ms`) and
-/// of the perception in it, of physics (0 when the episode replayed an identical plan's run),
-/// and the scene frame's render time.
+/// timings.csv: one [`TimingRow`] per episode.
 pub fn timings_csv(episodes: &[EpisodeRecord]) -> String {
-    let mut out =
-        String::from("scene,instruction,method,plan_ms,perception_ms,physics_ms,render_ms\n");
-    for e in episodes {
-        let _ = writeln!(
-            out,
-            "{},{},{},{:.3},{:.3},{:.3},{:.3}",
-            e.scene, e.instruction, e.method, e.plan_ms, e.perception_ms, e.physics_ms, e.render_ms
-        );
-    }
-    out
+    write_rows(episodes.iter().map(TimingRow::from))
 }
 
 /// The methods in the order they first appear.
@@ -168,9 +80,6 @@ fn scenes_of(episodes: &[EpisodeRecord]) -> Vec<String> {
     out
 }
 
-/// What episodes.csv writes for a missing chosen object or arm.
-const NONE: &str = "none";
-
 /// The table's categories, then `None` for all of them.
 pub(crate) fn categories_and_all() -> impl Iterator<Item = Option<Category>> + Clone {
     TABLE_CATEGORIES.into_iter().map(Some).chain([None])
@@ -180,33 +89,31 @@ fn category_name(c: Option<Category>) -> &'static str {
     c.map_or("all", Category::name)
 }
 
-/// summary.csv: `method,category,episodes,localized,grasped,l_auc,g_suc` for each category and
-/// `all`.
+/// summary.csv: a [`SummaryRow`] for each method and each category and `all`.
 pub fn summary_csv(episodes: &[EpisodeRecord]) -> String {
-    let mut out = String::from("method,category,episodes,localized,grasped,l_auc,g_suc\n");
+    let mut rows = Vec::new();
     for m in methods_of(episodes) {
         for category in categories_and_all() {
             let t = Tally::of(episodes, |e| {
                 e.method == m && category.is_none_or(|c| e.category == c)
             });
-            let _ = writeln!(
-                out,
-                "{m},{},{},{},{},{},{}",
-                category_name(category),
-                t.episodes,
-                t.localized,
-                t.grasped,
-                percent(t.l_auc()),
-                percent(t.g_suc())
-            );
+            rows.push(SummaryRow {
+                method: m.clone(),
+                category: category_name(category).into(),
+                episodes: t.episodes,
+                localized: t.localized,
+                grasped: t.grasped,
+                l_auc: t.l_auc(),
+                g_suc: t.g_suc(),
+            });
         }
     }
-    out
+    write_rows(rows)
 }
 
-/// table.csv: every (method, scene or `all`, category or `all`) cell.
+/// table.csv: a [`TableRow`] for every (method, scene or `all`, category or `all`) cell.
 pub fn table_csv(episodes: &[EpisodeRecord]) -> String {
-    let mut out = String::from("method,scene,category,episodes,localized,grasped,l_auc,g_suc\n");
+    let mut rows = Vec::new();
     let scenes = scenes_of(episodes);
     for m in methods_of(episodes) {
         for scene in scenes.iter().map(String::as_str).chain(["all"]) {
@@ -216,20 +123,20 @@ pub fn table_csv(episodes: &[EpisodeRecord]) -> String {
                         && (scene == "all" || e.scene == scene)
                         && category.is_none_or(|c| e.category == c)
                 });
-                let _ = writeln!(
-                    out,
-                    "{m},{scene},{},{},{},{},{},{}",
-                    category_name(category),
-                    t.episodes,
-                    t.localized,
-                    t.grasped,
-                    percent(t.l_auc()),
-                    percent(t.g_suc())
-                );
+                rows.push(TableRow {
+                    method: m.clone(),
+                    scene: scene.into(),
+                    category: category_name(category).into(),
+                    episodes: t.episodes,
+                    localized: t.localized,
+                    grasped: t.grasped,
+                    l_auc: t.l_auc(),
+                    g_suc: t.g_suc(),
+                });
             }
         }
     }
-    out
+    write_rows(rows)
 }
 
 /// L_Auc / G_Suc for bowl, mug, bottle and overall, percent.
@@ -412,20 +319,16 @@ mod tests {
     }
 
     #[test]
-    fn text_with_commas_is_quoted() {
-        let csv = episodes_csv(&[record("scene_01", Category::Mug, true, true)]);
-        assert!(csv.contains(",\"Grasp the mug, please\","), "{csv}");
-    }
-
-    #[test]
-    fn written_csv_reads_back_field_for_field() {
-        let mut e = record("scene_01", Category::Mug, true, true);
+    fn episodes_read_back_field_for_field_with_commas_quotes_and_newlines() {
+        let mut e = record("scene,01", Category::Mug, true, true);
         e.text = "the \"red\" mug,\nplease".into();
-        let rows = parse_csv(&episodes_csv(&[e.clone()])).unwrap();
-        assert_eq!(rows.len(), 2);
-        assert_eq!(rows[0].len(), rows[1].len());
-        assert_eq!(rows[1][3], e.text);
-        assert_eq!(rows[1][0], "scene_01");
-        assert!(parse_csv("a,\"b\n").unwrap_err().contains("not closed"));
+        e.target = "o1,\"o2\"".into();
+        let rows: Vec<EpisodeRow> = super::super::csv_rows::read_rows(&episodes_csv(&[e.clone()]))
+            .expect("episodes.csv reads back");
+        assert_eq!(rows, vec![EpisodeRow::from(&e)]);
+        assert_eq!(
+            (rows[0].scene.as_str(), rows[0].text.as_str()),
+            ("scene,01", e.text.as_str())
+        );
     }
 }

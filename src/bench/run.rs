@@ -15,7 +15,7 @@ use crate::method::{Method, Stages};
 use crate::metrics::handle_visible;
 use crate::objects::Library;
 use crate::perception::onnx::ModelError;
-use crate::perception::proposals::LabelledInstance;
+use crate::perception::stages::LabelledInstance;
 use crate::perception::stages::TargetTruth;
 use crate::scene::{SceneError, SceneFile, scene_files, scene_world};
 use crate::sim::{Camera, DepthSensor, RenderQuality};
@@ -621,4 +621,26 @@ pub fn utc_timestamp() -> String {
         rem % 3600 / 60,
         rem % 60
     )
+}
+/// Writes `dir`/report.html again from the finished run there (after its pictures changed, or
+/// for a run made before the report existed).
+pub fn rewrite_report(dir: &Path) -> Result<std::path::PathBuf, BenchError> {
+    let (_, episodes) = super::store::read_finished(dir).map_err(BenchError::Folder)?;
+    let path = dir.join("run.json");
+    let record: serde_json::Value = std::fs::read_to_string(&path)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .ok_or_else(|| {
+            BenchError::Folder(format!(
+                "{} is missing or unreadable: the run has not finished",
+                path.display()
+            ))
+        })?;
+    let out = dir.join("report.html");
+    crate::files::write_atomically(&out, html::report_html(&episodes, &record, dir).as_bytes())
+        .map_err(|error| BenchError::Write {
+            path: out.clone(),
+            error,
+        })?;
+    Ok(out)
 }

@@ -1,10 +1,10 @@
 //! Training crops as the paper makes them, on top of stage 2's run-time crops
-//! ([`crate::perception::crops`]): the ground-truth box randomly expanded (strategy 1) or the
+//! ([`crate::perception::pose::crops`]): the ground-truth box randomly expanded (strategy 1) or the
 //! mask randomly dilated (strategy 2), points labelled object/background, Gaussian noise
 //! (σ = 1 mm per axis) and random point draws.
 
 use crate::geometry::{Intrinsics, PixelRect, Point3};
-use crate::perception::crops::crop_pixels;
+use crate::perception::pose::crops::crop_pixels;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};

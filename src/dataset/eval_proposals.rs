@@ -4,13 +4,15 @@
 //! eval-proposals`).
 
 use super::evaluate::EvaluateError;
-use super::render::{ImageMeta, LoadedImage, image_count, load_image, load_rgb};
-use crate::geometry::{CameraPose, PixelRect, Pose};
+use super::render::{ImageMeta, LoadedImage, image_count, load_image, load_rgb, observation};
+use crate::geometry::PixelRect;
+use crate::metrics::detection::MATCH_IOU;
 use crate::metrics::detection::{Matched, average_precision, box_iou, match_detections};
 use crate::metrics::mask_iou;
 use crate::objects::{Category, Library};
-use crate::perception::proposals::{LabelledInstance, Proposal, ProposalStage};
+use crate::perception::proposals::ProposalStage;
 use crate::perception::stages::Observation;
+use crate::perception::stages::{LabelledInstance, Proposal};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -18,8 +20,6 @@ use std::path::Path;
 /// seen (`InstanceMeta::seen_fraction`: neither covered, by objects or the robot, nor cut off
 /// by the frame's border); less visible instances are "ignore" regions (COCO's crowd rule).
 pub const MUST_FIND_VISIBLE: f64 = 0.6;
-/// The IoU of a match for recall, accuracy and false positives.
-pub const MATCH_IOU: f64 = 0.5;
 
 /// The figures of one category, or of all (`"all"`: AP is the mean over categories).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -199,19 +199,6 @@ fn write_overlay(folder: &Path, frame: &Frame, obs: &Observation) -> Result<(), 
     std::fs::create_dir_all(folder).map_err(|e| fail(e.to_string()))?;
     let c = overlay(frame, obs);
     crate::imaging::write_rgb_png(&path, c.width, c.height, &c.rgb).map_err(|e| fail(e.to_string()))
-}
-
-/// The robot's view of a dataset image (no instruction).
-pub fn observation<'a>(meta: &ImageMeta, image: &'a LoadedImage, rgb: &'a [u8]) -> Observation<'a> {
-    Observation {
-        rgb,
-        depth_m: &image.depth_m,
-        intrinsics: meta.intrinsics,
-        camera: CameraPose {
-            world_from_camera: Pose::from(&meta.camera),
-        },
-        instruction: "",
-    }
 }
 
 /// The labels of an image's instances: category, and the colour name from the library.

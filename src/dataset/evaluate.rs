@@ -2,17 +2,18 @@
 //! instances: crops from the ground-truth masks or boxes, with or without segmentation, and
 //! the paper's Table II ablation over both.
 
-use super::eval_proposals::{MATCH_IOU, observation};
-use super::render::{DatasetError, image_count, load_image, load_rgb};
+use super::render::{DatasetError, image_count, load_image, load_rgb, observation};
 use crate::geometry::{Pose, PoseRecord};
+use crate::metrics::detection::MATCH_IOU;
 use crate::metrics::mask_iou;
 use crate::metrics::pose::{Box3, PoseScore, PoseSummary, score, summarise};
 use crate::metrics::symmetry_of;
 use crate::objects::Category;
-use crate::perception::crops::CropKind;
 use crate::perception::onnx::ModelError;
-use crate::perception::pose_net::{LearnedPose, PoseModelFiles};
-use crate::perception::proposals::{Proposal, ProposalSource};
+use crate::perception::pose::crops::CropKind;
+use crate::perception::pose::net::{LearnedPose, PoseModelFiles};
+use crate::perception::proposals::ProposalSource;
+use crate::perception::stages::Proposal;
 use crate::perception::stages::{Grounding, PoseEstimator, StageError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

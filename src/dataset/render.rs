@@ -544,6 +544,23 @@ pub fn image_count(dir: &Path) -> usize {
         .count()
 }
 
+/// The robot's view of a dataset image (no instruction).
+pub fn observation<'a>(
+    meta: &ImageMeta,
+    image: &'a LoadedImage,
+    rgb: &'a [u8],
+) -> crate::perception::stages::Observation<'a> {
+    crate::perception::stages::Observation {
+        rgb,
+        depth_m: &image.depth_m,
+        intrinsics: meta.intrinsics,
+        camera: CameraPose {
+            world_from_camera: Pose::from(&meta.camera),
+        },
+        instruction: "",
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,6 +4,10 @@ use super::{Matrix3, Point3, Pose, Vector3};
 use nalgebra::{Rotation3, Translation3, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
+/// Below this |forward × z| (the sine of the angle between the view and world up) the view
+/// counts as vertical in [`CameraPose::looking_at`].
+const PARALLEL_TO_UP: f64 = 1e-9;
+
 /// Pinhole intrinsics in OpenCV's convention (pixel (u, v) has its centre at integer u, v).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Intrinsics {
@@ -74,10 +78,20 @@ pub struct CameraPose {
 }
 
 impl CameraPose {
-    /// A camera at `eye` whose optical axis passes through `target`, image x level with the world.
+    /// A camera at `eye` whose optical axis passes through `target`, image x level with the world
+    /// (a vertical view gets image x along world −y: the limit of a camera facing +x tilted there).
     pub fn looking_at(eye: Point3, target: Point3) -> CameraPose {
         let forward = (target - eye).normalize();
-        let right = forward.cross(&Vector3::z()).normalize();
+        // Image up is world up where it can be; looking straight up or down, it is the limit of
+        // a camera that faces +x and tilts there (the far side of the table at the top).
+        let across = forward.cross(&Vector3::z());
+        let right = if across.norm() > PARALLEL_TO_UP {
+            across.normalize()
+        } else {
+            forward
+                .cross(&(-forward.z.signum() * Vector3::x()))
+                .normalize()
+        };
         let down = forward.cross(&right);
         let rotation =
             Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[right, down, forward]));
@@ -156,6 +170,39 @@ mod tests {
         // image down points towards world −z for a camera looking down at a table
         let down = cam.world_from_camera.rotation * Vector3::y();
         assert!(down.z < 0.0);
+    }
+
+    #[test]
+    fn looking_straight_down_or_up_gives_a_rotation_continuous_with_a_tilted_view() {
+        let eye = Point3::new(0.6, 0.0, 1.2);
+        for (target, tilted) in [
+            (
+                Point3::new(0.6, 0.0, 0.0),
+                Point3::new(0.6 + 1e-4, 0.0, 0.0),
+            ),
+            (
+                Point3::new(0.6, 0.0, 2.0),
+                Point3::new(0.6 + 1e-4, 0.0, 2.0),
+            ),
+        ] {
+            let cam = CameraPose::looking_at(eye, target);
+            let r = cam.world_from_camera.rotation;
+            assert!(r.coords.iter().all(|v| v.is_finite()), "{r:?}");
+            let t = cam.to_camera(&target);
+            assert!(t.x.abs() < 1e-12 && t.y.abs() < 1e-12 && t.z > 0.0, "{t:?}");
+            let near = CameraPose::looking_at(eye, tilted)
+                .world_from_camera
+                .rotation;
+            assert!(
+                r.angle_to(&near) < 1e-3,
+                "{} rad from the tilted view",
+                r.angle_to(&near)
+            );
+        }
+        // Straight down, image right is the robot's right (−y) and image down points at it (−x).
+        let down = CameraPose::looking_at(eye, Point3::new(0.6, 0.0, 0.0)).world_from_camera;
+        assert!((down.rotation * Vector3::x() - -Vector3::y()).norm() < 1e-12);
+        assert!((down.rotation * Vector3::y() - -Vector3::x()).norm() < 1e-12);
     }
 
     #[test]

@@ -9,7 +9,7 @@ mod points;
 pub use camera::{CameraPose, Intrinsics, mujoco_camera_to_opencv};
 pub use points::{
     PixelRect, backproject, backproject_indexed, backproject_pixel, in_largest_cluster,
-    largest_cluster, sorted_quantile,
+    largest_cluster,
 };
 
 /// A rigid transform (rotation + translation) in double precision.

@@ -139,12 +139,6 @@ fn voxel(p: &Vector3, size: f64) -> Voxel {
     )
 }
 
-/// The `q` quantile of ascending `sorted` values: the one at rank round((n − 1) q). Panics on an
-/// empty slice.
-pub fn sorted_quantile(sorted: &[f64], q: f64) -> f64 {
-    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
-}
-
 /// The points of the largest group of touching voxels of side `voxel_m` (26-neighbourhood).
 pub fn largest_cluster(points: &[Vector3], voxel_m: f64) -> Vec<Vector3> {
     points

@@ -5,6 +5,7 @@
 
 use super::PRE_GRASP_M;
 use crate::geometry::{Pose, Vector3, backproject_pixel, inside_box};
+use crate::perception::pose::crops::TABLE_BAND_M;
 use crate::perception::stages::{Estimate, Observation};
 use crate::robot::description::Primitive;
 use crate::robot::grip::backed_off;
@@ -13,8 +14,6 @@ use crate::sim::TABLE;
 
 /// Depth pixels are sampled on this grid for the obstacle cloud.
 pub const CLOUD_STRIDE: u32 = 3;
-/// Points this close above the table top are the table (noise included), metres.
-pub const TABLE_BAND_M: f64 = 0.01;
 /// The target's own points: within its estimated box grown by this much, metres.
 pub const TARGET_MARGIN_M: f64 = 0.015;
 /// Finger tips must stay this far above the table at the grasp, metres.

@@ -10,14 +10,12 @@ use super::clearance::{approach_clear, obstacle_cloud};
 use super::six_dof::{Candidate, first_feasible};
 use super::{Feature, GraspPlan, GraspPlanner, MIN_GRIP_HEIGHT_M, PlanError, PlanInput};
 use crate::geometry::Vector3;
-use crate::perception::crops::object_cluster;
+use crate::perception::pose::crops::object_cluster;
 use crate::robot::grip::top_down;
 use crate::robot::{Arm, DampedLeastSquares, opening_range};
 use crate::sim::TABLE;
 use std::collections::HashMap;
 
-/// Clustering voxel: points in touching voxels of this size are one object, metres.
-pub const CLUSTER_VOXEL_M: f64 = 0.01;
 /// A cluster needs this many points to be grasped.
 pub const MIN_CLUSTER_POINTS: usize = 30;
 /// Candidate centres lie on a grid of this pitch over the cluster, metres.

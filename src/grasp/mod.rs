@@ -148,7 +148,7 @@ pub struct PlanInput<'a> {
     /// Stage 2's output, if the method has one.
     pub estimate: Option<&'a Estimate>,
     /// The frame's other objects completed to upright cylinders
-    /// ([`crate::perception::neighbours`]): what no depth point shows of them (a glass object's
+    /// ([`crate::perception::pose::neighbours`]): what no depth point shows of them (a glass object's
     /// body, an opaque one's far side).
     pub others: &'a [Estimate],
 }

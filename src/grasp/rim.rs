@@ -3,9 +3,10 @@
 //! pinch placed from the box alone then lands a finger on the rim's top. The camera, looking
 //! down, sees the rim's whole ring: a circle fitted to the highest points is where the wall is.
 
-use crate::geometry::{Vector3, sorted_quantile};
-use crate::perception::crops::object_cluster;
+use crate::geometry::Vector3;
+use crate::perception::pose::crops::object_cluster;
 use crate::perception::stages::{Estimate, Grounding, Observation};
+use crate::stats::sorted_quantile;
 
 /// Points within this of the highest one belong to the rim, metres.
 pub const RIM_BAND_M: f64 = 0.006;

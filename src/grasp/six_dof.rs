@@ -12,7 +12,7 @@ use super::{
     PlanInput, TRANSIT_HEIGHT_M,
 };
 use crate::geometry::{Pose, Vector3};
-use crate::objects::Category;
+use crate::objects::{Category, HANDLE_BAR_PRIOR, NECK_DIAMETER_PRIOR, RIM_THICKNESS_PRIOR};
 use crate::perception::stages::{Estimate, Grounding, Observation};
 use crate::robot::grip::{backed_off, grip_pose, side, top_down};
 use crate::robot::{
@@ -21,12 +21,6 @@ use crate::robot::{
 };
 use crate::sim::TABLE;
 
-/// Category priors for the parts a size estimate cannot show (metres): a bottle's neck…
-pub const NECK_DIAMETER_PRIOR: f64 = 0.026;
-/// …the wall thickness at a rim…
-pub const RIM_THICKNESS_PRIOR: f64 = 0.005;
-/// …and a mug handle's bar.
-pub const HANDLE_BAR_PRIOR: f64 = 0.010;
 /// A mug's rim is pinched this far below its top (the grip site is at the pads' centre)…
 pub const RIM_DEPTH_M: f64 = 0.014;
 /// …and a bowl's this far: a bowl hangs from its pinch, and deeper the pads met the wall

@@ -2,7 +2,7 @@
 //! `grounding=oracle,crop=bbox,seg=off,pose=learned,planner=six-dof`, optionally with
 //! `segmenter=FILE` and `estimator=FILE` to bring one's own ONNX networks.
 
-use crate::perception::crops::CropKind;
+use crate::perception::pose::crops::CropKind;
 use std::fmt;
 use std::path::PathBuf;
 

@@ -12,12 +12,11 @@ use crate::perception::grounding::IngressGrounder;
 use crate::perception::grounding::matt_net::{GROUNDER_FILE, MattGrounder};
 use crate::perception::onnx::ModelError;
 use crate::perception::oracle::{TruthGrounder, TruthPose};
-use crate::perception::pose_net::{LearnedPose, PoseModelFiles};
-use crate::perception::proposal_head::TwoStageProposals;
+use crate::perception::pose::net::{LearnedPose, PoseModelFiles};
+use crate::perception::proposals::head::TwoStageProposals;
 use crate::perception::proposals::{DepthProposals, ProposalStage};
-use crate::perception::stages::{
-    Chooser, Estimate, Grounding, GroundingFailure, GroundingStage, Observation, PoseStage, Truth,
-};
+use crate::perception::slots::{Chooser, GroundingStage, PoseStage};
+use crate::perception::stages::{Estimate, Grounding, GroundingFailure, Observation, Truth};
 use std::path::Path;
 
 /// A method's built stages (what is fixed for a run, as MuJoCo's model is; an episode's state
@@ -113,7 +112,7 @@ impl Stages {
             Err(e) => return stopped(Some(grounding), Failure::NoOutput, e.to_string()),
         };
         let others = self.grounding.others(obs, truth, &grounding);
-        let others = crate::perception::neighbours::completed(obs, &others);
+        let others = crate::perception::pose::neighbours::completed(obs, &others);
         let perception_ms = elapsed_ms();
         let plan = self
             .planner

@@ -5,6 +5,10 @@
 
 use crate::geometry::PixelRect;
 
+/// The mask IoU at which a proposal matches an instance: for recall, accuracy and false
+/// positives, and for choosing the proposal stage 2 is judged on.
+pub const MATCH_IOU: f64 = 0.5;
+
 /// Intersection over union of two pixel boxes.
 pub fn box_iou(a: &PixelRect, b: &PixelRect) -> f64 {
     let w = a.x1.min(b.x1).saturating_sub(a.x0.max(b.x0)) as f64;

@@ -4,6 +4,13 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
 
+/// Category priors for the parts a size estimate cannot show (metres): a bottle's neck…
+pub const NECK_DIAMETER_PRIOR: f64 = 0.026;
+/// …the wall thickness at a rim…
+pub const RIM_THICKNESS_PRIOR: f64 = 0.005;
+/// …and a mug handle's bar.
+pub const HANDLE_BAR_PRIOR: f64 = 0.010;
+
 /// A category of the object library (the paper's three plus NOCS's can).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

@@ -11,7 +11,9 @@ mod shape;
 mod sheet;
 
 pub use appearance::{COLOUR_NAMES, COLOURS, Colour, Material, Pattern, TRANSPARENT, colour_index};
-pub use category::{Category, Symmetry};
+pub use category::{
+    Category, HANDLE_BAR_PRIOR, NECK_DIAMETER_PRIOR, RIM_THICKNESS_PRIOR, Symmetry,
+};
 pub use collision::CollisionPiece;
 pub use generate::{
     BENCHMARK_PER_CATEGORY, DEFAULT_SEED, GeneratedObject, TRAIN_PER_CATEGORY, generate_instance,

@@ -2,33 +2,23 @@
 //! [`stages::Observation`]; ground truth reaches the oracle stages alone, as an explicit
 //! [`stages::Truth`] argument.
 //!
-//! - [`stages`]: the stage traits, their inputs and outputs, and the slots a method fills;
-//! - [`grounding`]: the grounders that choose the instruction's target among the proposals;
-//! - [`oracle`]: the ground-truth stages;
-//! - [`crops`]: stage 2's crops, point draws, normalisation and output decoding;
-//! - [`pose_net`]: the learned stage 2 (point segmenter + pose/size estimator) through ort;
-//! - [`silhouette`]: stage 2 for glass, from the silhouette standing on the table;
-//! - [`neighbours`]: the frame's other objects completed to upright cylinders, for the planner;
-//! - [`proposal_net`], [`proposal_head`]: the learned proposals, first and second stage;
-//! - [`proposals`]: every object in the frame (box, mask, category, colour, feature);
-//! - [`colour`]: an object's colour name by the vote of its pixels;
-//! - [`shape`]: a proposal's category checked against the shape its depth shows;
-//! - [`onnx`]: loading a network and checking it against its stage's contract;
-//! - [`language`]: the sentence encoder (tokenizers + MiniLM through ort).
+//! Three stages, one folder each, behind the traits of [`stages`]:
+//! - [`proposals`]: stage 1's first half, every object in the frame (box, mask, category,
+//!   colour, feature): the learned two stages, the depth baseline, the truth;
+//! - [`grounding`]: stage 1's second half, the instruction's target among the proposals;
+//! - [`pose`]: stage 2, the grounded object's pose and size (network, crops, glass, neighbours).
+//!
+//! And what the stages share: [`stages`] (their inputs, outputs and traits), [`slots`] (the
+//! slots a method fills), [`oracle`] (the ground-truth stages), [`onnx`] (loading a network
+//! against its stage's contract) and [`language`] (the sentence encoder, tokenizers + MiniLM).
 
-pub mod colour;
-pub mod crops;
 pub mod grounding;
 pub mod language;
-pub mod neighbours;
 pub mod onnx;
 pub mod oracle;
-pub mod pose_net;
-pub mod proposal_head;
-pub mod proposal_net;
+pub mod pose;
 pub mod proposals;
-pub mod shape;
-pub mod silhouette;
+pub mod slots;
 pub mod stages;
 
 pub use language::{TextEncoder, TokenFeatures};

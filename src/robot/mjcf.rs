@@ -6,8 +6,8 @@ use super::description::{JointKind, LinkSpec, Primitive, RobotDescription, Shape
 use super::kinematics::{ARM_DOF, JOINT_SUFFIXES};
 use super::{Arm, finger_joint};
 use crate::geometry::{Matrix3, Pose};
-use crate::sim::WorldBuilder;
 use crate::sim::mjcf::Element;
+use crate::sim::{ROBOT_VISUAL_GROUP, WorldBuilder};
 
 /// Position-servo stiffness of the arm joints s0…w2, N·m/rad. Gravity is compensated, so the
 /// servos only carry the motion and the payload.
@@ -31,9 +31,6 @@ pub const PAD_SOLIMP: [f64; 5] = [0.95, 0.99, 0.001, 0.5, 2.0];
 /// Pad contacts take the pads' parameters whatever they touch (MuJoCo's geom priority), so that
 /// thin walls do not go soft under the squeeze.
 pub const PAD_PRIORITY: u32 = 1;
-/// MuJoCo geom group of the robot's visual geoms: its own (the objects' are in group 1), so
-/// that a render can leave the robot out. MuJoCo draws groups 0–2 by default.
-pub const ROBOT_VISUAL_GROUP: usize = 2;
 /// Pads resist twisting as well as sliding (torsional friction).
 pub const PAD_CONDIM: u32 = 6;
 /// Robot geoms collide with the world (table, objects) but not with each other: contype 2

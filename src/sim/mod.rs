@@ -25,10 +25,16 @@ pub use capture::{CaptureFiles, write_capture};
 pub use observe::{Camera, FrameTruth, Observed, Percept};
 pub use profile::{ProfileError, RenderProfile, physics_steps_per_second, profile_rendering};
 pub use render::{
-    Frame, NO_INSTANCE, PassTimings, RenderContexts, RenderError, RenderTimings, Renderer,
+    Frame, NO_INSTANCE, PassTimings, ROBOT_VISUAL_GROUP, RenderContexts, RenderError,
+    RenderTimings, Renderer,
 };
 pub use sensor::{DepthSensor, axial_sigma, transparent_geoms};
 pub use world::{
     Appearance, FLOOR_Z, JointAddress, ModelElement, RenderQuality, SimError, Snapshot, TABLE,
     TIMESTEP, Table, World, WorldBuilder, replay_bare,
 };
+
+/// The version of the MuJoCo library the harness runs (for run.json's provenance).
+pub fn mujoco_version() -> String {
+    mujoco_rs::mujoco_version().to_string()
+}

@@ -12,6 +12,10 @@ use std::mem::ManuallyDrop;
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
+/// MuJoCo geom group of the robot's visual geoms: its own (the objects' are in group 1), so
+/// that a render can leave the robot out. MuJoCo draws groups 0–2 by default.
+pub const ROBOT_VISUAL_GROUP: usize = 2;
+
 /// Instance id of pixels that show the world body (floor) or nothing.
 pub const NO_INSTANCE: u16 = 0;
 
@@ -315,7 +319,7 @@ impl Renderer {
 
     /// Shows or hides the robot in the instance pass (it stays in the world and the colour pass).
     pub fn show_robot_instances(&mut self, on: bool) {
-        self.segment.option.geomgroup[crate::robot::mjcf::ROBOT_VISUAL_GROUP] = u8::from(on);
+        self.segment.option.geomgroup[ROBOT_VISUAL_GROUP] = u8::from(on);
     }
 
     /// How long the last passes took.

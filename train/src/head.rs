@@ -18,12 +18,12 @@ use langgrasp::dataset::eval_proposals::{labels_of, observation};
 use langgrasp::dataset::render::{load_image, load_rgb};
 use langgrasp::geometry::PixelRect;
 use langgrasp::objects::{COLOUR_NAMES, Library, colour_index};
-use langgrasp::perception::proposal_head::{
+use langgrasp::perception::proposals::category_slot;
+use langgrasp::perception::proposals::head::{
     FirstStages, HEAD_CHANNELS, HEAD_COLOUR, HEAD_FEATURE, HEAD_MASK, HEAD_SIZE, Window,
     head_input, mirror_rows,
 };
-use langgrasp::perception::proposal_net::{CATEGORY_CHANNELS, DOWNSAMPLE};
-use langgrasp::perception::proposals::category_slot;
+use langgrasp::perception::proposals::net::{CATEGORY_CHANNELS, DOWNSAMPLE};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;

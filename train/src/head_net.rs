@@ -1,7 +1,7 @@
 //! The proposal head, in the form burn-onnx exports (../shared/ML-EXPORT.md): a small U-Net over
 //! the crop whose bottom feeds the class, colour and feature outputs through two Linear layers,
 //! and whose top gives the mask logits; both flattened and joined into one output row
-//! (`langgrasp::perception::proposal_head`'s layout).
+//! (`langgrasp::perception::proposals::head`'s layout).
 
 use crate::proposal_net::ConvBlock;
 use burn::module::Module;
@@ -11,7 +11,7 @@ use burn::nn::pool::{MaxPool2d, MaxPool2dConfig};
 use burn::nn::{Linear, LinearConfig};
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor};
-use langgrasp::perception::proposal_head::{HEAD_CHANNELS, HEAD_MASK, HEAD_SIZE};
+use langgrasp::perception::proposals::head::{HEAD_CHANNELS, HEAD_MASK, HEAD_SIZE};
 
 /// Widths of the crop's four levels (48, 24, 12 and 6 pixels).
 const WIDTHS: [usize; 4] = [16, 32, 64, 64];

@@ -20,8 +20,10 @@ use langgrasp::dataset::augment::{
 use langgrasp::dataset::render::{ImageMeta, load_image};
 use langgrasp::geometry::{PixelRect, Point3, Pose};
 use langgrasp::objects::Category;
-use langgrasp::perception::crops::{POSE_POINTS, SEG_POINTS, centroid, normalise, pose_target};
-use langgrasp::perception::pose_net::{
+use langgrasp::perception::pose::crops::{
+    POSE_POINTS, SEG_POINTS, centroid, normalise, pose_target,
+};
+use langgrasp::perception::pose::net::{
     CATEGORY_CODES, ESTIMATOR_CONTRACT, POSE_OUTPUTS, PointNetwork, SEGMENTER_CONTRACT,
     category_code,
 };

@@ -5,8 +5,8 @@
 use anyhow::{Context, Result};
 use clap::Parser;
 use langgrasp::objects::Category;
-use langgrasp::perception::crops::{POSE_POINTS, SEG_POINTS};
-use langgrasp::perception::pose_net::{ESTIMATOR_FILE, SEGMENTER_FILE};
+use langgrasp::perception::pose::crops::{POSE_POINTS, SEG_POINTS};
+use langgrasp::perception::pose::net::{ESTIMATOR_FILE, SEGMENTER_FILE};
 use langgrasp_train::{TrainConfig, export, ort_gap, samples, train_pose, train_segmenter};
 use std::path::PathBuf;
 use std::time::Instant;

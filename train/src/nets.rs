@@ -7,7 +7,7 @@ use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor};
-use langgrasp::perception::pose_net::{CATEGORY_CODES, POSE_OUTPUTS};
+use langgrasp::perception::pose::net::{CATEGORY_CODES, POSE_OUTPUTS};
 
 /// Per-point features of the encoder's middle layer.
 const LOCAL: usize = 128;

@@ -1,7 +1,7 @@
 //! The proposal network, written once in the form burn-onnx exports (../shared/ML-EXPORT.md): a
 //! small U-Net over the RGB-D frame at reduced resolution (Conv2d, ReLU, MaxPool2d,
 //! nearest Interpolate ×2 and Cat), ending in one 1×1 convolution whose channels are the heads
-//! of `langgrasp::perception::proposal_net`: category logits (background first), the centre
+//! of `langgrasp::perception::proposals::net`: category logits (background first), the centre
 //! heatmap's logit, the offset to the object's centre, colour logits and a feature vector.
 
 use burn::module::Module;
@@ -11,7 +11,7 @@ use burn::nn::interpolate::{Interpolate2d, Interpolate2dConfig, InterpolateMode}
 use burn::nn::pool::{MaxPool2d, MaxPool2dConfig};
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor};
-use langgrasp::perception::proposal_net::{INPUT_CHANNELS, OUTPUT_CHANNELS};
+use langgrasp::perception::proposals::net::{INPUT_CHANNELS, OUTPUT_CHANNELS};
 
 /// Conv 3×3 → ReLU. (No BatchNorm: burn-onnx 0.22 cannot capture a trained one's running
 /// statistics — "Cannot move a tensor from a capture device" — and the net trains without.)

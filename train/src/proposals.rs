@@ -10,11 +10,11 @@ use burn::tensor::{Device, Tensor, TensorData};
 use langgrasp::dataset::eval_proposals::labels_of;
 use langgrasp::dataset::render::{load_image, load_rgb};
 use langgrasp::objects::{COLOUR_NAMES, Library, colour_index};
-use langgrasp::perception::proposal_net::{
+use langgrasp::perception::proposals::category_slot;
+use langgrasp::perception::proposals::net::{
     CATEGORY_CHANNELS, CENTRE_CHANNEL, CENTRE_SIGMA_PX, COLOUR_CHANNEL, DOWNSAMPLE, INPUT_CHANNELS,
     OFFSET_CHANNEL, input_size, network_input,
 };
-use langgrasp::perception::proposals::category_slot;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;

@@ -6,10 +6,10 @@
 
 use langgrasp::geometry::{CameraPose, Intrinsics, Point3};
 use langgrasp::objects::Category;
-use langgrasp::perception::crops::{POSE_POINTS, SEG_POINTS};
-use langgrasp::perception::pose_net::category_code;
-use langgrasp::perception::proposal_head::{HEAD_CHANNELS, HEAD_SIZE, ProposalHead};
-use langgrasp::perception::proposal_net::{LearnedProposals, input_size, network_input};
+use langgrasp::perception::pose::crops::{POSE_POINTS, SEG_POINTS};
+use langgrasp::perception::pose::net::category_code;
+use langgrasp::perception::proposals::head::{HEAD_CHANNELS, HEAD_SIZE, ProposalHead};
+use langgrasp::perception::proposals::net::{LearnedProposals, input_size, network_input};
 use langgrasp::perception::stages::Observation;
 use langgrasp_train::head::{HeadSample, export_head, head_burn, train_head};
 use langgrasp_train::proposals::{FrameSample, export_proposals, proposals_burn, train_proposals};

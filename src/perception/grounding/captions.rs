@@ -13,8 +13,8 @@
 
 use crate::geometry::PixelRect;
 use crate::objects::Category;
-use crate::perception::proposals::Proposal;
 use crate::perception::stages::Observation;
+use crate::perception::stages::Proposal;
 
 /// Two boxes' positions differ when they differ by more than this fraction of the wider box.
 pub const MARGIN_OF_WIDTH: f64 = 0.25;

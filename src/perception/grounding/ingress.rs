@@ -16,7 +16,7 @@
 use super::captions::{Seen, caption, relational_captions};
 use super::sentences::{Sentences, joined};
 use crate::perception::language::LanguageError;
-use crate::perception::proposals::Proposal;
+use crate::perception::stages::Proposal;
 use crate::perception::stages::{Choice, Grounder, Observation, StageError};
 
 /// Proposals whose caption scores within this of the best go to the relational step.

@@ -22,13 +22,13 @@
 
 use crate::geometry::{PixelRect, Vector3};
 use crate::objects::COLOUR_NAMES;
-use crate::perception::crops::points_above_table;
 use crate::perception::language::{TOKEN_FEATURE_DIM, TokenFeatures};
-use crate::perception::proposals::Proposal;
+use crate::perception::pose::crops::points_above_table;
+use crate::perception::stages::Proposal;
 use crate::perception::stages::{Observation, pixel_on_table};
 use crate::scene::resolve::table_axes;
 use crate::sim::TABLE;
-use crate::timing::quantile;
+use crate::stats::quantile;
 
 /// Proposals scored per frame.
 pub const MAX_OBJECTS: usize = 8;

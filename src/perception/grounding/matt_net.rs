@@ -11,7 +11,7 @@ use super::matt_inputs::{
 use super::sentences::{Sentences, joined};
 use crate::perception::language::TOKEN_FEATURE_DIM;
 use crate::perception::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session, run_f32};
-use crate::perception::proposals::Proposal;
+use crate::perception::stages::Proposal;
 use crate::perception::stages::{Choice, Grounder, Observation, StageError};
 use ort::session::Session;
 use std::path::{Path, PathBuf};

@@ -21,8 +21,8 @@ pub mod vocabulary;
 
 pub use ingress::IngressGrounder;
 
-use crate::perception::proposals::Proposal;
 use crate::perception::stages::Observation;
+use crate::perception::stages::Proposal;
 
 /// A proposal's box width and height in metres at the median depth of its mask's valid pixels,
 /// or of its box's when the mask has none (glass), or at 0.8 m when neither has.
@@ -38,8 +38,7 @@ pub fn metric_extent(obs: &Observation, p: &Proposal) -> (f64, f64) {
         if depths.is_empty() {
             return None;
         }
-        let middle = depths.len() / 2;
-        Some(*depths.select_nth_unstable_by(middle, f32::total_cmp).1 as f64)
+        Some(crate::stats::median(&mut depths) as f64)
     };
     let z = median(&|i| p.mask[i])
         .or_else(|| median(&|_| true))

@@ -7,9 +7,9 @@ use anyhow::Result;
 use clap::Parser;
 use langgrasp::perception::TextEncoder;
 use langgrasp::perception::grounding::matt_net::{GROUNDER_FILE, GrounderNet};
-use langgrasp::perception::proposal_head::TwoStageProposals;
-use langgrasp::perception::proposal_net::{LearnedProposals, PROPOSALS_FILE};
 use langgrasp::perception::proposals::ProposalSource;
+use langgrasp::perception::proposals::head::TwoStageProposals;
+use langgrasp::perception::proposals::net::{LearnedProposals, PROPOSALS_FILE};
 use langgrasp_train::grounder::{
     accuracy, export_grounder, grounder_burn, grounding_data, train_grounder,
 };

@@ -5,8 +5,8 @@
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use langgrasp::perception::proposal_head::{FirstStages, HEAD_FILE, ProposalHead};
-use langgrasp::perception::proposal_net::PROPOSALS_FILE;
+use langgrasp::perception::proposals::head::{FirstStages, HEAD_FILE, ProposalHead};
+use langgrasp::perception::proposals::net::PROPOSALS_FILE;
 use langgrasp_train::head::{export_head, head_burn, head_samples, train_head};
 use langgrasp_train::{TrainConfig, max_abs_difference};
 use std::path::PathBuf;

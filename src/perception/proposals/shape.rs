@@ -18,14 +18,15 @@
 //! neighbour may hide a top and a frame's edge may cut one, so a measured height only rules out
 //! the categories it exceeds, never those it falls short of.
 
-use super::crops::points_above_table;
-use super::proposals::{Proposal, category_slot, touching_groups};
-use super::stages::Observation;
 use crate::geometry::{PixelRect, Point3, Vector3};
 use crate::objects::Category;
+use crate::perception::pose::crops::points_above_table;
+use crate::perception::proposals::{category_slot, touching_groups};
+use crate::perception::stages::Observation;
+use crate::perception::stages::Proposal;
 use crate::scene::resolve::table_axes;
 use crate::sim::TABLE;
-use crate::timing::quantile;
+use crate::stats::quantile;
 
 /// The tallest training object of each category ([`Category::ALL`]'s order) plus 5 mm for the
 /// depth's noise, metres.

@@ -13,11 +13,11 @@
 //! less its opaque margins (rows and columns that return depth: the table or a neighbour a
 //! predicted mask spills onto beside the glass).
 
-use super::stages::{Estimate, Grounding, Observation, StageError, pixel_on_table};
-use crate::geometry::{PixelRect, Point3, Vector3};
-use crate::grasp::six_dof::NECK_DIAMETER_PRIOR;
-use crate::objects::Category;
+use crate::geometry::{PixelRect, Point3, Pose, Vector3};
+use crate::objects::{Category, NECK_DIAMETER_PRIOR};
+use crate::perception::stages::{Estimate, Grounding, Observation, StageError, pixel_on_table};
 use crate::sim::TABLE;
+use nalgebra::{Rotation3, Translation3, UnitQuaternion};
 
 /// Below this share of the grounding's mask pixels with any depth return, the target is taken
 /// as see-through (glass returns about a fifth; opaque objects lose only their edges).
@@ -399,13 +399,30 @@ pub fn upright_estimate(obs: &Observation, grounding: &Grounding) -> Result<Esti
     let bbox = see_through_box(obs, grounding);
     let model = fit(obs, &bbox, grounding.category)
         .ok_or_else(|| fail("the box's rays do not meet the table in front of the camera"))?;
-    Ok(super::neighbours::upright_cylinder(
+    Ok(upright_cylinder(
         model.x,
         model.y,
         model.radius,
         model.height,
         grounding.category,
     ))
+}
+
+/// An upright cylinder standing on the table at (x, y) as an [`Estimate`] (canonical y up).
+pub fn upright_cylinder(x: f64, y: f64, radius: f64, height: f64, category: Category) -> Estimate {
+    let upright = Rotation3::from_matrix_unchecked(crate::geometry::Matrix3::from_columns(&[
+        Vector3::x(),
+        Vector3::z(),
+        -Vector3::y(),
+    ]));
+    Estimate {
+        category,
+        pose: Pose::from_parts(
+            Translation3::new(x, y, TABLE.top_z + height / 2.0),
+            UnitQuaternion::from_rotation_matrix(&upright),
+        ),
+        size: [2.0 * radius, height, 2.0 * radius],
+    }
 }
 
 #[cfg(test)]

@@ -3,15 +3,17 @@
 //! category-level pose and size with the estimator. Both networks are trained by `make train`
 //! (train/) and committed under models/.
 
-use super::crops::{
+use crate::geometry::{Point3, Pose};
+use crate::objects::Category;
+use crate::perception::onnx::{
+    Contract, Dtype, ModelError, TensorSpec, check_finite, load_session,
+};
+use crate::perception::pose::crops::{
     CropKind, POSE_POINTS, SEG_POINTS, centroid, crop_points, mask_crop_points, normalise,
     pose_from_output, spread_indices,
 };
-use super::onnx::{Contract, Dtype, ModelError, TensorSpec, check_finite, load_session};
-use super::silhouette;
-use super::stages::{Estimate, Grounding, Observation, PoseEstimator, StageError};
-use crate::geometry::{Point3, Pose};
-use crate::objects::Category;
+use crate::perception::pose::silhouette;
+use crate::perception::stages::{Estimate, Grounding, Observation, PoseEstimator, StageError};
 use ort::session::Session;
 use ort::value::Tensor;
 use std::path::{Path, PathBuf};

@@ -3,18 +3,21 @@
 //! cut from the full-resolution frame as a square window, [`HEAD_SIZE`]² pixels, and a small
 //! network decides object or background, the category and the colour, and redraws the mask at
 //! the crop's resolution. Where the mask's pixels show a hue, they name the colour instead of the
-//! network ([`super::colour`]). The crop's preparation and the meaning of the output live here,
+//! network ([`crate::perception::proposals::colour`]). The crop's preparation and the meaning of the output live here,
 //! for the training crate and the runtime alike.
 
-use super::colour::with_seen_colour;
-use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session, run_one_f32};
-use super::proposal_net::{CATEGORY_CHANNELS, LearnedProposals, bilinear, lower_corner, near_any};
-use super::proposals::{DepthProposals, Proposal, ProposalSource};
-use super::shape::with_shape_category;
-use super::stages::{Observation, StageError};
 use crate::geometry::{Intrinsics, PixelRect};
 use crate::metrics::{mask_iou_in_boxes, mask_overlap_in_boxes};
 use crate::objects::{COLOUR_NAMES, Category};
+use crate::perception::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session, run_one_f32};
+use crate::perception::proposals::colour::with_seen_colour;
+use crate::perception::proposals::net::{
+    CATEGORY_CHANNELS, LearnedProposals, bilinear, lower_corner, near_any,
+};
+use crate::perception::proposals::shape::with_shape_category;
+use crate::perception::proposals::{DepthProposals, ProposalSource};
+use crate::perception::stages::Proposal;
+use crate::perception::stages::{Observation, StageError};
 use crate::timing::StepTimes;
 use std::time::Instant;
 
@@ -141,8 +144,7 @@ fn median_depth(depth_m: &[f32], pixels: impl Iterator<Item = usize>) -> Option<
     if z.is_empty() {
         return None;
     }
-    z.sort_by(f32::total_cmp);
-    Some(z[z.len() / 2])
+    Some(crate::stats::median(&mut z))
 }
 
 /// The head's input for a first-stage `mask` in `window`, channel-major [`HEAD_CHANNELS`] ×
@@ -225,7 +227,7 @@ pub fn paste_mask(
 
 fn softmax(logits: &[f32]) -> Vec<f32> {
     let mut p = logits.to_vec();
-    super::proposal_net::softmax(&mut p);
+    crate::perception::proposals::net::softmax(&mut p);
     p
 }
 
@@ -399,7 +401,7 @@ impl TwoStageProposals {
     /// Loads both stages from their files in `models`.
     pub fn in_dir(models: &std::path::Path) -> Result<TwoStageProposals, ModelError> {
         TwoStageProposals::load(
-            &models.join(super::proposal_net::PROPOSALS_FILE),
+            &models.join(crate::perception::proposals::net::PROPOSALS_FILE),
             &models.join(HEAD_FILE),
         )
     }

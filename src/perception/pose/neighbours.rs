@@ -6,13 +6,13 @@
 //! axis set back from the nearest of them by that half-width, as tall as the highest. Bowls are
 //! left to their depth points: the camera looks into them and sees their far rim.
 
-use super::crops::object_cluster;
-use super::silhouette;
-use super::stages::{Estimate, Grounding, Observation};
-use crate::geometry::{Pose, Vector3, sorted_quantile};
+use crate::geometry::Vector3;
 use crate::objects::Category;
+use crate::perception::pose::crops::object_cluster;
+use crate::perception::pose::silhouette;
+use crate::perception::stages::{Estimate, Grounding, Observation};
 use crate::sim::TABLE;
-use nalgebra::{Rotation3, Translation3, UnitQuaternion};
+use crate::stats::sorted_quantile;
 
 /// An opaque object is completed from at least this many of its depth points above the table.
 pub const MIN_POINTS: usize = 30;
@@ -57,7 +57,7 @@ fn from_depth(obs: &Observation, g: &Grounding) -> Option<Estimate> {
     let height = points.iter().map(|p| p.z).fold(f64::MIN, f64::max) - TABLE.top_z;
     let centre =
         eye + away * (along_view.0 + radius) + across * (across_view.0 + across_view.1) / 2.0;
-    Some(upright_cylinder(
+    Some(silhouette::upright_cylinder(
         centre.x, centre.y, radius, height, g.category,
     ))
 }
@@ -69,21 +69,4 @@ fn quantiles(mut values: Vec<f64>) -> (f64, f64) {
         sorted_quantile(&values, SPREAD_QUANTILES.0),
         sorted_quantile(&values, SPREAD_QUANTILES.1),
     )
-}
-
-/// An upright cylinder standing on the table at (x, y) as an [`Estimate`] (canonical y up).
-pub fn upright_cylinder(x: f64, y: f64, radius: f64, height: f64, category: Category) -> Estimate {
-    let upright = Rotation3::from_matrix_unchecked(crate::geometry::Matrix3::from_columns(&[
-        Vector3::x(),
-        Vector3::z(),
-        -Vector3::y(),
-    ]));
-    Estimate {
-        category,
-        pose: Pose::from_parts(
-            Translation3::new(x, y, TABLE.top_z + height / 2.0),
-            UnitQuaternion::from_rotation_matrix(&upright),
-        ),
-        size: [2.0 * radius, height, 2.0 * radius],
-    }
 }

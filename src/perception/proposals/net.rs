@@ -3,11 +3,12 @@
 //! [`DOWNSAMPLE`]² pixel blocks) and the meaning of its output channels; and the stage that
 //! runs it through ort and groups its output into objects ([`LearnedProposals`]).
 
-use super::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session, run_one_f32};
-use super::proposals::{Proposal, ProposalSource};
-use super::stages::{Observation, StageError};
 use crate::geometry::{Intrinsics, PixelRect};
 use crate::objects::{COLOUR_NAMES, Category};
+use crate::perception::onnx::{Contract, Dtype, ModelError, TensorSpec, load_session, run_one_f32};
+use crate::perception::proposals::ProposalSource;
+use crate::perception::stages::Proposal;
+use crate::perception::stages::{Observation, StageError};
 use crate::timing::StepTimes;
 use std::time::Instant;
 

@@ -13,8 +13,8 @@
 
 use std::sync::OnceLock;
 
-use super::proposals::Proposal;
 use crate::objects::{COLOUR_NAMES, COLOURS};
+use crate::perception::stages::Proposal;
 
 /// How much the light can dim (first) or brighten (second) a colour: a pixel is compared with
 /// each library colour scaled by the factor in this range that fits it best. Chosen on 150

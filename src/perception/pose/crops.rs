@@ -3,14 +3,17 @@
 //! normalisation of their inputs; and the meaning of the estimator's outputs. Training
 //! (dataset/, train/) builds on these and adds its own augmentation.
 
-use super::stages::Observation;
 use crate::geometry::{
     Intrinsics, PixelRect, Point3, Pose, Vector3, backproject_indexed, in_largest_cluster,
     largest_cluster,
 };
-use crate::grasp::clearance::TABLE_BAND_M;
-use crate::grasp::ingress::CLUSTER_VOXEL_M;
+use crate::perception::stages::Observation;
 use crate::sim::TABLE;
+
+/// Points this close above the table top are the table (noise included), metres.
+pub const TABLE_BAND_M: f64 = 0.01;
+/// Clustering voxel: points in touching voxels of this size are one object, metres.
+pub const CLUSTER_VOXEL_M: f64 = 0.01;
 
 /// Points per segmentation crop.
 pub const SEG_POINTS: usize = 512;

@@ -6,10 +6,10 @@
 //! the table plane found in the depth and removed, the rest split into surfaces that touch in
 //! 3D). A source implements [`ProposalSource`] and sees the [`Observation`] only.
 
-use super::colour::colour_of_pixels;
-use super::stages::{Observation, StageError};
 use crate::geometry::{PixelRect, Point3, Vector3, backproject_pixel};
 use crate::objects::{COLOUR_NAMES, Category};
+use crate::perception::proposals::colour::colour_of_pixels;
+use crate::perception::stages::{LabelledInstance, Observation, Proposal, StageError};
 use crate::timing::StepTimes;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -18,56 +18,6 @@ use std::time::Instant;
 /// Length of a proposal's feature vector from the model-free sources: mean RGB (0–1), its
 /// spread, and the object's height and width above the table (metres).
 pub const PLAIN_FEATURES: usize = 8;
-
-/// One object found in the frame.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Proposal {
-    /// Tight box of the mask.
-    pub bbox: PixelRect,
-    /// Row-major mask of the whole frame.
-    pub mask: Vec<bool>,
-    /// Most likely category.
-    pub category: Category,
-    /// Probability of each of [`Category::ALL`], in that order.
-    pub category_probs: [f32; 4],
-    /// Confidence that this is an object, 0–1 (ranks proposals for AP).
-    pub score: f32,
-    /// Probability of each of [`COLOUR_NAMES`], in that order.
-    pub colour_probs: [f32; COLOUR_NAMES.len()],
-    /// A visual feature vector for grounding (its length is the source's).
-    pub feature: Vec<f32>,
-}
-
-impl Proposal {
-    /// The most likely colour name.
-    pub fn colour(&self) -> &'static str {
-        COLOUR_NAMES[argmax(&self.colour_probs)]
-    }
-
-    /// The probability that the object is clear glass.
-    pub fn transparent(&self) -> f32 {
-        self.colour_probs[COLOUR_NAMES.len() - 1]
-    }
-
-    /// The probability of the most likely category.
-    pub fn category_prob(&self) -> f32 {
-        self.category_probs[argmax(&self.category_probs)]
-    }
-
-    /// Pixels in the mask.
-    pub fn area(&self) -> usize {
-        self.mask.iter().filter(|m| **m).count()
-    }
-}
-
-fn argmax(v: &[f32]) -> usize {
-    v.iter()
-        .enumerate()
-        .fold((0, f32::NEG_INFINITY), |best, (i, &p)| {
-            if p > best.1 { (i, p) } else { best }
-        })
-        .0
-}
 
 /// A source of proposals that perceives: the frame alone.
 pub trait ProposalSource: Send {
@@ -102,17 +52,6 @@ impl ProposalStage {
             ProposalStage::Truth => Ok(truth_proposals(obs, instance, labels)),
         }
     }
-}
-
-/// An object as the truth labels it: its value in the instance image, category and colour name.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LabelledInstance {
-    /// Its value in the instance image.
-    pub index: u16,
-    /// Category.
-    pub category: Category,
-    /// Colour name (one of [`COLOUR_NAMES`]).
-    pub colour: String,
 }
 
 /// One proposal per labelled instance with visible pixels, from the instance image: certain

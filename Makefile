@@ -3,7 +3,7 @@ SHELL := /bin/bash
 CARGO ?= cargo
 OUT ?= results/render
 
-.PHONY: deps build bench regress reference browser test-slurm soak fuzz test test-train lint fmt clippy profile clean-deps train train-stage2 train-proposals train-head train-grounder eval-grounding
+.PHONY: deps build bench regress reference browser test-slurm soak fuzz test test-train check-shared-build lint fmt clippy profile clean-deps train train-stage2 train-proposals train-head train-grounder eval-grounding
 
 TRAIN_IMAGES ?= 800
 # The grounder learns from more scenes than the networks (its first 800 are theirs).
@@ -59,10 +59,12 @@ fuzz: deps
 	PROPTEST_CASES=$(FUZZ_CASES) $(CARGO) test --locked fuzz_
 
 # Unit and integration tests (real MuJoCo, real ONNX Runtime, real models, headless Chromium).
-# The property tests draw their cases from a fixed seed here, so CI runs the same cases every
-# time (plain `cargo test` and `make fuzz` draw new ones).
+# They build in release, the profile of `make build`: the binary the tests call is the one
+# `make bench` and `make regress` run, so neither builds again. The property tests draw their
+# cases from a fixed seed here, so CI runs the same cases every time (plain `cargo test` and
+# `make fuzz` draw new ones).
 test: deps browser
-	PROPTEST_RNG_SEED=2022 $(CARGO) test --locked
+	PROPTEST_RNG_SEED=2022 $(CARGO) test --release --locked
 
 # Rendering and physics speed (see README "Speed").
 profile: build
@@ -123,10 +125,16 @@ fmt:
 clippy: deps
 	$(CARGO) clippy --locked --workspace --all-targets -- -D warnings
 
-# The burn-side tests of langgrasp-train (training lowers the loss, ONNX export matches burn, the
-# same seed trains the same network); burn takes about 12 minutes to compile on two cores.
+# The burn-side tests of langgrasp-train (tiny runs lower the loss, their ONNX export matches
+# burn, the same seed trains the same network). After `make test` only burn and the training
+# crate compile (see check-shared-build).
 test-train: deps
 	$(CARGO) test --release --locked -p langgrasp-train
+
+# Fails when the training crate would need its own build of crates the benchmark shares with it
+# (their features drifted apart; the message names the line to add to Cargo.toml).
+check-shared-build:
+	python3 scripts/check_shared_build.py
 
 lint: fmt clippy
 

@@ -8,7 +8,8 @@
 use crate::grounder_net::{GrounderInputs, GrounderNet};
 use crate::{TrainConfig, fit, save_onnx, seeded_device};
 use burn::tensor::{Device, Tensor, TensorData};
-use langgrasp::dataset::eval_proposals::{labels_of, observation};
+use langgrasp::dataset::eval_proposals::labels_of;
+use langgrasp::dataset::render::observation;
 use langgrasp::dataset::render::{ImageMeta, load_image, load_rgb};
 use langgrasp::geometry::CameraPose;
 use langgrasp::geometry::Pose;

@@ -4,7 +4,7 @@
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use langgrasp::dataset::eval_proposals::observation;
+use langgrasp::dataset::render::observation;
 use langgrasp::dataset::render::{load_image, load_rgb};
 use langgrasp::perception::proposals::net::{LearnedProposals, PROPOSALS_FILE};
 use langgrasp_train::proposals::{

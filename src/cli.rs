@@ -1407,7 +1407,138 @@ fn eval_pose(args: EvalPoseArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::CommandFactory;
     use proptest::prelude::*;
+
+    /// Every `langgrasp …` line inside the code blocks of README.md and docs/*.md (with the
+    /// file and line it is on): lines ending in `\` joined with the next, a `# comment` cut.
+    fn documented_command_lines() -> Vec<(String, String)> {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut files = vec![root.join("README.md")];
+        let mut docs: Vec<PathBuf> = std::fs::read_dir(root.join("docs"))
+            .expect("docs/ exists")
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|e| e == "md"))
+            .collect();
+        docs.sort();
+        files.extend(docs);
+        let mut out = Vec::new();
+        for file in files {
+            let text = std::fs::read_to_string(&file).unwrap();
+            let mut in_block = false;
+            let mut pending = String::new();
+            for (n, line) in text.lines().enumerate() {
+                if line.trim_start().starts_with("```") {
+                    in_block = !in_block;
+                    continue;
+                }
+                if !in_block {
+                    continue;
+                }
+                pending.push_str(line.trim().trim_start_matches("$ "));
+                if let Some(open) = pending.strip_suffix('\\') {
+                    pending = open.to_string() + " ";
+                    continue;
+                }
+                let whole = std::mem::take(&mut pending);
+                let whole = whole.split(" # ").next().unwrap().trim().to_string();
+                let command = whole
+                    .strip_prefix("./target/release/langgrasp ")
+                    .or_else(|| whole.strip_prefix("langgrasp "));
+                if let Some(command) = command {
+                    let place = format!("{}:{}", file.display(), n + 1);
+                    out.push((place, command.to_string()));
+                }
+            }
+        }
+        out
+    }
+
+    /// Words as a shell splits them: on spaces, with '…' and "…" kept whole.
+    fn shell_words(line: &str) -> Vec<String> {
+        let (mut words, mut word, mut quote) = (Vec::new(), String::new(), None);
+        let mut started = false;
+        for c in line.chars() {
+            match (quote, c) {
+                (Some(q), c) if c == q => quote = None,
+                (Some(_), c) => word.push(c),
+                (None, '"' | '\'') => {
+                    quote = Some(c);
+                    started = true;
+                }
+                (None, ' ') => {
+                    if started || !word.is_empty() {
+                        words.push(std::mem::take(&mut word));
+                    }
+                    started = false;
+                }
+                (None, c) => word.push(c),
+            }
+        }
+        if started || !word.is_empty() {
+            words.push(word);
+        }
+        words
+    }
+
+    /// A synopsis line (`[--seed S]`, `A|B`, `...`): its subcommands exist and every `--flag`
+    /// it names is one of the last subcommand's options.
+    fn check_synopsis(place: &str, line: &str) {
+        let mut command = Cli::command();
+        let words = shell_words(line);
+        let mut at = 0;
+        while let Some(sub) = words
+            .get(at)
+            .and_then(|w| command.find_subcommand(w).cloned())
+        {
+            command = sub;
+            at += 1;
+        }
+        assert!(at > 0, "{place}: `langgrasp {line}`: no such subcommand");
+        for word in &words[at..] {
+            let flag = word.trim_start_matches(['[', '(']);
+            let Some(flag) = flag.strip_prefix("--") else {
+                continue;
+            };
+            let flag: String = flag
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '-')
+                .collect();
+            let known = flag == "help"
+                || command
+                    .get_arguments()
+                    .any(|a| a.get_long() == Some(flag.as_str()));
+            assert!(
+                known,
+                "{place}: `langgrasp {line}`: `{}` has no --{flag}",
+                command.get_name()
+            );
+        }
+    }
+
+    #[test]
+    fn every_command_line_in_the_readme_and_docs_parses() {
+        let lines = documented_command_lines();
+        assert!(
+            lines.len() >= 20,
+            "only {} command lines found",
+            lines.len()
+        );
+        for (place, line) in &lines {
+            check_synopsis(place, line);
+            let synopsis = line.contains(['[', '|', '…']) || line.contains("...");
+            if synopsis {
+                continue;
+            }
+            let words = shell_words(line);
+            match Cli::try_parse_from(std::iter::once("langgrasp".to_string()).chain(words)) {
+                Ok(_) => {}
+                Err(e) if e.kind() == clap::error::ErrorKind::DisplayHelp => {}
+                Err(e) => panic!("{place}: `langgrasp {line}` does not parse:\n{e}"),
+            }
+        }
+    }
 
     proptest! {
         /// The robot commands' numbers: any text gives the numbers or one message naming the

@@ -256,7 +256,7 @@ fn a_target_no_arm_can_reach_is_a_recorded_unreachable() {
         v["instructions"] = serde_json::json!([first]);
     });
     let rows = bench_records(&scenes, &["--method", "oracle"]);
-    assert_eq!(rows[0].localized, true, "{:?}", rows[0]);
+    assert!(rows[0].localized, "{:?}", rows[0]);
     assert_eq!(rows[0].failure, "unreachable", "{:?}", rows[0]);
     assert!(rows[0].detail.contains("reaches"), "{:?}", rows[0]);
 }

@@ -204,7 +204,6 @@ pub fn write_rows<T: CsvRow>(rows: impl IntoIterator<Item = T>) -> String {
         .from_writer(Vec::new());
     let written = writer
         .write_record(T::HEADER)
-        .map_err(csv::Error::from)
         .and_then(|()| rows.into_iter().try_for_each(|r| writer.serialize(r)));
     // Serialising strings, numbers and booleans into memory has no way to fail.
     written.expect("a CSV row serialises into memory");

@@ -2,19 +2,16 @@
 //! compositions: grounding (image + instruction → every object proposed → the target's box and
 //! mask) and pose (the grounded crop → category, R, t, size).
 //!
-//! A stage that perceives implements [`ProposalSource`], [`Grounder`] or [`PoseEstimator`] and
+//! A stage that perceives implements
+//! [`ProposalSource`](super::proposals::ProposalSource), [`Grounder`] or [`PoseEstimator`] and
 //! is given the [`Observation`] alone. A stage that stands in for perception with the ground
 //! truth implements [`OracleGrounder`] or [`OraclePoseEstimator`] and is also given the
-//! episode's [`Truth`]. The slots [`GroundingStage`] and [`PoseStage`] hold one of either, so a
-//! perceiving stage cannot see the truth by construction.
+//! episode's [`Truth`]. The slots [`GroundingStage`](super::slots::GroundingStage) and
+//! [`PoseStage`](super::slots::PoseStage) hold one of either, so a perceiving stage cannot see
+//! the truth by construction.
 
-#[cfg(doc)]
-use super::proposals::ProposalSource;
-#[cfg(doc)]
-use super::slots::{GroundingStage, PoseStage};
 use crate::geometry::{CameraPose, Intrinsics, PixelRect, Pose, Vector3, backproject};
-use crate::objects::COLOUR_NAMES;
-use crate::objects::Category;
+use crate::objects::{COLOUR_NAMES, Category};
 use crate::sim::Percept;
 
 /// What the robot perceives in one episode: the sensor's RGB-D frame, the calibrated camera,

@@ -1,26 +1,12 @@
 //! Driving Baxter in a compiled world: only through its actuators during an episode (DESIGN.md,
 //! "Physical honesty"); joint positions are written only when a scene is reset.
 
-use super::kinematics::{ARM_DOF, ArmJoints};
+use super::kinematics::{ARM_DOF, ArmJoints, home};
 use super::mjcf::{ARM_KP, ARM_KV, arm_joint_name, finger_joint_names, grip_site_name};
 use super::path::JointTrajectory;
 use super::{Arm, finger_joint, opening_range};
 use crate::geometry::Pose;
 use crate::sim::{ModelElement, SimError, World};
-
-/// Joint angles the arms rest at between motions: hands raised beside the table, out of the
-/// camera's view, fingers open.
-pub const HOME: [ArmJoints; 2] = [
-    // left
-    [0.75, -0.9, -0.6, 1.9, 0.4, 1.0, 0.0],
-    // right
-    [-0.75, -0.9, 0.6, 1.9, -0.4, 1.0, 0.0],
-];
-
-/// The home configuration of `arm`.
-pub fn home(arm: Arm) -> ArmJoints {
-    HOME[arm_index(arm)]
-}
 
 fn arm_index(arm: Arm) -> usize {
     match arm {

@@ -263,7 +263,7 @@ pub fn benchmark(poses_per_arm: usize, seed: u64) -> IkBenchmark {
                 std::array::from_fn(|i| rng.random_range(chain.lower()[i]..=chain.upper()[i]));
             let target = chain.fk(&q, super::ArmFrame::Grip);
             let start = std::time::Instant::now();
-            let result = solver.solve(&chain, &target, &super::home(arm));
+            let result = solver.solve(&chain, &target, &super::kinematics::home(arm));
             times.push(start.elapsed().as_secs_f64() * 1e6);
             solved += usize::from(result.is_ok());
         }

@@ -15,6 +15,23 @@ pub type Jacobian = SMatrix<f64, 6, ARM_DOF>;
 /// The names of an arm's joints in URDF order, without the side prefix.
 pub const JOINT_SUFFIXES: [&str; ARM_DOF] = ["s0", "s1", "e0", "e1", "w0", "w1", "w2"];
 
+/// Joint angles the arms rest at between motions: hands raised beside the table, out of the
+/// camera's view, fingers open.
+pub const HOME: [ArmJoints; 2] = [
+    // left
+    [0.75, -0.9, -0.6, 1.9, 0.4, 1.0, 0.0],
+    // right
+    [-0.75, -0.9, 0.6, 1.9, -0.4, 1.0, 0.0],
+];
+
+/// The home configuration of `arm`.
+pub fn home(arm: Arm) -> ArmJoints {
+    match arm {
+        Arm::Left => HOME[0],
+        Arm::Right => HOME[1],
+    }
+}
+
 /// A frame on the arm that FK can report.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ArmFrame {

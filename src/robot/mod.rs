@@ -10,10 +10,10 @@ pub mod mjcf;
 pub mod path;
 pub mod reach;
 
-pub use control::{Baxter, home};
+pub use control::Baxter;
 pub use description::RobotDescription;
 pub use ik::{DampedLeastSquares, IkError, IkSolver};
-pub use kinematics::{ARM_DOF, ArmChain, ArmFrame, ArmJoints};
+pub use kinematics::{ARM_DOF, ArmChain, ArmFrame, ArmJoints, HOME, home};
 pub use mjcf::add_baxter;
 pub use path::{JointTrajectory, PathError, solve_path, straight_line};
 

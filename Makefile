@@ -66,8 +66,9 @@ fuzz: deps
 test: deps browser
 	PROPTEST_RNG_SEED=2022 $(CARGO) test --release --locked
 
-# Rendering and physics speed (see README "Speed").
+# Rendering and physics speed (see docs/speed.md).
 profile: build
+	./target/release/langgrasp objects generate --no-sheet
 	./target/release/langgrasp render --out $(OUT) --profile
 	./target/release/langgrasp robot ik-bench
 

@@ -647,7 +647,10 @@ impl Cli {
             Command::Robot(RobotCommand::Ik(args)) => robot_ik(args),
             Command::Robot(RobotCommand::Reach(args)) => robot_reach(args),
             Command::Robot(RobotCommand::IkBench(args)) => {
-                let report = langgrasp::robot::ik::benchmark(args.poses.max(1), args.seed);
+                if args.poses == 0 {
+                    anyhow::bail!("--poses 0: give at least one pose per arm");
+                }
+                let report = langgrasp::robot::ik::benchmark(args.poses, args.seed);
                 println!("{}", serde_json::to_string_pretty(&report)?);
                 Ok(())
             }
@@ -685,107 +688,8 @@ fn export_mjcf(args: ExportMjcfArgs) -> Result<()> {
 }
 
 fn profile(out: &std::path::Path) -> Result<()> {
-    let steps = 5000;
-    let physics =
-        sim::physics_steps_per_second(&mut scene::default_world(RenderQuality::default())?, steps)?;
-    let mut renders = Vec::new();
-    for quality in [
-        RenderQuality {
-            shadows: false,
-            samples: 0,
-        },
-        RenderQuality {
-            shadows: true,
-            samples: 0,
-        },
-        RenderQuality {
-            shadows: false,
-            samples: 4,
-        },
-    ] {
-        eprintln!(
-            "profiling shadows={} samples={}",
-            quality.shadows, quality.samples
-        );
-        renders.push(sim::profile_rendering(
-            &mut scene::default_world(quality)?,
-            30,
-        )?);
-    }
-    eprintln!("profiling the harness against a bare mj_step loop (oracle, 3 scenes)");
-    let harness = langgrasp::bench::profile::harness_against_bare(
-        &scene::default_dir(),
-        &objects::Library::default_dir(),
-        &langgrasp::perception::pose::net::default_models_dir(),
-        "oracle",
-        3,
-        &out.join("mjcf"),
-    )?;
-    eprintln!("profiling dataset rendering (20 train-split images, 1 and 2 threads)");
-    let library = objects::Library::load(&objects::Library::default_dir())?;
-    let mut images_per_s = Vec::new();
-    for jobs in [1, 2] {
-        let dir = out.join(format!("dataset-{jobs}"));
-        let _ = std::fs::remove_dir_all(&dir);
-        let spec = langgrasp::dataset::render::DatasetSpec {
-            split: Split::Train,
-            seed: 1,
-            images: 20,
-        };
-        let started = std::time::Instant::now();
-        langgrasp::dataset::render::render_dataset(
-            &library,
-            &objects::Library::default_dir(),
-            spec,
-            &dir,
-            jobs,
-            &|| {},
-        )?;
-        images_per_s.push((jobs, 20.0 / started.elapsed().as_secs_f64()));
-    }
-    let report = serde_json::json!({
-        "physics_steps_per_second": physics,
-        "physics_steps_measured": steps,
-        "render": renders,
-        "frame": "640x480",
-        "harness_against_bare_mujoco": harness,
-        "dataset_images_per_second": images_per_s.iter().map(|(j, r)| serde_json::json!({"jobs": j, "images_per_s": r})).collect::<Vec<_>>(),
-    });
-    let path = out.join("profile.json");
-    langgrasp::files::write_atomically(
-        &path,
-        (serde_json::to_string_pretty(&report)? + "\n").as_bytes(),
-    )?;
-    let default = &renders[0];
-    println!("| measure | value |\n|---|---|");
-    println!(
-        "| render, RGB + depth (default quality) | {:.1} ms |",
-        default.rgbd_ms
-    );
-    println!("| render, instance pass | {:.1} ms |", default.instances_ms);
-    println!("| physics at rest (default world) | {physics:.0} steps/s |");
-    println!(
-        "| bare mj_step loop, the exported scenes replaying {} episodes' controls | {:.0} steps/s ({:.1} µs/step) |",
-        harness.simulated_runs,
-        1e6 / harness.bare_us_per_step,
-        harness.bare_us_per_step
-    );
-    println!(
-        "| the harness, the same steps inside its episodes | {:.0} steps/s ({:.1} µs/step) |",
-        1e6 / harness.harness_us_per_step,
-        harness.harness_us_per_step
-    );
-    println!(
-        "| harness / bare (final states identical: {}) | {:.3} |",
-        harness.same_final_states, harness.ratio
-    );
-    println!(
-        "| wall per simulated run ({:.1} s simulated) | {:.0} ms |",
-        harness.simulated_s_per_run, harness.harness_ms_per_run
-    );
-    for (jobs, rate) in &images_per_s {
-        println!("| dataset rendering, {jobs} thread(s) | {rate:.2} images/s |");
-    }
+    let (report, path) = langgrasp::bench::speed::measure_speed(out, &|step| eprintln!("{step}"))?;
+    print!("{}", report.table());
     println!("(all figures in {})", path.display());
     Ok(())
 }
@@ -899,12 +803,7 @@ fn robot_ik(args: IkArgs) -> Result<()> {
 }
 
 fn robot_reach(args: ReachArgs) -> Result<()> {
-    if !(args.cell > 0.004 && args.cell <= 0.2) {
-        anyhow::bail!(
-            "--cell {} m: give a cell size between 0.005 and 0.2 m",
-            args.cell
-        );
-    }
+    langgrasp::robot::reach::check_cell(args.cell).map_err(anyhow::Error::msg)?;
     let bar = indicatif::ProgressBar::new_spinner().with_message("solving IK over the table top");
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
     let map = ReachMap::compute(&sim::TABLE, args.cell);
@@ -1012,30 +911,17 @@ fn bench(args: BenchArgs) -> Result<()> {
     };
     let library = objects::Library::load(&options.objects_dir)?;
     if let Some(seed) = args.scene_seed {
-        if args.count == 0 {
-            anyhow::bail!("--count 0: give at least one scene");
-        }
-        bench::run::check_options(&options)?;
         let bar = indicatif::ProgressBar::new(args.count as u64)
             .with_message(format!("generating {} scenes of seed {seed}", args.count));
-        options.scenes_dir = bench::run::generate_scene_set(
-            &library,
-            &options.objects_dir,
-            seed,
-            args.count,
-            &options.out.join("scenes"),
-            &|| bar.inc(1),
-        )?;
+        bench::run::use_generated_scenes(&mut options, &library, seed, args.count, &|| bar.inc(1))?;
         bar.finish_and_clear();
     }
     let planned = bench::run::plan_run(&options)?;
     if let Some(reference) = &args.check {
-        let known = bench::compare::reference_identity(reference)?;
-        let subset = options.shard.is_some();
-        bench::compare::check_inputs(&planned.plan.identity, &known, subset)?;
-        bench::compare::check_versions(
+        bench::compare::check_reference(
             &planned.plan.identity,
-            &known,
+            reference,
+            options.shard.is_some(),
             args.strictness.allow_version_change,
         )?;
     }
@@ -1168,22 +1054,23 @@ fn dataset(args: DatasetArgs) -> Result<()> {
 
 fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
     use langgrasp::dataset::eval_proposals::{ProposalEvaluation, evaluate_proposals};
-    use langgrasp::perception::proposals::head::TwoStageProposals;
+    use langgrasp::method::{ProposalsChoice, stages::build_proposals};
+    use langgrasp::perception::proposals::ProposalStage;
     use langgrasp::perception::proposals::net::LearnedProposals;
-    use langgrasp::perception::proposals::{DepthProposals, ProposalStage};
     let count = langgrasp::dataset::render::image_count(&args.data);
     let n = args.images.unwrap_or(count).min(count);
     let bar = indicatif::ProgressBar::new(n as u64).with_message("proposing");
     let on_image = || bar.inc(1);
-    let mut stage = match args.proposals {
-        ProposalsArg::Learned => {
-            ProposalStage::Perceives(Box::new(TwoStageProposals::load(&args.model, &args.head)?))
-        }
-        ProposalsArg::FirstStage => {
-            ProposalStage::Perceives(Box::new(LearnedProposals::load(&args.model)?))
-        }
-        ProposalsArg::Depth => ProposalStage::Perceives(Box::new(DepthProposals::default())),
-        ProposalsArg::Truth => ProposalStage::Truth,
+    let choice = match args.proposals {
+        ProposalsArg::FirstStage => None,
+        ProposalsArg::Learned => Some(ProposalsChoice::Learned),
+        ProposalsArg::Depth => Some(ProposalsChoice::Depth),
+        ProposalsArg::Truth => Some(ProposalsChoice::Truth),
+    };
+    let mut stage = match choice {
+        Some(choice) => build_proposals(choice, &args.model, &args.head)?,
+        // The network's own proposals, without the head: only eval-proposals asks for them.
+        None => ProposalStage::Perceives(Box::new(LearnedProposals::load(&args.model)?)),
     };
     let evaluation: ProposalEvaluation = evaluate_proposals(
         &mut stage,
@@ -1249,18 +1136,19 @@ fn step_table(times: &langgrasp::timing::StepTimes, frames: usize) -> String {
 fn stage_one(
     grounder: GrounderArg,
     proposals: GroundingProposalsArg,
-) -> Result<langgrasp::method::Composition> {
+) -> langgrasp::method::Composition {
+    use langgrasp::method::{Composition, GroundingChoice, ProposalsChoice};
     let grounding = match grounder {
-        GrounderArg::Learned => "learned",
-        GrounderArg::Ingress => "ingress",
-        GrounderArg::Truth => "oracle",
+        GrounderArg::Learned => GroundingChoice::Learned,
+        GrounderArg::Ingress => GroundingChoice::Ingress,
+        GrounderArg::Truth => GroundingChoice::Oracle,
     };
-    let proposals = proposals
-        .to_possible_value()
-        .map_or_else(String::new, |v| v.get_name().to_string());
-    Ok(langgrasp::method::parse_composition(&format!(
-        "proposals={proposals},grounding={grounding},pose=none"
-    ))?)
+    let proposals = match proposals {
+        GroundingProposalsArg::Learned => ProposalsChoice::Learned,
+        GroundingProposalsArg::Truth => ProposalsChoice::Truth,
+        GroundingProposalsArg::Depth => ProposalsChoice::Depth,
+    };
+    Composition::stage_one(proposals, grounding)
 }
 
 fn ground(args: GroundArgs) -> Result<()> {
@@ -1270,7 +1158,7 @@ fn ground(args: GroundArgs) -> Result<()> {
             "--grounder truth needs a known target: use `eval-grounding --grounder truth` on the scene's own instructions"
         );
     }
-    let composition = stage_one(args.grounder, args.proposals)?;
+    let composition = stage_one(args.grounder, args.proposals);
     let asked = langgrasp::bench::grounding::ground_texts(
         &composition,
         &args.scene,
@@ -1305,7 +1193,7 @@ fn ground(args: GroundArgs) -> Result<()> {
 
 fn eval_grounding(args: EvalGroundingArgs) -> Result<()> {
     use langgrasp::bench::grounding::{default_paraphrases, evaluate_grounding, table};
-    let composition = stage_one(args.grounder, args.proposals)?;
+    let composition = stage_one(args.grounder, args.proposals);
     let paraphrases = args
         .paraphrases
         .clone()
@@ -1356,7 +1244,7 @@ fn write_report<R: serde::Serialize, L: serde::Serialize>(
 }
 
 fn eval_pose(args: EvalPoseArgs) -> Result<()> {
-    use langgrasp::dataset::evaluate::{CropSource, ablation, ablation_table};
+    use langgrasp::dataset::evaluate::{CropSource, ablation, ablation_row, ablation_table};
     use langgrasp::perception::pose::crops::CropKind;
     use langgrasp::perception::pose::net::PoseModelFiles;
     use langgrasp::perception::proposals::head::TwoStageProposals;
@@ -1381,11 +1269,7 @@ fn eval_pose(args: EvalPoseArgs) -> Result<()> {
         CropArg::Bbox => CropKind::Bbox,
     };
     let segment = args.seg == OnOff::On;
-    let chosen = rows
-        .into_iter()
-        .find(|r| r.crop == crop && r.segment == segment)
-        .expect("the ablation has every crop × segmentation");
-    let evaluation = chosen.evaluation;
+    let evaluation = ablation_row(rows, crop, segment);
     let ms: Vec<f64> = evaluation.inference_s.iter().map(|s| s * 1e3).collect();
     let t = langgrasp::timing::Spread::of(&ms);
     eprintln!(

@@ -1,4 +1,4 @@
-//! The bad-input table of README "Bad input": one test per row, each through the command line
+//! The bad-input table of docs/reliability.md: one test per row, each through the command line
 //! as a user meets it. An input the run cannot go on with is one line naming the file, field or
 //! argument, exit 1, and nothing written; an instruction or a scene the run can go on with is a
 //! recorded failure with its reason, and the run finishes.
@@ -495,4 +495,16 @@ fn robot_ik_for_a_pose_out_of_reach() {
         ],
         &["beyond the arm's reach"],
     );
+}
+
+#[test]
+fn a_reach_cell_outside_its_range_or_no_ik_poses_is_refused_with_the_range() {
+    for cell in ["0.0049", "0.25", "0"] {
+        let (code, stderr) = langgrasp(&["robot", "reach", "--cell", cell]);
+        assert_eq!(code, 1, "{stderr}");
+        assert_one_line_naming(&stderr, &["--cell", "between 0.005 and 0.2 m"]);
+    }
+    let (code, stderr) = langgrasp(&["robot", "ik-bench", "--poses", "0"]);
+    assert_eq!(code, 1, "{stderr}");
+    assert_one_line_naming(&stderr, &["--poses 0", "at least one"]);
 }

@@ -164,6 +164,20 @@ pub fn check_versions(
     }
 }
 
+/// `bench --check REF`, before anything runs: whether a run of `run`'s identity can be compared
+/// with the finished run in `reference` (its methods and scenes, or with `subset` part of them;
+/// its versions, unless `allow_version_change`).
+pub fn check_reference(
+    run: &Identity,
+    reference: &Path,
+    subset: bool,
+    allow_version_change: bool,
+) -> Result<(), Unusable> {
+    let known = reference_identity(reference)?;
+    check_inputs(run, &known, subset)?;
+    check_versions(run, &known, allow_version_change).map(|_| ())
+}
+
 /// Reads a reference folder's identity (for checking it before a run starts).
 pub fn reference_identity(reference: &Path) -> Result<Identity, Unusable> {
     read_run(reference, "reference").map(|r| r.identity)

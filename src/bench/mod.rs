@@ -6,6 +6,7 @@
 //! - [`run`]: all of them, scenes in parallel over workers, and the output files;
 //! - [`store`]: the run's folder as it fills (plan, finished scenes), for resuming and merging;
 //! - [`profile`]: the harness's steps against a bare `mj_step` loop on the exported model;
+//! - [`speed`]: every figure of `render --profile` in one report;
 //! - [`merge`]: shards' folders joined into the whole run's;
 //! - [`shard`]: a deterministic share of the scenes for job arrays;
 //! - [`provenance`]: versions, inputs and machine, for run.json and for refusing to mix runs;
@@ -28,6 +29,7 @@ pub mod provenance;
 pub mod report;
 pub mod run;
 pub mod shard;
+pub mod speed;
 pub mod store;
 
 pub use run::{BenchOptions, BenchResult, run_bench};

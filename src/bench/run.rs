@@ -156,6 +156,27 @@ pub fn check_options(opts: &BenchOptions) -> Result<(), BenchError> {
     prepare_workers(opts, 1).map(|_| ())
 }
 
+/// `bench --scene-seed SEED --count COUNT`: after the options are checked, generates the scenes
+/// into the run's folder (`OUT/scenes`) and points `opts` at them, so that the run carries the
+/// scenes it ran on; `on_scene` hears each one.
+pub fn use_generated_scenes(
+    opts: &mut BenchOptions,
+    library: &Library,
+    seed: u64,
+    count: usize,
+    on_scene: &dyn Fn(),
+) -> Result<(), BenchError> {
+    if count == 0 {
+        return Err(BenchError::Generate(
+            "--count 0: give at least one scene".into(),
+        ));
+    }
+    check_options(opts)?;
+    let dir = opts.out.join("scenes");
+    opts.scenes_dir = generate_scene_set(library, &opts.objects_dir, seed, count, &dir, on_scene)?;
+    Ok(())
+}
+
 /// Generates `count` scenes of master seed `seed` (as `langgrasp scenes generate --seed`) into
 /// `dir`, for a run on scenes nobody tuned for; gives the folder.
 pub fn generate_scene_set(

@@ -249,6 +249,15 @@ pub fn ablation(
     Ok(rows)
 }
 
+/// The evaluation of the `crop` × `segment` row of an [`ablation`] (the one `eval-pose --crop
+/// --seg` writes out).
+pub fn ablation_row(rows: Vec<AblationRow>, crop: CropKind, segment: bool) -> Evaluation {
+    rows.into_iter()
+        .find(|r| r.crop == crop && r.segment == segment)
+        .expect("the ablation has every crop × segmentation")
+        .evaluation
+}
+
 /// The ablation as a Markdown table (overall scores per row).
 pub fn ablation_table(rows: &[AblationRow]) -> String {
     let mut out = String::from(

@@ -118,6 +118,25 @@ const KEYS: &str = "proposals, grounding, crop, seg, pose, glass, planner, segme
 /// Parses `key=value,...`; keys left out take their defaults (grounding=oracle, proposals none
 /// for the oracle and learned for a grounder that reads the instruction, crop=mask,
 /// pose=learned, seg=on and glass=silhouette with a learned pose and off and points otherwise,
+impl Composition {
+    /// Stage 1 alone (`eval-grounding`, `ground`): `proposals` chosen among by `grounding`, no
+    /// pose, planned as a 2D method would be; what `parse_composition` makes of
+    /// `proposals=…,grounding=…,pose=none`.
+    pub fn stage_one(proposals: ProposalsChoice, grounding: GroundingChoice) -> Composition {
+        Composition {
+            proposals: Some(proposals),
+            grounding,
+            crop: CropKind::Mask,
+            segment: false,
+            pose: PoseChoice::None,
+            planner: PlannerChoice::Ingress,
+            segmenter: None,
+            estimator: None,
+            silhouette_for_glass: false,
+        }
+    }
+}
+
 /// planner=six-dof with a pose stage and ingress without), and the result is checked.
 pub fn parse_composition(spec: &str) -> Result<Composition, ComposeError> {
     let mut given: Vec<(&str, &str)> = Vec::new();
@@ -276,6 +295,27 @@ impl fmt::Display for Composition {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_stage_one_composition_is_what_its_spec_parses_to() {
+        for (p, pn) in [
+            (ProposalsChoice::Learned, "learned"),
+            (ProposalsChoice::Truth, "truth"),
+            (ProposalsChoice::Depth, "depth"),
+        ] {
+            for (g, gn) in [
+                (GroundingChoice::Learned, "learned"),
+                (GroundingChoice::Ingress, "ingress"),
+                (GroundingChoice::Oracle, "oracle"),
+            ] {
+                let spec = format!("proposals={pn},grounding={gn},pose=none");
+                assert_eq!(
+                    Composition::stage_one(p, g),
+                    parse_composition(&spec).unwrap()
+                );
+            }
+        }
+    }
 
     #[test]
     fn a_composition_reads_back_from_its_text() {

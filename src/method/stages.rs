@@ -13,7 +13,8 @@ use crate::perception::grounding::matt_net::{GROUNDER_FILE, MattGrounder};
 use crate::perception::onnx::ModelError;
 use crate::perception::oracle::{TruthGrounder, TruthPose};
 use crate::perception::pose::net::{LearnedPose, PoseModelFiles};
-use crate::perception::proposals::head::TwoStageProposals;
+use crate::perception::proposals::head::{HEAD_FILE, TwoStageProposals};
+use crate::perception::proposals::net::PROPOSALS_FILE;
 use crate::perception::proposals::{DepthProposals, ProposalStage};
 use crate::perception::slots::{Chooser, GroundingStage, PoseStage};
 use crate::perception::stages::{Estimate, Grounding, GroundingFailure, Observation, Truth};
@@ -136,6 +137,22 @@ impl Stages {
     }
 }
 
+/// Stage 1's proposals of `choice`; the learned ones from the first stage's `network` and the
+/// second stage's `head` ONNX files (`eval-proposals` names its own).
+pub fn build_proposals(
+    choice: ProposalsChoice,
+    network: &Path,
+    head: &Path,
+) -> Result<ProposalStage, ModelError> {
+    Ok(match choice {
+        ProposalsChoice::Truth => ProposalStage::Truth,
+        ProposalsChoice::Learned => {
+            ProposalStage::Perceives(Box::new(TwoStageProposals::load(network, head)?))
+        }
+        ProposalsChoice::Depth => ProposalStage::Perceives(Box::new(DepthProposals::default())),
+    })
+}
+
 /// Stage 1 of `composition`: the oracle alone, or proposals and a choice among them.
 pub fn build_grounding(
     composition: &Composition,
@@ -144,13 +161,11 @@ pub fn build_grounding(
     let Some(proposals) = composition.proposals else {
         return Ok(GroundingStage::Oracle(Box::new(TruthGrounder)));
     };
-    let proposals = match proposals {
-        ProposalsChoice::Truth => ProposalStage::Truth,
-        ProposalsChoice::Learned => {
-            ProposalStage::Perceives(Box::new(TwoStageProposals::in_dir(models_dir)?))
-        }
-        ProposalsChoice::Depth => ProposalStage::Perceives(Box::new(DepthProposals::default())),
-    };
+    let proposals = build_proposals(
+        proposals,
+        &models_dir.join(PROPOSALS_FILE),
+        &models_dir.join(HEAD_FILE),
+    )?;
     let chooser = match composition.grounding {
         GroundingChoice::Oracle => Chooser::Truth,
         GroundingChoice::Ingress => Chooser::Perceives(Box::new(IngressGrounder::load_default()?)),

@@ -187,7 +187,17 @@ pub fn load_collision(
     dir: &Path,
     record: &ObjectRecord,
 ) -> Result<Vec<CollisionPiece>, LibraryError> {
-    read_json(&dir.join(&record.collision))
+    read_json(&dir.join(&record.collision)).map_err(|e| match e {
+        // The training split's meshes are not committed: `objects generate` makes them.
+        LibraryError::Read { path, reason } if record.split == Split::Train => LibraryError::Read {
+            path,
+            reason: format!(
+                "{reason} (the training split is generated, not committed: run `langgrasp \
+                 objects generate --no-sheet` first, as `make train` does)"
+            ),
+        },
+        other => other,
+    })
 }
 
 /// Reads and parses a JSON file, naming the file (and serde's line and column) on failure.

@@ -11,6 +11,22 @@ use crate::sim::Table;
 use rayon::prelude::*;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
+/// The grid cell sizes `robot reach` accepts, metres (finest, coarsest).
+pub const CELL_RANGE_M: (f64, f64) = (0.005, 0.2);
+
+/// Whether `cell` metres is a grid cell [`ReachMap::compute`] takes, or the message saying why
+/// not.
+pub fn check_cell(cell: f64) -> Result<(), String> {
+    let (fine, coarse) = CELL_RANGE_M;
+    if (fine..=coarse).contains(&cell) {
+        Ok(())
+    } else {
+        Err(format!(
+            "--cell {cell} m: give a cell size between {fine} and {coarse} m"
+        ))
+    }
+}
+
 /// Height above the table top of the grip site in a top-down grasp (a low rim or a cap).
 pub const TOP_DOWN_HEIGHT_M: f64 = 0.05;
 /// Height above the table top of the grip site in a side grasp (the body of a bottle or mug).
@@ -241,5 +257,19 @@ fn reach_colour(r: Reach) -> [u8; 3] {
         (true, false) => [70, 120, 210],
         (false, true) => [235, 150, 60],
         (false, false) => [205, 205, 205],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cell_range_holds_its_ends_and_refuses_beyond_them() {
+        assert!(check_cell(0.005).is_ok() && check_cell(0.2).is_ok());
+        for cell in [0.0049, 0.2001, 0.0, -0.01, f64::NAN] {
+            let e = check_cell(cell).unwrap_err();
+            assert!(e.contains("between 0.005 and 0.2 m"), "{e}");
+        }
     }
 }

@@ -47,7 +47,7 @@ pub struct RenderQuality {
 }
 
 impl Default for RenderQuality {
-    /// Shadows off, no multisampling: the settings whose cost on llvmpipe the README reports.
+    /// Shadows off, no multisampling: the settings whose cost on llvmpipe docs/speed.md reports.
     fn default() -> Self {
         RenderQuality {
             shadows: false,
@@ -658,12 +658,12 @@ const DIVERGENCE_WARNINGS: [(mujoco_rs::mujoco_c::mjtWarning, &str, &str); 5] = 
 /// Bodies slower than this (MuJoCo's velocity norm, about m/s) for a while sleep until an awake
 /// body touches them: objects at rest cost nothing while the arm moves. MuJoCo's default (1e-3)
 /// changed 9 and 39 of about 1700 episodes' outcomes on two untuned scene seeds against no
-/// sleeping; its earlier default, this, 0 and 3 (README "Speed").
+/// sleeping; its earlier default, this, 0 and 3 (docs/speed.md).
 pub const SLEEP_TOLERANCE: f64 = 1e-4;
 
 /// Global solver settings (DESIGN.md "Grasping in MuJoCo"): elliptic friction cones with a
 /// raised impratio so that friction-held objects do not creep, noslip iterations, and
-/// multi-point convex contacts. The same for every object. Measured (README "Speed"): without
+/// multi-point convex contacts. The same for every object. Measured (docs/speed.md): without
 /// noslip a step costs a quarter less and the oracles' G_Suc holds, but the weaker grasps of
 /// `ours-mask-noseg` and `box-centre-oracle` slip 5.6 points more often; without `multiccd` the
 /// oracle itself loses 2.6 points. Both stay. Resting bodies sleep ([`SLEEP_TOLERANCE`]).

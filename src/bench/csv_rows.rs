@@ -340,12 +340,53 @@ mod tests {
         assert!(text.contains("\"a,b\",\"i\"\"01\"\"\",e,"), "{text}");
     }
 
+    /// The first line serde writes for `row`: its field names.
+    fn serde_header<T: CsvRow>(row: T) -> String {
+        let mut writer = csv::Writer::from_writer(Vec::new());
+        writer.serialize(row).unwrap();
+        let text = String::from_utf8(writer.into_inner().unwrap()).unwrap();
+        text.lines().next().unwrap().to_string()
+    }
+
     #[test]
-    fn the_header_is_the_serialised_field_order_and_is_written_without_rows() {
-        let mut with_serde_header = csv::Writer::from_writer(Vec::new());
-        with_serde_header.serialize(row()).unwrap();
-        let serde_text = String::from_utf8(with_serde_header.into_inner().unwrap()).unwrap();
-        assert!(serde_text.starts_with(&(EpisodeRow::HEADER.join(",") + "\n")));
+    fn every_header_is_the_serialised_field_order_and_is_written_without_rows() {
+        let cells = (3, 2, 1, Some(66.7), None);
+        assert_eq!(serde_header(row()), EpisodeRow::HEADER.join(","));
+        let timing = TimingRow {
+            scene: "s".into(),
+            instruction: "i01".into(),
+            method: "m".into(),
+            plan_ms: 1.0,
+            perception_ms: 0.5,
+            physics_ms: 2.0,
+            render_ms: 3.0,
+        };
+        assert_eq!(serde_header(timing), TimingRow::HEADER.join(","));
+        assert_eq!(
+            serde_header(SummaryRow {
+                method: "m".into(),
+                category: "all".into(),
+                episodes: cells.0,
+                localized: cells.1,
+                grasped: cells.2,
+                l_auc: cells.3,
+                g_suc: cells.4,
+            }),
+            SummaryRow::HEADER.join(",")
+        );
+        assert_eq!(
+            serde_header(TableRow {
+                method: "m".into(),
+                scene: "all".into(),
+                category: "all".into(),
+                episodes: cells.0,
+                localized: cells.1,
+                grasped: cells.2,
+                l_auc: cells.3,
+                g_suc: cells.4,
+            }),
+            TableRow::HEADER.join(",")
+        );
         assert_eq!(
             write_rows(Vec::<TableRow>::new()),
             TableRow::HEADER.join(",") + "\n"

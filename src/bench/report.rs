@@ -89,17 +89,30 @@ fn category_name(c: Option<Category>) -> &'static str {
     c.map_or("all", Category::name)
 }
 
+/// The tallies of method `m` in each category and `all`, within `scene` (`"all"`: every scene).
+fn method_cells<'a>(
+    episodes: &'a [EpisodeRecord],
+    m: &'a str,
+    scene: &'a str,
+) -> impl Iterator<Item = (&'static str, Tally)> + 'a {
+    categories_and_all().map(move |category| {
+        let t = Tally::of(episodes, |e| {
+            e.method == m
+                && (scene == "all" || e.scene == scene)
+                && category.is_none_or(|c| e.category == c)
+        });
+        (category_name(category), t)
+    })
+}
+
 /// summary.csv: a [`SummaryRow`] for each method and each category and `all`.
 pub fn summary_csv(episodes: &[EpisodeRecord]) -> String {
     let mut rows = Vec::new();
     for m in methods_of(episodes) {
-        for category in categories_and_all() {
-            let t = Tally::of(episodes, |e| {
-                e.method == m && category.is_none_or(|c| e.category == c)
-            });
+        for (category, t) in method_cells(episodes, &m, "all") {
             rows.push(SummaryRow {
                 method: m.clone(),
-                category: category_name(category).into(),
+                category: category.into(),
                 episodes: t.episodes,
                 localized: t.localized,
                 grasped: t.grasped,
@@ -117,16 +130,11 @@ pub fn table_csv(episodes: &[EpisodeRecord]) -> String {
     let scenes = scenes_of(episodes);
     for m in methods_of(episodes) {
         for scene in scenes.iter().map(String::as_str).chain(["all"]) {
-            for category in categories_and_all() {
-                let t = Tally::of(episodes, |e| {
-                    e.method == m
-                        && (scene == "all" || e.scene == scene)
-                        && category.is_none_or(|c| e.category == c)
-                });
+            for (category, t) in method_cells(episodes, &m, scene) {
                 rows.push(TableRow {
                     method: m.clone(),
                     scene: scene.into(),
-                    category: category_name(category).into(),
+                    category: category.into(),
                     episodes: t.episodes,
                     localized: t.localized,
                     grasped: t.grasped,

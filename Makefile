@@ -3,7 +3,7 @@ SHELL := /bin/bash
 CARGO ?= cargo
 OUT ?= results/render
 
-.PHONY: deps build bench regress reference browser test-slurm soak fuzz test test-train check-shared-build lint fmt clippy profile clean-deps train train-stage2 train-proposals train-head train-grounder eval-grounding
+.PHONY: deps build bench regress reference suite-reference robustness browser test-slurm soak fuzz test test-train check-shared-build lint fmt clippy profile clean-deps train train-stage2 train-proposals train-head train-grounder eval-grounding
 
 TRAIN_IMAGES ?= 800
 # The grounder learns from more scenes than the networks (its first 800 are theirs).
@@ -26,14 +26,31 @@ bench: build
 # episode with results/reference/ (exit 1 if an episode got worse, 2 if the reference ran other
 # scenes, methods or versions). Regenerate the reference with `make reference` after a change
 # that is meant to change results.
+# It then runs the robustness suite's slice (the first scene of every factor × level, two
+# methods) against results/suite-reference/ (`make suite-reference` regenerates it).
 REGRESS_OUT ?= out/regress
+SUITE_SLICE ?= out/suite-slice
+SUITE_SLICE_RUN = ./target/release/langgrasp suite run --suite $(SUITE_SLICE) --method ours-mask --method oracle
 regress: build
-	rm -rf $(REGRESS_OUT)
+	rm -rf $(REGRESS_OUT) $(REGRESS_OUT)-suite $(SUITE_SLICE)
 	./target/release/langgrasp bench --out $(REGRESS_OUT) --check results/reference
+	./target/release/langgrasp suite generate --scenes-per-level 1 --out $(SUITE_SLICE)
+	$(SUITE_SLICE_RUN) --out $(REGRESS_OUT)-suite --check results/suite-reference
 
 reference: build
 	rm -rf results/reference
 	./target/release/langgrasp bench --out results/reference
+
+suite-reference: build
+	rm -rf results/suite-reference $(SUITE_SLICE)
+	./target/release/langgrasp suite generate --scenes-per-level 1 --out $(SUITE_SLICE)
+	$(SUITE_SLICE_RUN) --out results/suite-reference
+
+# The robustness suite (docs/robustness.md): the default methods on every factor × level of
+# scenes/suite/; robustness.csv and robustness.md under results/suite-<UTC timestamp>/ (set
+# ROBUSTNESS_OUT to choose the folder).
+robustness: build
+	./target/release/langgrasp suite run $(if $(ROBUSTNESS_OUT),--out $(ROBUSTNESS_OUT),)
 
 # Headless Chromium (Debian's package) for the test that opens report.html; installed when
 # missing.

@@ -69,6 +69,82 @@ enum Command {
     /// The benchmark scenes: generate them from seeds, or draw one with its instructions.
     #[command(subcommand)]
     Scenes(ScenesCommand),
+    /// The robustness suite: clean scenes and copies shifted one factor at a time (table top,
+    /// light, viewpoint, calibration, depth sensor, object look; clutter as new scenes) at
+    /// levels 1–3; every method run on each level, G_Suc per factor × level and each method's
+    /// robustness score (docs/robustness.md).
+    #[command(subcommand)]
+    Suite(SuiteCommand),
+}
+
+#[derive(Subcommand, Debug)]
+enum SuiteCommand {
+    /// Write the suite: clean scenes of --seed under OUT/level0/ and their shifted copies under
+    /// OUT/<factor>/level<k>/, each an ordinary scene file that records its factor, level and
+    /// every shifted value. The same arguments write the same bytes.
+    Generate(SuiteGenerateArgs),
+    /// Run methods on every set of a suite as `bench` runs them (a run folder per set, resumed
+    /// when cut short), then write OUT/robustness.csv, OUT/robustness.md, OUT/report.html (a
+    /// chart per factor) and OUT/contact_sheet.png (one camera image per factor × level).
+    Run(SuiteRunArgs),
+    /// Join the folders of a suite run's shards (`suite run --shard I/N`) into the whole run's,
+    /// set by set, and write its tables.
+    Merge(MergeArgs),
+}
+
+#[derive(Args, Debug)]
+struct SuiteGenerateArgs {
+    /// Master seed of the clean scenes (the default suite's is 4040, a seed no figure was tuned
+    /// on).
+    #[arg(long, default_value_t = langgrasp::bench::suite::SUITE_SEED)]
+    seed: u64,
+    /// Clean scenes per level (each factor's levels shift the same scenes).
+    #[arg(long, default_value_t = langgrasp::bench::suite::DEFAULT_SCENES_PER_LEVEL)]
+    scenes_per_level: usize,
+    /// The suite's folder.
+    #[arg(long, default_value = "scenes/suite")]
+    out: PathBuf,
+    /// Object library folder.
+    #[arg(long, default_value = "objects")]
+    objects: PathBuf,
+}
+
+#[derive(Args, Debug)]
+struct SuiteRunArgs {
+    /// The suite's folder (`suite generate --out`).
+    #[arg(long, default_value = "scenes/suite")]
+    suite: PathBuf,
+    /// Named methods to run (repeat; default: ingress, ours-bbox, ours-mask, oracle-grounding,
+    /// oracle). `langgrasp bench --help` lists them.
+    #[arg(long = "method")]
+    methods: Vec<String>,
+    /// Factors to run (repeat; default: all); level 0, the clean scenes, always runs.
+    #[arg(long = "factor")]
+    factors: Vec<String>,
+    /// Object library folder.
+    #[arg(long, default_value = "objects")]
+    objects: PathBuf,
+    /// Learned models folder.
+    #[arg(long, default_value = "models")]
+    models: PathBuf,
+    /// Output folder (default: results/suite-<UTC timestamp>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Also write a PNG per episode in each set's images/.
+    #[arg(long)]
+    images: bool,
+    /// Run only share I of N of each set's scenes; `langgrasp suite merge` joins the shards.
+    #[arg(long)]
+    shard: Option<langgrasp::bench::shard::Shard>,
+    /// After the run, compare each set with the same set of the finished suite run in REF,
+    /// writing OUT/compare.md; exit 1 if an episode got worse beyond --tolerance.
+    #[arg(long, value_name = "REF")]
+    check: Option<PathBuf>,
+    #[command(flatten)]
+    strictness: StrictnessArgs,
 }
 
 #[derive(Args, Debug)]
@@ -643,6 +719,9 @@ impl Cli {
             Command::Scenes(ScenesCommand::Generate(args)) => generate_scenes(args),
             Command::Scenes(ScenesCommand::Show(args)) => show_scene(args),
             Command::Scenes(ScenesCommand::ExportMjcf(args)) => export_mjcf(args),
+            Command::Suite(SuiteCommand::Generate(args)) => generate_suite(args),
+            Command::Suite(SuiteCommand::Run(args)) => run_suite(args),
+            Command::Suite(SuiteCommand::Merge(args)) => merge_suite(args),
             Command::Robot(RobotCommand::Fk(args)) => robot_fk(args),
             Command::Robot(RobotCommand::Ik(args)) => robot_ik(args),
             Command::Robot(RobotCommand::Reach(args)) => robot_reach(args),
@@ -883,10 +962,9 @@ fn bench_methods(args: &BenchArgs) -> Result<Vec<langgrasp::method::Method>> {
     Ok(methods)
 }
 
-fn bench(args: BenchArgs) -> Result<()> {
-    use langgrasp::bench;
-    let methods = bench_methods(&args)?;
-    let jobs = args.jobs.unwrap_or_else(|| {
+/// `--jobs`, or every core; refuses 0.
+fn workers(jobs: Option<usize>) -> Result<usize> {
+    let jobs = jobs.unwrap_or_else(|| {
         std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(1)
@@ -894,6 +972,13 @@ fn bench(args: BenchArgs) -> Result<()> {
     if jobs == 0 {
         anyhow::bail!("--jobs 0: give at least one worker");
     }
+    Ok(jobs)
+}
+
+fn bench(args: BenchArgs) -> Result<()> {
+    use langgrasp::bench;
+    let methods = bench_methods(&args)?;
+    let jobs = workers(args.jobs)?;
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from("results").join(bench::run::utc_timestamp()));
@@ -1003,6 +1088,148 @@ fn compare(
     Ok(())
 }
 
+fn generate_suite(args: SuiteGenerateArgs) -> Result<()> {
+    use langgrasp::bench::suite;
+    let library = objects::Library::load(&args.objects)?;
+    let sets = suite::suite_sets(&scene::shift::Factor::ALL).len();
+    let bar = indicatif::ProgressBar::new((sets * args.scenes_per_level) as u64)
+        .with_message(format!("writing the suite of seed {}", args.seed));
+    let written = suite::generate_suite(
+        &library,
+        &args.objects,
+        args.seed,
+        args.scenes_per_level,
+        &args.out,
+        &|| bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    println!(
+        "wrote {written} scene files in {sets} sets to {}",
+        args.out.display()
+    );
+    Ok(())
+}
+
+fn run_suite(args: SuiteRunArgs) -> Result<()> {
+    use langgrasp::bench::{self, suite};
+    let names: Vec<String> = if args.methods.is_empty() {
+        suite::DEFAULT_METHODS
+            .iter()
+            .map(|m| m.to_string())
+            .collect()
+    } else {
+        args.methods.clone()
+    };
+    let methods = names
+        .iter()
+        .map(|m| langgrasp::method::method(m).map_err(|e| anyhow::anyhow!("--method: {e}")))
+        .collect::<Result<Vec<_>>>()?;
+    let factors = suite_factors(&args.factors)?;
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("results").join(format!("suite-{}", bench::run::utc_timestamp()))
+    });
+    let options = suite::SuiteOptions {
+        suite_dir: args.suite.clone(),
+        factors,
+        bench: bench::BenchOptions {
+            scenes_dir: args.suite.clone(),
+            objects_dir: args.objects.clone(),
+            models_dir: args.models.clone(),
+            methods,
+            out: out.clone(),
+            jobs: workers(args.jobs)?,
+            images: args.images,
+            command: std::env::args().collect::<Vec<_>>().join(" "),
+            scene_seed: None,
+            shard: args.shard,
+        },
+    };
+    let planned = suite::plan_suite(&options)?;
+    if planned.episodes_done() > 0 {
+        eprintln!(
+            "resuming {}: {} finished episodes kept, {} to run",
+            out.display(),
+            planned.episodes_done(),
+            planned.episodes_to_run()
+        );
+    }
+    let bar = indicatif::ProgressBar::new(planned.episodes_to_run() as u64).with_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} episodes {msg} [{elapsed_precise} elapsed, ~{eta} left]",
+        )
+        .expect("valid template"),
+    );
+    let cells = suite::run_suite(
+        planned,
+        &|set| bar.set_message(set.folder.display().to_string()),
+        &|| bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    print!("{}", langgrasp::bench::robustness::robustness_md(&cells));
+    println!("wrote {}", out.display());
+    match &args.check {
+        Some(reference) => check_suite(&out, reference, &args.strictness),
+        None => Ok(()),
+    }
+}
+
+/// `--factor` names, or every factor.
+fn suite_factors(names: &[String]) -> Result<Vec<scene::shift::Factor>> {
+    use scene::shift::Factor;
+    if names.is_empty() {
+        return Ok(Factor::ALL.to_vec());
+    }
+    names
+        .iter()
+        .map(|n| {
+            Factor::named(n).ok_or_else(|| {
+                let known: Vec<&str> = Factor::ALL.iter().map(|f| f.name()).collect();
+                anyhow::anyhow!("--factor {n}: no such factor (known: {})", known.join(", "))
+            })
+        })
+        .collect()
+}
+
+fn check_suite(
+    run: &std::path::Path,
+    reference: &std::path::Path,
+    strictness: &StrictnessArgs,
+) -> Result<()> {
+    use langgrasp::bench::{compare, suite};
+    let options = compare::CompareOptions {
+        tolerance: strictness.tolerance,
+        allow_version_change: strictness.allow_version_change,
+        subset: false,
+    };
+    let comparison = suite::compare_suite(run, reference, options)?;
+    let path = run.join("compare.md");
+    langgrasp::files::write_atomically(&path, comparison.markdown.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))?;
+    if comparison.failed {
+        return Err(Regression(format!(
+            "{} got worse than in {} (see {})",
+            compare::episodes(comparison.worse),
+            reference.display(),
+            path.display()
+        ))
+        .into());
+    }
+    println!("no episode got worse than in {}", reference.display());
+    Ok(())
+}
+
+fn merge_suite(args: MergeArgs) -> Result<()> {
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let cells = langgrasp::bench::suite::merge_suite(&args.dirs, &args.out, &command)?;
+    print!("{}", langgrasp::bench::robustness::robustness_md(&cells));
+    println!(
+        "merged {} folders into {}",
+        args.dirs.len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
 fn merge(args: MergeArgs) -> Result<()> {
     use langgrasp::bench;
     let command = std::env::args().collect::<Vec<_>>().join(" ");
@@ -1023,11 +1250,7 @@ fn dataset(args: DatasetArgs) -> Result<()> {
         SplitArg::Benchmark => Split::Benchmark,
     };
     let library = objects::Library::load(&args.objects)?;
-    let jobs = args.jobs.unwrap_or_else(|| {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    });
+    let jobs = workers(args.jobs)?;
     let bar = indicatif::ProgressBar::new(args.images as u64);
     let spec = langgrasp::dataset::render::DatasetSpec {
         split,

@@ -27,6 +27,7 @@ fn alone_on_table(
     let mut sw = assemble(
         &dir,
         &objects,
+        &[],
         CameraRig::d415_on_base(),
         Appearance::default(),
         RenderQuality::default(),

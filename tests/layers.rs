@@ -384,6 +384,49 @@ fn only_the_simulator_names_mujoco_rs() {
     );
 }
 
+/// The robustness suite is a test set: what makes training data (`dataset/`, whose renders and
+/// instructions `make train` learns from) and the training crate reach none of its shifts.
+#[test]
+fn training_data_reaches_none_of_the_robustness_suite() {
+    let graph = read_source().imports();
+    let suite: [Module; 2] = [
+        vec!["scene".into(), "perturb".into()],
+        vec!["bench".into(), "suite".into()],
+    ];
+    let mut reached: BTreeSet<&Module> = graph.keys().filter(|m| m[0] == "dataset").collect();
+    assert!(!reached.is_empty(), "src/dataset/ has files");
+    let mut todo: Vec<&Module> = reached.iter().copied().collect();
+    while let Some(m) = todo.pop() {
+        for next in graph.get(m).into_iter().flatten() {
+            if reached.insert(next) {
+                todo.push(next);
+            }
+        }
+    }
+    for s in &suite {
+        assert!(graph.contains_key(s), "{} exists", name(s));
+        assert!(
+            !reached.contains(s),
+            "training data reaches {}: the suite's shifts must not be trained on",
+            name(s)
+        );
+    }
+    let mut train_files = Vec::new();
+    rust_files(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("train/src"),
+        &mut train_files,
+    );
+    assert!(!train_files.is_empty());
+    for f in train_files {
+        let text = code(&std::fs::read_to_string(&f).unwrap());
+        assert!(
+            !text.contains("perturb") && !text.contains("suite"),
+            "{} names the robustness suite",
+            f.display()
+        );
+    }
+}
+
 #[test]
 fn the_reader_sees_groups_re_exports_and_cycles() {
     let me: Module = vec!["a".into(), "b".into()];

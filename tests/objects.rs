@@ -192,7 +192,7 @@ fn committed_objects_folder_is_small() {
 fn world_with(o: &ObjectRecord, drop: f64, extra: Option<Element>) -> World {
     let mut builder = WorldBuilder::tabletop(RenderQuality::default());
     let pose = upright_pose(o, 0.7, 0.0, TABLE.top_z + drop, 0.3);
-    let (assets, body) = object_body(&library_dir(), o, "object", &pose).unwrap();
+    let (assets, body) = object_body(&library_dir(), o, "object", &pose, None).unwrap();
     for a in assets {
         builder.add_asset(a);
     }

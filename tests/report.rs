@@ -2,45 +2,11 @@
 //! its script runs without an error, the tables, chart, pictures and filters are there, and it
 //! takes a screenshot. `make test` installs Chromium when it is missing (`make browser`).
 
-use std::path::{Path, PathBuf};
+mod browser;
+
+use browser::{browse, url};
+use std::path::PathBuf;
 use std::process::Command;
-
-fn chromium() -> PathBuf {
-    let path = std::env::var_os("LANGGRASP_CHROMIUM")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from("/usr/bin/chromium"));
-    assert!(
-        path.is_file(),
-        "{} is missing: run `make browser` (Debian's chromium), or set LANGGRASP_CHROMIUM",
-        path.display()
-    );
-    path
-}
-
-/// Runs headless Chromium on `page` with `args`; gives its stdout and stderr.
-fn browse(page: &str, args: &[&str]) -> (String, String) {
-    let out = Command::new(chromium())
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--enable-logging=stderr",
-            "--v=0",
-        ])
-        .args(args)
-        .arg(page)
-        .output()
-        .expect("chromium runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    (
-        String::from_utf8_lossy(&out.stdout).to_string(),
-        String::from_utf8_lossy(&out.stderr).to_string(),
-    )
-}
 
 fn small_run_with_pictures() -> PathBuf {
     let base = std::env::temp_dir().join(format!("langgrasp-report-{}", std::process::id()));
@@ -67,10 +33,6 @@ fn small_run_with_pictures() -> PathBuf {
         String::from_utf8_lossy(&run.stderr)
     );
     out
-}
-
-fn url(path: &Path) -> String {
-    format!("file://{}", path.display())
 }
 
 #[test]

@@ -196,6 +196,42 @@ impl CsvRow for TableRow {
     ];
 }
 
+/// One row of robustness.csv: a method's counts on one factor × level of the robustness suite
+/// (level 0, the clean scenes, repeated under every factor).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RobustnessRow {
+    pub method: String,
+    pub factor: String,
+    pub level: u8,
+    pub episodes: usize,
+    pub localized: usize,
+    pub grasped: usize,
+    #[serde(with = "fixed2::option")]
+    pub l_auc: Option<f64>,
+    #[serde(with = "fixed2::option")]
+    pub g_suc: Option<f64>,
+    /// The 95% Wilson interval of G_Suc, percent.
+    #[serde(with = "fixed2::option")]
+    pub g_suc_low: Option<f64>,
+    #[serde(with = "fixed2::option")]
+    pub g_suc_high: Option<f64>,
+}
+
+impl CsvRow for RobustnessRow {
+    const HEADER: &'static [&'static str] = &[
+        "method",
+        "factor",
+        "level",
+        "episodes",
+        "localized",
+        "grasped",
+        "l_auc",
+        "g_suc",
+        "g_suc_low",
+        "g_suc_high",
+    ];
+}
+
 /// CSV text of `rows` under `T::HEADER` (fields quoted where they hold a comma, quote or line
 /// break; lines end in `\n`).
 pub fn write_rows<T: CsvRow>(rows: impl IntoIterator<Item = T>) -> String {
@@ -386,6 +422,21 @@ mod tests {
                 g_suc: cells.4,
             }),
             TableRow::HEADER.join(",")
+        );
+        assert_eq!(
+            serde_header(RobustnessRow {
+                method: "m".into(),
+                factor: "light".into(),
+                level: 2,
+                episodes: cells.0,
+                localized: cells.1,
+                grasped: cells.2,
+                l_auc: cells.3,
+                g_suc: cells.4,
+                g_suc_low: cells.3,
+                g_suc_high: cells.4,
+            }),
+            RobustnessRow::HEADER.join(",")
         );
         assert_eq!(
             write_rows(Vec::<TableRow>::new()),

@@ -14,7 +14,9 @@
 //! - [`images`]: a picture per episode;
 //! - [`html`]: report.html, the run to look at in a browser;
 //! - [`compare`]: a finished run against a reference (flips, intervals, a verdict);
-//! - [`grounding`]: stage 1 alone on the scenes (`eval-grounding`).
+//! - [`grounding`]: stage 1 alone on the scenes (`eval-grounding`);
+//! - [`suite`]: the robustness suite, generated, run, merged and compared; [`robustness`]: its
+//!   tables, score and page.
 
 pub mod compare;
 pub mod csv_rows;
@@ -27,9 +29,11 @@ pub mod merge;
 pub mod profile;
 pub mod provenance;
 pub mod report;
+pub mod robustness;
 pub mod run;
 pub mod shard;
 pub mod speed;
 pub mod store;
+pub mod suite;
 
 pub use run::{BenchOptions, BenchResult, run_bench};

@@ -18,7 +18,7 @@ use crate::perception::onnx::ModelError;
 use crate::perception::stages::LabelledInstance;
 use crate::perception::stages::TargetTruth;
 use crate::scene::{SceneError, SceneFile, scene_files, scene_world};
-use crate::sim::{Camera, DepthSensor, RenderQuality};
+use crate::sim::{Camera, RenderQuality};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -419,8 +419,8 @@ pub(crate) fn prepare_scene<'a>(
         .settle(START_SETTLE_S)
         .map_err(|e| e.to_string())?;
     let start = scene_world.world.snapshot();
-    let mut camera = Camera::new(&scene_world.world, DepthSensor::d415(scene.seed))
-        .map_err(|e| e.to_string())?;
+    let mut camera =
+        Camera::new(&scene_world.world, scene.depth_sensor()).map_err(|e| e.to_string())?;
     let look_started = Instant::now();
     let observed = camera
         .observe(&mut scene_world.world)

@@ -261,9 +261,11 @@ fn render_image_in(
     let objects = numbered(&placed);
     let camera = random_camera(&placed, &mut rng);
     let appearance = random_appearance(&mut rng);
+    // Training renders show every instance in its library colours.
     let mut sw = assemble(
         lib_dir,
         &objects,
+        &[],
         camera,
         appearance,
         RenderQuality::default(),

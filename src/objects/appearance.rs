@@ -51,6 +51,36 @@ pub struct Colour {
     pub rgba: [f64; 4],
 }
 
+/// An instance's look where a scene changes it (the robustness suite's `object-look`): its
+/// main colour and how glossy it is, in place of the library's.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectLook {
+    /// The main colour, RGB 0–1, in place of the palette's (a pattern's second colour stays).
+    pub rgb: [f64; 3],
+    /// Specular reflectance 0–1 (MuJoCo's default is 0.5).
+    pub specular: f64,
+    /// Shininess 0–1, the highlight's sharpness (MuJoCo's default is 0.5).
+    pub shininess: f64,
+}
+
+impl ObjectLook {
+    /// Checks every number; on failure the field and the reason.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        let named = [
+            ("rgb[0]", self.rgb[0]),
+            ("rgb[1]", self.rgb[1]),
+            ("rgb[2]", self.rgb[2]),
+            ("specular", self.specular),
+            ("shininess", self.shininess),
+        ];
+        match named.iter().find(|(_, v)| !(0.0..=1.0).contains(v)) {
+            Some((name, v)) => Err((name.to_string(), format!("{v} is outside 0 to 1"))),
+            None => Ok(()),
+        }
+    }
+}
+
 /// What an object is made of; sets friction and whether it is see-through.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

@@ -1,7 +1,7 @@
 //! The object library on disk: `objects.json` (one record per instance) beside each instance's
 //! visual mesh and collision pieces, and the MuJoCo bodies made from them.
 
-use super::appearance::{Colour, Material, Pattern};
+use super::appearance::{Colour, Material, ObjectLook, Pattern};
 use super::category::{Category, Symmetry};
 use super::collision::CollisionPiece;
 use crate::geometry::Pose;
@@ -240,6 +240,7 @@ pub fn object_body(
     record: &ObjectRecord,
     name: &str,
     pose: &Pose,
+    look: Option<&ObjectLook>,
 ) -> Result<(Vec<Element>, Element), LibraryError> {
     let pieces = load_collision(dir, record)?;
     let mut assets = Vec::new();
@@ -264,19 +265,37 @@ pub fn object_body(
                 .attr("name", &mesh)
                 .attr("file", dir.join(file).display()),
         );
-        let colour = match (&record.pattern, k) {
+        let second = match (&record.pattern, k) {
             (Pattern::TwoTone { second, .. } | Pattern::Striped { second, .. }, k) if k > 0 => {
-                &second.rgba
+                Some(&second.rgba)
             }
-            _ => &record.colour.rgba,
+            _ => None,
+        };
+        let colour = second.unwrap_or(&record.colour.rgba);
+        let geom = Element::new("geom")
+            .attr("name", format!("{name}_visual{k}"))
+            .attr("type", "mesh")
+            .attr("mesh", &mesh);
+        let geom = match look {
+            None => geom.attr_vec("rgba", colour),
+            Some(look) => {
+                let rgba = match second {
+                    Some(rgba) => *rgba,
+                    None => [look.rgb[0], look.rgb[1], look.rgb[2], colour[3]],
+                };
+                let material = format!("{name}_look{k}");
+                assets.push(
+                    Element::new("material")
+                        .attr("name", &material)
+                        .attr_vec("rgba", &rgba)
+                        .attr("specular", look.specular)
+                        .attr("shininess", look.shininess),
+                );
+                geom.attr("material", material)
+            }
         };
         body.push(
-            Element::new("geom")
-                .attr("name", format!("{name}_visual{k}"))
-                .attr("type", "mesh")
-                .attr("mesh", &mesh)
-                .attr_vec("rgba", colour)
-                .attr("contype", 0)
+            geom.attr("contype", 0)
                 .attr("conaffinity", 0)
                 .attr("group", 1),
         );

@@ -33,7 +33,7 @@ fn render_tile(dir: &Path, record: &ObjectRecord) -> Result<Vec<u8>, SheetError>
     let (x, y) = (TABLE.centre_xy[0] - 0.1, 0.0);
     // Turned so that a mug's handle points to the camera's right.
     let pose = upright_pose(record, x, y, TABLE.top_z, -std::f64::consts::FRAC_PI_2);
-    let (assets, body) = object_body(dir, record, "object", &pose)?;
+    let (assets, body) = object_body(dir, record, "object", &pose, None)?;
     assets.into_iter().for_each(|a| {
         builder.add_asset(a);
     });

@@ -5,14 +5,16 @@
 use super::parts::Parts;
 use crate::geometry::{Pose, PoseRecord};
 use crate::metrics::pose::{Box3, corners};
-use crate::objects::{Library, ObjectRecord};
+use crate::objects::{Library, ObjectLook, ObjectRecord};
 use crate::sim::Appearance;
 use crate::sim::TABLE;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// Scene file format version.
+/// Scene file format version of a clean scene.
 pub const SCENE_VERSION: u32 = 2;
+/// The format version of a perturbed scene: a clean one's fields and its `perturbation`.
+pub const PERTURBED_SCENE_VERSION: u32 = 3;
 /// Two objects' footprints (circles) may not overlap by more than this, metres (settled
 /// objects can touch).
 pub const OVERLAP_TOLERANCE_M: f64 = 0.002;
@@ -36,6 +38,10 @@ pub struct SceneFile {
     pub appearance: Appearance,
     /// Instructions, each naming its target.
     pub instructions: Vec<Instruction>,
+    /// For a robustness-suite scene (version [`PERTURBED_SCENE_VERSION`]): the factor, level
+    /// and values it was shifted by.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub perturbation: Option<super::shift::Perturbation>,
 }
 
 /// An object placed in a scene.
@@ -48,6 +54,10 @@ pub struct SceneObject {
     pub object: String,
     /// Settled pose of its canonical frame in the world.
     pub pose: PoseRecord,
+    /// Its colour and gloss where the scene changes them (the robustness suite's `object-look`);
+    /// absent, the library's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub look: Option<ObjectLook>,
 }
 
 /// The camera of a scene.
@@ -58,6 +68,42 @@ pub struct SceneCamera {
     pub calibrated: PoseRecord,
     /// The pose the camera really has (what it renders from).
     pub actual: PoseRecord,
+    /// The depth sensor where it is worse than the D415 model (the robustness suite's `depth`
+    /// factor); absent, the D415's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth: Option<DepthSettings>,
+}
+
+/// A depth sensor's settings that differ from the D415 model ([`crate::sim::DepthSensor`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DepthSettings {
+    /// The axial noise's σ as a multiple of the D415's (1–20).
+    pub noise_scale: f64,
+    /// Probability that a pixel on a depth edge returns nothing (0–1; the D415's is 0.6).
+    pub edge_dropout: f64,
+    /// Probability that a dark pixel returns nothing (0–1).
+    pub dark_dropout: f64,
+    /// Reported depths are multiples of this, metres (0–0.05; 0: as measured).
+    pub quantisation_m: f64,
+}
+
+impl DepthSettings {
+    fn check(&self) -> Result<(), (String, String)> {
+        let fields = [
+            ("noise_scale", self.noise_scale, 1.0, 20.0),
+            ("edge_dropout", self.edge_dropout, 0.0, 1.0),
+            ("dark_dropout", self.dark_dropout, 0.0, 1.0),
+            ("quantisation_m", self.quantisation_m, 0.0, 0.05),
+        ];
+        match fields.iter().find(|(_, v, lo, hi)| !(v >= lo && v <= hi)) {
+            Some((name, v, lo, hi)) => Err((
+                format!("camera.depth.{name}"),
+                format!("{v} is outside {lo} to {hi}"),
+            )),
+            None => Ok(()),
+        }
+    }
 }
 
 /// The paper's five description types.
@@ -203,14 +249,33 @@ impl SceneFile {
     /// Checks ids, library references, overlaps and instruction targets; on failure returns
     /// the field and the reason.
     pub fn validate(&self, library: &Library) -> Result<(), (String, String)> {
-        if self.version != SCENE_VERSION {
-            return Err((
-                "version".into(),
-                format!(
-                    "version {} is not {SCENE_VERSION}: regenerate with `langgrasp scenes generate`",
-                    self.version
-                ),
-            ));
+        match (self.version, &self.perturbation) {
+            (SCENE_VERSION, None) => {}
+            (PERTURBED_SCENE_VERSION, Some(p)) => p.validate()?,
+            (PERTURBED_SCENE_VERSION, None) => {
+                return Err((
+                    "perturbation".into(),
+                    format!(
+                        "a version {PERTURBED_SCENE_VERSION} scene records its perturbation: regenerate the suite with `langgrasp suite generate`"
+                    ),
+                ));
+            }
+            (SCENE_VERSION, Some(_)) => {
+                return Err((
+                    "version".into(),
+                    format!(
+                        "a scene with a perturbation is version {PERTURBED_SCENE_VERSION}, not {SCENE_VERSION}"
+                    ),
+                ));
+            }
+            (v, _) => {
+                return Err((
+                    "version".into(),
+                    format!(
+                        "version {v} is not {SCENE_VERSION} (or {PERTURBED_SCENE_VERSION} with a perturbation): regenerate with `langgrasp scenes generate`"
+                    ),
+                ));
+            }
         }
         if self.objects.is_empty() {
             return Err(("objects".into(), "a scene needs at least one object".into()));
@@ -239,11 +304,18 @@ impl SceneFile {
             check_pose(&o.pose)
                 .and_then(|()| check_on_table(&o.id, &Pose::from(&o.pose), record))
                 .map_err(|r| (format!("objects[{i}].pose"), r))?;
+            if let Some(look) = &o.look {
+                look.check()
+                    .map_err(|(field, why)| (format!("objects[{i}].look.{field}"), why))?;
+            }
             records.push(record);
         }
         check_overlaps(&self.objects, &records)?;
         check_pose(&self.camera.calibrated).map_err(|r| ("camera.calibrated".to_string(), r))?;
         check_pose(&self.camera.actual).map_err(|r| ("camera.actual".to_string(), r))?;
+        if let Some(depth) = &self.camera.depth {
+            depth.check()?;
+        }
         for (i, ins) in self.instructions.iter().enumerate() {
             if !self.objects.iter().any(|o| o.id == ins.target) {
                 return Err((
@@ -276,6 +348,22 @@ impl SceneFile {
                     .expect("validated scenes name library objects")
             })
             .collect()
+    }
+
+    /// The scene's depth sensor: the D415 model seeded by the scene, with the file's
+    /// `camera.depth` settings where it has them.
+    pub fn depth_sensor(&self) -> crate::sim::DepthSensor {
+        let d415 = crate::sim::DepthSensor::d415(self.seed);
+        match self.camera.depth {
+            None => d415,
+            Some(d) => crate::sim::DepthSensor {
+                noise_scale: d.noise_scale,
+                edge_dropout: d.edge_dropout,
+                dark_dropout: d.dark_dropout,
+                quantisation_m: d.quantisation_m,
+                ..d415
+            },
+        }
     }
 
     /// The object with scene id `id`.

@@ -138,19 +138,50 @@ pub fn write_scene(
     })
 }
 
+/// How many objects a scene holds and how close together: the benchmark's, or the robustness
+/// suite's clutter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Layout {
+    /// Objects in the scene.
+    pub objects: usize,
+    /// Gap kept between footprints when placing, metres (0: they may touch).
+    pub clearance_m: f64,
+    /// Every object must show at least this fraction of its unoccluded pixels.
+    pub min_visible: f64,
+}
+
+impl Layout {
+    /// The benchmark's: five objects, 2 cm apart, each at least 60% visible.
+    pub const BENCHMARK: Layout = Layout {
+        objects: OBJECTS_PER_SCENE,
+        clearance_m: PLACE_CLEARANCE_M,
+        min_visible: MIN_VISIBLE,
+    };
+}
+
 /// Generates the scene of `seed`. The same seed gives the same file, bit for bit.
 pub fn generate_scene(
     seed: u64,
     library: &Library,
     lib_dir: &Path,
 ) -> Result<SceneFile, GenerateError> {
+    generate_scene_with(seed, library, lib_dir, Layout::BENCHMARK)
+}
+
+/// Generates the scene of `seed` with `layout`'s objects.
+pub fn generate_scene_with(
+    seed: u64,
+    library: &Library,
+    lib_dir: &Path,
+    layout: Layout,
+) -> Result<SceneFile, GenerateError> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let records = draw_objects(library, &mut rng)?;
+    let records = draw_objects(library, layout.objects, &mut rng)?;
     let appearance = random_appearance(&mut rng);
     let camera = miscalibrated_camera(&mut rng);
     let mut why = String::new();
     for _ in 0..SCENE_TRIES {
-        let Some(placed) = place(&records, &mut rng) else {
+        let Some(placed) = place(&records, layout.clearance_m, &mut rng) else {
             why = "no placement keeps the objects apart and within reach".into();
             continue;
         };
@@ -158,6 +189,7 @@ pub fn generate_scene(
         let mut sw = assemble(
             lib_dir,
             &objects,
+            &[],
             camera,
             appearance,
             RenderQuality::default(),
@@ -171,7 +203,7 @@ pub fn generate_scene(
         }
         let mut renderer = Renderer::new(&sw.world)?;
         let visible = visible_fractions(&mut sw, &mut renderer, &[Alone::WithRobot])?.remove(0);
-        if let Some(i) = visible.iter().position(|&v| v < MIN_VISIBLE) {
+        if let Some(i) = visible.iter().position(|&v| v < layout.min_visible) {
             why = format!("{} is {:.0}% visible", records[i].id, visible[i] * 100.0);
             continue;
         }
@@ -191,14 +223,17 @@ pub fn generate_scene(
                     id: id.clone(),
                     object: r.id.clone(),
                     pose: PoseRecord::from(p),
+                    look: None,
                 })
                 .collect(),
             camera: SceneCamera {
                 calibrated: PoseRecord::from(&camera.calibrated.world_from_camera),
                 actual: PoseRecord::from(&camera.actual.world_from_camera),
+                depth: None,
             },
             appearance,
             instructions,
+            perturbation: None,
         });
     }
     Err(GenerateError::NoArrangement {
@@ -208,14 +243,15 @@ pub fn generate_scene(
     })
 }
 
-/// Five distinct benchmark instances, categories drawn uniformly (so categories repeat, and
+/// `count` distinct benchmark instances, categories drawn uniformly (so categories repeat, and
 /// the library's repeated colours make colours repeat too).
 fn draw_objects<'a>(
     library: &'a Library,
+    count: usize,
     rng: &mut ChaCha8Rng,
 ) -> Result<Vec<&'a ObjectRecord>, GenerateError> {
     let mut chosen: Vec<&ObjectRecord> = Vec::new();
-    while chosen.len() < OBJECTS_PER_SCENE {
+    while chosen.len() < count {
         let category = *SCENE_CATEGORIES.choose(rng).expect("categories");
         let pool: Vec<&ObjectRecord> = library
             .instances(Split::Benchmark, category)
@@ -262,6 +298,7 @@ pub fn random_appearance(rng: &mut ChaCha8Rng) -> Appearance {
             top
         },
         table_texrepeat: rng.random_range(4.0..12.0),
+        ..Appearance::default()
     }
 }
 
@@ -302,6 +339,7 @@ fn reach_test(category: Category) -> (Arm, GraspStyle) {
 /// Random upright poses, apart and within reach; `None` if the tries run out.
 fn place<'a>(
     records: &[&'a ObjectRecord],
+    clearance_m: f64,
     rng: &mut ChaCha8Rng,
 ) -> Option<Vec<(&'a ObjectRecord, Pose)>> {
     let mut placed: Vec<(&ObjectRecord, Pose, (f64, f64))> = Vec::new();
@@ -313,7 +351,7 @@ fn place<'a>(
             let y = rng.random_range(PLACE_Y.0..PLACE_Y.1);
             let apart = placed.iter().all(|(other, _, (ox, oy))| {
                 ((x - ox).powi(2) + (y - oy).powi(2)).sqrt()
-                    >= r + footprint_radius(other) + PLACE_CLEARANCE_M
+                    >= r + footprint_radius(other) + clearance_m
             });
             (apart && reaches(&TABLE, arm, style, x, y)).then_some((x, y))
         })?;

@@ -6,13 +6,17 @@
 //! - [`instructions`] and [`wording`]: generating instructions that mean their target alone;
 //! - [`generate`]: seeded placement, physics settling, visibility, and the scene files written;
 //! - [`world`]: a scene as a MuJoCo world (and the default world of props); [`show`]: the scene
-//!   drawn for a person to check.
+//!   drawn for a person to check;
+//! - [`perturb`]: the robustness suite's shifts of a clean scene, factor by factor, and [`shift`]:
+//!   what a shifted scene file records of its shift.
 
 pub mod file;
 pub mod generate;
 pub mod instructions;
 pub mod parts;
+pub mod perturb;
 pub mod resolve;
+pub mod shift;
 pub mod show;
 pub mod wording;
 pub mod world;

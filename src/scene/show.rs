@@ -163,6 +163,51 @@ pub fn audit_sheet(
     Ok(canvas)
 }
 
+/// What the robot gets from a scene's camera, for a contact sheet: its colour image, or with
+/// `depth` its measured depth (the scene's depth sensor; near light, far dark, no return red).
+/// Each object's true centre is marked with a cross where the robot's calibration projects it,
+/// so that a calibration error shows as crosses off their objects.
+pub fn robot_view(
+    scene: &SceneFile,
+    library: &Library,
+    lib_dir: &Path,
+    depth: bool,
+) -> Result<Canvas, ShowError> {
+    let mut sw = scene_world(scene, library, lib_dir, RenderQuality::default())?;
+    let mut camera = crate::sim::Camera::new(&sw.world, scene.depth_sensor())?;
+    let seen = camera.observe(&mut sw.world)?.percept;
+    let k = seen.intrinsics;
+    let mut canvas = Canvas::new(k.width, k.height, [0; 3]);
+    if depth {
+        let rgb: Vec<u8> = seen.depth_m.iter().flat_map(|z| depth_colour(*z)).collect();
+        canvas.blit(0, 0, k.width, k.height, &rgb);
+    } else {
+        canvas.blit(0, 0, k.width, k.height, &seen.rgb);
+    }
+    for o in &scene.objects {
+        let centre = Pose::from(&o.pose).translation.vector;
+        if let Some((u, v)) = k.project(&seen.camera.to_camera(&centre.into())) {
+            canvas.line((u - 9.0, v), (u + 9.0, v), 2, CROSS_RGB);
+            canvas.line((u, v - 9.0), (u, v + 9.0), 2, CROSS_RGB);
+        }
+    }
+    Ok(canvas)
+}
+
+/// The calibration crosses of [`robot_view`].
+const CROSS_RGB: [u8; 3] = [0, 255, 255];
+/// Depths [`robot_view`] spreads over its grey levels, metres.
+const DEPTH_SPAN_M: (f32, f32) = (0.6, 1.6);
+
+fn depth_colour(z: f32) -> [u8; 3] {
+    if z <= 0.0 {
+        return [200, 30, 30];
+    }
+    let t = ((z - DEPTH_SPAN_M.0) / (DEPTH_SPAN_M.1 - DEPTH_SPAN_M.0)).clamp(0.0, 1.0);
+    let grey = (255.0 * (1.0 - t)).round() as u8;
+    [grey; 3]
+}
+
 fn scene_rgb(scene: &SceneFile, library: &Library, lib_dir: &Path) -> Result<Vec<u8>, ShowError> {
     let mut sw = scene_world(scene, library, lib_dir, RenderQuality::default())?;
     let mut renderer = Renderer::new(&sw.world)?;

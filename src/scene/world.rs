@@ -3,7 +3,7 @@
 
 use super::file::{SceneCamera, SceneFile};
 use crate::geometry::{CameraPose, Intrinsics, Pose};
-use crate::objects::{Library, LibraryError, ObjectRecord, object_body};
+use crate::objects::{Library, LibraryError, ObjectLook, ObjectRecord, object_body};
 use crate::robot::{Baxter, add_baxter};
 use crate::sim::{Appearance, CameraRig, RenderQuality, SimError, World, WorldBuilder};
 use std::path::Path;
@@ -70,6 +70,7 @@ pub fn numbered<'a>(placed: &[(&'a ObjectRecord, Pose)]) -> Vec<(String, &'a Obj
 pub fn assemble(
     lib_dir: &Path,
     objects: &[(String, &ObjectRecord, Pose)],
+    looks: &[Option<ObjectLook>],
     camera: CameraRig,
     appearance: Appearance,
     quality: RenderQuality,
@@ -77,8 +78,9 @@ pub fn assemble(
     let mut builder = WorldBuilder::tabletop(quality);
     builder.set_camera(camera).set_appearance(appearance);
     add_baxter(&mut builder);
-    for (id, record, pose) in objects {
-        let (assets, body) = object_body(lib_dir, record, id, pose)?;
+    for (k, (id, record, pose)) in objects.iter().enumerate() {
+        let look = looks.get(k).and_then(Option::as_ref);
+        let (assets, body) = object_body(lib_dir, record, id, pose, look)?;
         assets.into_iter().for_each(|a| {
             builder.add_asset(a);
         });
@@ -115,9 +117,11 @@ pub fn scene_world(
         .zip(records)
         .map(|(o, r)| (o.id.clone(), r, Pose::from(&o.pose)))
         .collect();
+    let looks: Vec<Option<ObjectLook>> = scene.objects.iter().map(|o| o.look).collect();
     assemble(
         lib_dir,
         &objects,
+        &looks,
         scene_camera(&scene.camera),
         scene.appearance,
         quality,

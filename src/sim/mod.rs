@@ -30,8 +30,8 @@ pub use render::{
 };
 pub use sensor::{DepthSensor, axial_sigma, transparent_geoms};
 pub use world::{
-    Appearance, FLOOR_Z, JointAddress, ModelElement, RenderQuality, SimError, Snapshot, TABLE,
-    TIMESTEP, Table, World, WorldBuilder, replay_bare,
+    Appearance, FLOOR_Z, JointAddress, KEY_SPECULAR, ModelElement, RenderQuality, SimError,
+    Snapshot, TABLE, TIMESTEP, Table, World, WorldBuilder, replay_bare,
 };
 
 /// The version of the MuJoCo library the harness runs (for run.json's provenance).

@@ -29,7 +29,17 @@ pub struct DepthSensor {
     pub edge_dropout: f64,
     /// Probability that a ray hitting a transparent surface returns any depth at all.
     pub transparent_return: f64,
+    /// The axial noise's σ as a multiple of the D415's.
+    pub noise_scale: f64,
+    /// Probability that a dark pixel (luminance below [`DARK_LUMINANCE`]) returns nothing, as
+    /// stereo matching fails on surfaces without texture or light.
+    pub dark_dropout: f64,
+    /// Reported depths are multiples of this, metres (0: as measured).
+    pub quantisation_m: f64,
 }
+
+/// A pixel darker than this (0–255 luminance) counts as dark for [`DepthSensor::dark_dropout`].
+pub const DARK_LUMINANCE: f64 = 70.0;
 
 impl DepthSensor {
     /// The D415-like defaults with the given seed.
@@ -39,6 +49,9 @@ impl DepthSensor {
             edge_jump_m: 0.02,
             edge_dropout: 0.6,
             transparent_return: 0.2,
+            noise_scale: 1.0,
+            dark_dropout: 0.0,
+            quantisation_m: 0.0,
         }
     }
 
@@ -61,6 +74,13 @@ impl DepthSensor {
                 let noise: f64 = rng.sample(StandardNormal);
                 let edge_draw: f64 = rng.random();
                 let glass_draw: f64 = rng.random();
+                // Drawn only by a sensor that drops dark pixels, so that the D415's images stay
+                // the ones every reference was made with.
+                let dark_draw: f64 = if self.dark_dropout > 0.0 {
+                    rng.random()
+                } else {
+                    1.0
+                };
                 if z <= 0.0 {
                     continue;
                 }
@@ -74,7 +94,17 @@ impl DepthSensor {
                 if edge_draw < self.edge_dropout && self.is_depth_edge(&frame.depth_m, w, h, u, v) {
                     continue;
                 }
-                out[i] = (z + noise * axial_sigma(z)) as f32;
+                if dark_draw < self.dark_dropout
+                    && luminance(&frame.rgb[3 * i..3 * i + 3]) < DARK_LUMINANCE
+                {
+                    continue;
+                }
+                let measured = z + noise * self.noise_scale * axial_sigma(z);
+                out[i] = if self.quantisation_m > 0.0 {
+                    ((measured / self.quantisation_m).round() * self.quantisation_m) as f32
+                } else {
+                    measured as f32
+                };
             }
         }
         out
@@ -93,6 +123,11 @@ impl DepthSensor {
             .filter(|&(x, y)| x < w && y < h)
             .any(|(x, y)| (depth[y * w + x] - z).abs() as f64 > self.edge_jump_m)
     }
+}
+
+/// Rec. 601 luma of an RGB pixel, 0–255.
+fn luminance(rgb: &[u8]) -> f64 {
+    0.299 * f64::from(rgb[0]) + 0.587 * f64::from(rgb[1]) + 0.114 * f64::from(rgb[2])
 }
 
 /// Per geom of `model`, whether it is see-through (its colour or material has alpha < 1).
@@ -114,6 +149,107 @@ pub fn transparent_geoms(model: &MjModel) -> Vec<bool> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A flat wall at 0.8 m, 40×30 pixels, the left half black and the right half white.
+    fn wall() -> Frame {
+        let (w, h) = (40u32, 30u32);
+        let n = (w * h) as usize;
+        let pose = crate::geometry::CameraPose::looking_at(
+            crate::geometry::Point3::new(0.0, 0.0, 1.0),
+            crate::geometry::Point3::new(0.5, 0.0, 0.0),
+        );
+        let rgb = (0..n)
+            .flat_map(|i| {
+                let v = if (i as u32 % w) < w / 2 { 10u8 } else { 240 };
+                [v, v, v]
+            })
+            .collect();
+        Frame {
+            intrinsics: crate::geometry::Intrinsics {
+                width: w,
+                height: h,
+                fx: 40.0,
+                fy: 40.0,
+                cx: 20.0,
+                cy: 15.0,
+            },
+            rgb,
+            depth_m: vec![0.8; n],
+            instance: vec![super::super::render::NO_INSTANCE; n],
+            geom: vec![-1; n],
+            camera: pose,
+            camera_actual: pose,
+        }
+    }
+
+    fn spread(depths: &[f32]) -> f64 {
+        let valid: Vec<f64> = depths
+            .iter()
+            .filter(|z| **z > 0.0)
+            .map(|z| f64::from(*z))
+            .collect();
+        let mean = valid.iter().sum::<f64>() / valid.len() as f64;
+        (valid.iter().map(|z| (z - mean).powi(2)).sum::<f64>() / valid.len() as f64).sqrt()
+    }
+
+    #[test]
+    fn the_d415_s_draws_do_not_depend_on_the_shift_settings_it_leaves_at_zero() {
+        let frame = wall();
+        let d415 = DepthSensor::d415(5).measure(&frame, &[]);
+        let quiet = DepthSensor {
+            noise_scale: 1.0,
+            dark_dropout: 0.0,
+            quantisation_m: 0.0,
+            ..DepthSensor::d415(5)
+        };
+        assert_eq!(quiet.measure(&frame, &[]), d415);
+        assert!(d415.iter().all(|z| *z > 0.0), "a flat wall has no edges");
+        let s = spread(&d415);
+        assert!(
+            (s - axial_sigma(0.8)).abs() < 0.3 * axial_sigma(0.8),
+            "σ {s}"
+        );
+    }
+
+    #[test]
+    fn noise_scales_dark_pixels_drop_and_depths_quantise() {
+        let frame = wall();
+        let noisy = DepthSensor {
+            noise_scale: 4.0,
+            ..DepthSensor::d415(5)
+        }
+        .measure(&frame, &[]);
+        assert!((spread(&noisy) / axial_sigma(0.8) - 4.0).abs() < 1.0);
+
+        let dark = DepthSensor {
+            dark_dropout: 0.5,
+            ..DepthSensor::d415(5)
+        }
+        .measure(&frame, &[]);
+        let missing = |left: bool| {
+            dark.iter()
+                .enumerate()
+                .filter(|(i, z)| ((*i as u32 % 40) < 20) == left && **z == 0.0)
+                .count()
+        };
+        assert_eq!(missing(false), 0, "white pixels always return");
+        assert!(
+            (200..400).contains(&missing(true)),
+            "{} of 600 dark pixels",
+            missing(true)
+        );
+
+        let coarse = DepthSensor {
+            quantisation_m: 0.01,
+            ..DepthSensor::d415(5)
+        }
+        .measure(&frame, &[]);
+        assert!(
+            coarse
+                .iter()
+                .all(|z| ((f64::from(*z) / 0.01) - (f64::from(*z) / 0.01).round()).abs() < 1e-3)
+        );
+    }
 
     #[test]
     fn axial_sigma_is_about_1_5_mm_at_0_8_m() {

@@ -74,6 +74,38 @@ pub struct Appearance {
     pub table_rgb2: [f64; 3],
     /// Checker squares along the table's width (texture repeat).
     pub table_texrepeat: f64,
+    /// The lights' colour, multiplying the key and fill lights' grey levels (white: 1, 1, 1;
+    /// warm lamps have more red, cool daylight more blue).
+    #[serde(default = "white", skip_serializing_if = "is_white")]
+    pub light_tint: [f64; 3],
+    /// The key light's specular level (highlights on glossy surfaces).
+    #[serde(
+        default = "default_key_specular",
+        skip_serializing_if = "is_default_key_specular"
+    )]
+    pub key_specular: f64,
+    /// The key light casts shadows in this scene whatever the render quality says.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub key_shadows: bool,
+}
+
+/// The key light's specular level unless a scene says otherwise.
+pub const KEY_SPECULAR: f64 = 0.1;
+
+fn white() -> [f64; 3] {
+    [1.0; 3]
+}
+
+fn is_white(tint: &[f64; 3]) -> bool {
+    *tint == white()
+}
+
+fn default_key_specular() -> f64 {
+    KEY_SPECULAR
+}
+
+fn is_default_key_specular(s: &f64) -> bool {
+    *s == KEY_SPECULAR
 }
 
 impl Default for Appearance {
@@ -87,6 +119,9 @@ impl Default for Appearance {
             table_rgb: [0.62, 0.50, 0.38],
             table_rgb2: [0.62, 0.50, 0.38],
             table_texrepeat: 1.0,
+            light_tint: white(),
+            key_specular: KEY_SPECULAR,
+            key_shadows: false,
         }
     }
 }
@@ -208,6 +243,12 @@ impl WorldBuilder {
         &self.camera
     }
 
+    /// Whether the key light casts shadows: the render quality asks for them, or the scene's
+    /// look does.
+    fn casts_shadows(&self) -> bool {
+        self.quality.shadows || self.appearance.key_shadows
+    }
+
     /// The whole model as MJCF text.
     pub fn to_mjcf(&self) -> String {
         let k = &self.camera.intrinsics;
@@ -227,7 +268,7 @@ impl WorldBuilder {
                 )
                 .child(
                     Element::new("quality")
-                        .attr("shadowsize", if self.quality.shadows { 2048 } else { 0 })
+                        .attr("shadowsize", if self.casts_shadows() { 2048 } else { 0 })
                         .attr("offsamples", self.quality.samples),
                 )
                 // near = znear·extent = 0.05 m, far = zfar·extent = 10 m
@@ -252,7 +293,7 @@ impl WorldBuilder {
         root.push(asset);
         let mut worldbody = Element::new("worldbody");
         worldbody.push(floor_geom());
-        lights(self.quality.shadows, &self.appearance)
+        lights(self.casts_shadows(), &self.appearance)
             .into_iter()
             .for_each(|l| worldbody.push(l));
         worldbody.push(self.camera.mjcf_element());
@@ -293,7 +334,11 @@ impl WorldBuilder {
             data,
             camera_id,
             camera: self.camera,
-            quality: self.quality,
+            // The renderer turns shadow mapping on where the scene's look casts shadows.
+            quality: RenderQuality {
+                shadows: self.casts_shadows(),
+                ..self.quality
+            },
             mjcf: xml,
             recorded: None,
         })
@@ -716,17 +761,21 @@ fn lights(shadows: bool, a: &Appearance) -> Vec<Element> {
         .attr_vec("dir", &a.key_direction)
         .attr("directional", "true")
         .attr("castshadow", shadows)
-        .attr_vec("diffuse", &[a.key_diffuse; 3])
-        .attr("specular", "0.1 0.1 0.1");
+        .attr_vec("diffuse", &tinted(a.key_diffuse, a.light_tint))
+        .attr_vec("specular", &[a.key_specular; 3]);
     let fill = Element::new("light")
         .attr("name", "fill")
         .attr("pos", "1.6 -1.0 1.2")
         .attr("dir", "-0.6 0.5 -0.6")
         .attr("directional", "true")
         .attr("castshadow", "false")
-        .attr_vec("diffuse", &[a.fill_diffuse; 3])
+        .attr_vec("diffuse", &tinted(a.fill_diffuse, a.light_tint))
         .attr("specular", "0 0 0");
     vec![key, fill]
+}
+
+fn tinted(grey: f64, tint: [f64; 3]) -> [f64; 3] {
+    tint.map(|t| grey * t)
 }
 
 /// The table as a static body (so that its pixels get their own instance id).

@@ -1,0 +1,520 @@
+//! The robustness suite (`langgrasp suite generate`, `suite run`, `suite merge`): clean scenes
+//! of a seed nobody tuned for and copies of them shifted one factor at a time at levels 1–3
+//! ([`crate::scene::perturb`]), every method run on each set as `bench` runs it, shards merged
+//! and runs compared set by set. The tables and the page are [`super::robustness`]'s.
+//!
+//! A suite folder holds `level0/` (the clean scenes) and `<factor>/level<k>/`. A run's folder
+//! holds one `bench` run folder per set (each resumable) and, at its top, robustness.csv,
+//! robustness.md, report.html and contact_sheet.png.
+
+use super::compare::{CompareOptions, Unusable, compare_runs};
+use super::episode::EpisodeRecord;
+use super::merge::merge_runs;
+use super::report::Tally;
+use super::robustness::{
+    CONTACT_SHEET, SuiteCell, robustness_csv, robustness_md, suite_report_html,
+};
+use super::run::{BenchError, BenchOptions, PlannedRun, generate_scene_set, plan_run, run_planned};
+use crate::imaging::Canvas;
+use crate::objects::Library;
+use crate::scene::perturb::shifted_scene;
+use crate::scene::shift::{Factor, LEVELS};
+use crate::scene::show::robot_view;
+use crate::scene::{SceneFile, scene_files};
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The suite's seed: its clean scenes are `scenes generate --seed 4040`'s, a seed no figure was
+/// tuned on.
+pub const SUITE_SEED: u64 = 4040;
+/// Clean scenes per level in the default suite.
+pub const DEFAULT_SCENES_PER_LEVEL: usize = 4;
+/// The methods `suite run` runs unless told others.
+pub const DEFAULT_METHODS: [&str; 5] = [
+    "ingress",
+    "ours-bbox",
+    "ours-mask",
+    "oracle-grounding",
+    "oracle",
+];
+/// The folder of the clean scenes in a suite.
+pub const CLEAN_SET: &str = "level0";
+
+/// One set of the suite: its factor (none for the clean scenes), level and folder.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SuiteSet {
+    /// The factor shifted, `None` at level 0.
+    pub factor: Option<Factor>,
+    /// 0–[`LEVELS`].
+    pub level: u8,
+    /// Its folder, relative to the suite's.
+    pub folder: PathBuf,
+}
+
+impl SuiteSet {
+    fn clean() -> SuiteSet {
+        SuiteSet {
+            factor: None,
+            level: 0,
+            folder: PathBuf::from(CLEAN_SET),
+        }
+    }
+
+    fn shifted(factor: Factor, level: u8) -> SuiteSet {
+        SuiteSet {
+            factor: Some(factor),
+            level,
+            folder: Path::new(factor.name()).join(format!("level{level}")),
+        }
+    }
+}
+
+/// The sets of a suite of `factors`: the clean one first, then each factor's levels.
+pub fn suite_sets(factors: &[Factor]) -> Vec<SuiteSet> {
+    let mut sets = vec![SuiteSet::clean()];
+    for &f in factors {
+        sets.extend((1..=LEVELS).map(|level| SuiteSet::shifted(f, level)));
+    }
+    sets
+}
+
+/// The seed a scene's shift is drawn from: fixed by the suite's seed, the factor, the level and
+/// the scene, so that regenerating gives the same bytes. The factor enters by its place in
+/// [`Factor::ALL`], so a new factor goes at the end of that list.
+fn shift_seed(seed: u64, factor: Factor, level: u8, scene: usize) -> u64 {
+    let f = Factor::ALL
+        .iter()
+        .position(|x| *x == factor)
+        .expect("listed") as u64;
+    seed.wrapping_mul(1_000_003) ^ (f << 40) ^ (u64::from(level) << 32) ^ scene as u64
+}
+
+/// Writes the suite of `per_level` clean scenes of `seed` and their shifts by every factor into
+/// `out`; `on_scene` hears each file written. Gives the number of scene files.
+pub fn generate_suite(
+    library: &Library,
+    objects_dir: &Path,
+    seed: u64,
+    per_level: usize,
+    out: &Path,
+    on_scene: &dyn Fn(),
+) -> Result<usize, BenchError> {
+    if per_level == 0 {
+        return Err(BenchError::Generate(
+            "--scenes-per-level 0: give at least one scene".into(),
+        ));
+    }
+    refuse_other_files(out, per_level)?;
+    let clean_dir = generate_scene_set(
+        library,
+        objects_dir,
+        seed,
+        per_level,
+        &out.join(CLEAN_SET),
+        on_scene,
+    )?;
+    let clean: Vec<(PathBuf, SceneFile)> = scene_files(&clean_dir)?
+        .into_iter()
+        .map(|p| SceneFile::load(&p, library).map(|s| (p, s)))
+        .collect::<Result<_, _>>()?;
+    let mut written = clean.len();
+    for set in suite_sets(&Factor::ALL).into_iter().skip(1) {
+        let factor = set.factor.expect("shifted sets have a factor");
+        for (k, (path, scene)) in clean.iter().enumerate() {
+            let shifted = shifted_scene(
+                scene,
+                library,
+                objects_dir,
+                factor,
+                set.level,
+                shift_seed(seed, factor, set.level, k),
+            )
+            .map_err(|e| BenchError::Generate(e.to_string()))?;
+            let file = out
+                .join(&set.folder)
+                .join(path.file_name().expect("a scene file"));
+            let text = serde_json::to_string_pretty(&shifted).expect("scenes serialise") + "\n";
+            crate::files::write_atomically(&file, text.as_bytes()).map_err(|error| {
+                BenchError::Write {
+                    path: file.clone(),
+                    error,
+                }
+            })?;
+            written += 1;
+            on_scene();
+        }
+    }
+    Ok(written)
+}
+
+/// Refuses an output folder that holds a scene file the suite of `per_level` scenes per set
+/// would not write (a larger suite's, or another folder's), so that a regenerated suite never
+/// keeps a stale scene.
+fn refuse_other_files(out: &Path, per_level: usize) -> Result<(), BenchError> {
+    let expected: Vec<PathBuf> = suite_sets(&Factor::ALL)
+        .iter()
+        .flat_map(|set| (1..=per_level).map(|k| set.folder.join(crate::scene::scene_file_name(k))))
+        .collect();
+    let mut found = Vec::new();
+    json_files(out, out, &mut found);
+    match found.into_iter().find(|f| !expected.contains(f)) {
+        Some(stale) => Err(BenchError::Folder(format!(
+            "{} holds {}, which a suite of {per_level} scenes per set does not write: give an \
+             empty folder, or remove the old suite first",
+            out.display(),
+            stale.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// Every .json file under `dir`, relative to `base`.
+fn json_files(dir: &Path, base: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for path in entries.flatten().map(|e| e.path()) {
+        if path.is_dir() {
+            json_files(&path, base, out);
+        } else if path.extension().is_some_and(|e| e == "json") {
+            out.push(path.strip_prefix(base).unwrap_or(&path).to_path_buf());
+        }
+    }
+}
+
+/// What `suite run` runs.
+#[derive(Clone, Debug)]
+pub struct SuiteOptions {
+    /// The suite's folder.
+    pub suite_dir: PathBuf,
+    /// The factors to run (level 0 always runs).
+    pub factors: Vec<Factor>,
+    /// Everything else, as `bench` takes it; `scenes_dir` and `out` are set per set.
+    pub bench: BenchOptions,
+}
+
+/// A suite run's sets, each planned as `bench` plans a run (its folder checked, its finished
+/// scenes found), before any episode runs.
+pub struct PlannedSuite {
+    sets: Vec<(SuiteSet, BenchOptions, PlannedRun)>,
+    opts: SuiteOptions,
+}
+
+impl PlannedSuite {
+    /// Episodes still to run, over every set.
+    pub fn episodes_to_run(&self) -> usize {
+        self.sets.iter().map(|(_, _, p)| p.episodes_to_run()).sum()
+    }
+
+    /// Episodes finished by an earlier, interrupted run and kept.
+    pub fn episodes_done(&self) -> usize {
+        self.sets.iter().map(|(_, _, p)| p.episodes_done()).sum()
+    }
+}
+
+/// Plans every set of `opts`: a `bench` run folder per set under `opts.bench.out`.
+pub fn plan_suite(opts: &SuiteOptions) -> Result<PlannedSuite, BenchError> {
+    let mut sets = Vec::new();
+    for set in suite_sets(&opts.factors) {
+        let scenes_dir = opts.suite_dir.join(&set.folder);
+        if !scenes_dir.is_dir() {
+            return Err(BenchError::Folder(format!(
+                "{} is missing: give --suite a folder `langgrasp suite generate` wrote",
+                scenes_dir.display()
+            )));
+        }
+        let bench = BenchOptions {
+            scenes_dir,
+            out: opts.bench.out.join(&set.folder),
+            ..opts.bench.clone()
+        };
+        let planned = plan_run(&bench)?;
+        sets.push((set, bench, planned));
+    }
+    Ok(PlannedSuite {
+        sets,
+        opts: opts.clone(),
+    })
+}
+
+/// Runs what `planned` has left (each set's folder resumable as a `bench` run's), then writes
+/// robustness.csv and robustness.md at the top of the run's folder; `on_set` hears each set as
+/// it starts, `on_episode` each episode. Sets with fewer scenes than workers run side by side,
+/// the workers shared out among them, so that a suite of one scene per set keeps every core
+/// busy; the results do not depend on how.
+pub fn run_suite(
+    planned: PlannedSuite,
+    on_set: &(dyn Fn(&SuiteSet) + Sync),
+    on_episode: &(dyn Fn() + Sync),
+) -> Result<Vec<SuiteCell>, BenchError> {
+    let PlannedSuite { sets, opts } = planned;
+    let library = sets.first().map(|(_, _, p)| p.library.clone());
+    let jobs = sets.first().map_or(1, |(_, b, _)| b.jobs.max(1));
+    let widest = sets
+        .iter()
+        .map(|(_, _, p)| p.to_run.len())
+        .max()
+        .unwrap_or(1);
+    let side_by_side = (jobs / widest.clamp(1, jobs)).clamp(1, sets.len().max(1));
+    let count = sets.len();
+    let queue = Mutex::new(sets.into_iter().enumerate());
+    let finished: Mutex<Vec<Option<Vec<SuiteCell>>>> = Mutex::new(vec![None; count]);
+    let failure: Mutex<Option<BenchError>> = Mutex::new(None);
+    std::thread::scope(|scope| {
+        for _ in 0..side_by_side {
+            scope.spawn(|| {
+                loop {
+                    if failure.lock().expect("no panics hold it").is_some() {
+                        return;
+                    }
+                    let Some((k, (set, bench, plan))) =
+                        queue.lock().expect("no panics hold it").next()
+                    else {
+                        return;
+                    };
+                    on_set(&set);
+                    let bench = BenchOptions {
+                        jobs: (jobs / side_by_side).max(1),
+                        ..bench
+                    };
+                    match run_planned(&bench, plan, on_episode) {
+                        Ok(result) => {
+                            finished.lock().expect("no panics hold it")[k] =
+                                Some(set_cells(&set, &result.episodes));
+                        }
+                        Err(e) => {
+                            failure.lock().expect("no panics hold it").get_or_insert(e);
+                        }
+                    }
+                }
+            });
+        }
+    });
+    if let Some(e) = failure.into_inner().expect("no panics hold it") {
+        return Err(e);
+    }
+    let cells: Vec<SuiteCell> = finished
+        .into_inner()
+        .expect("no panics hold it")
+        .into_iter()
+        .flat_map(|c| c.expect("every set ran"))
+        .collect();
+    let out = &opts.bench.out;
+    if let Some(library) = &library {
+        let sheet = contact_sheet(
+            &opts.suite_dir,
+            &opts.factors,
+            library,
+            &opts.bench.objects_dir,
+        )?;
+        let path = out.join(CONTACT_SHEET);
+        crate::imaging::write_rgb_png(&path, sheet.width, sheet.height, &sheet.rgb).map_err(
+            |e| BenchError::SceneRun {
+                scene: path.display().to_string(),
+                why: e.to_string(),
+            },
+        )?;
+    }
+    write_tables(out, &cells, &opts.bench.command)?;
+    Ok(cells)
+}
+
+/// Joins the folders of a suite run's shards (`suite run --shard I/N`) set by set, as
+/// `langgrasp merge` joins a bench run's, into `out`, and writes its tables there.
+pub fn merge_suite(
+    dirs: &[PathBuf],
+    out: &Path,
+    command: &str,
+) -> Result<Vec<SuiteCell>, BenchError> {
+    let first = dirs
+        .first()
+        .ok_or_else(|| BenchError::Folder("no shard folders to merge".into()))?;
+    let sets: Vec<SuiteSet> = suite_sets(&Factor::ALL)
+        .into_iter()
+        .filter(|s| first.join(&s.folder).is_dir())
+        .collect();
+    if sets.is_empty() {
+        return Err(BenchError::Folder(format!(
+            "{} holds no suite sets ({CLEAN_SET}/, <factor>/level<k>/): give the --out folders of `suite run --shard`",
+            first.display()
+        )));
+    }
+    let mut cells = Vec::new();
+    for set in &sets {
+        let shards: Vec<PathBuf> = dirs.iter().map(|d| d.join(&set.folder)).collect();
+        let result = merge_runs(&shards, &out.join(&set.folder), command)?;
+        cells.extend(set_cells(set, &result.episodes));
+    }
+    // Every shard drew the same sheet from the same suite.
+    if first.join(CONTACT_SHEET).is_file() {
+        std::fs::copy(first.join(CONTACT_SHEET), out.join(CONTACT_SHEET)).map_err(|error| {
+            BenchError::Write {
+                path: out.join(CONTACT_SHEET),
+                error,
+            }
+        })?;
+    }
+    write_tables(out, &cells, command)?;
+    Ok(cells)
+}
+
+/// A finished suite run compared with a reference suite run, set by set.
+#[derive(Clone, Debug)]
+pub struct SuiteComparison {
+    /// compare.md: every set's comparison under its folder's name.
+    pub markdown: String,
+    /// Episodes that got worse, over every set.
+    pub worse: usize,
+    /// Whether any set got worse beyond the tolerance.
+    pub failed: bool,
+}
+
+/// Compares every set the reference ran with the same set of `run` (`langgrasp compare`'s rules
+/// per set); a set of the reference missing from the run is refused unless `opts.subset`.
+pub fn compare_suite(
+    run: &Path,
+    reference: &Path,
+    opts: CompareOptions,
+) -> Result<SuiteComparison, Unusable> {
+    let mut out = SuiteComparison {
+        markdown: String::from("# Robustness suite against its reference\n"),
+        worse: 0,
+        failed: false,
+    };
+    let mut compared = 0;
+    for set in suite_sets(&Factor::ALL) {
+        if !reference.join(&set.folder).is_dir() {
+            continue;
+        }
+        if !run.join(&set.folder).is_dir() {
+            if opts.subset {
+                continue;
+            }
+            return Err(Unusable(format!(
+                "the reference ran the set {} and this run did not (pass --subset to compare the sets it has)",
+                set.folder.display()
+            )));
+        }
+        let c = compare_runs(&run.join(&set.folder), &reference.join(&set.folder), opts)?;
+        let _ = write!(out.markdown, "\n# Set {}\n\n", set.folder.display());
+        out.markdown.push_str(&c.markdown.replace("\n#", "\n##"));
+        out.worse += c.worse;
+        out.failed |= c.failed;
+        compared += 1;
+    }
+    if compared == 0 {
+        return Err(Unusable(format!(
+            "{} holds no suite sets to compare with",
+            reference.display()
+        )));
+    }
+    Ok(out)
+}
+
+/// Each method's cell on one set, methods in the order they ran.
+fn set_cells(set: &SuiteSet, episodes: &[EpisodeRecord]) -> Vec<SuiteCell> {
+    let mut methods: Vec<&str> = Vec::new();
+    for e in episodes {
+        if !methods.contains(&e.method.as_str()) {
+            methods.push(&e.method);
+        }
+    }
+    methods
+        .into_iter()
+        .map(|m| SuiteCell {
+            method: m.to_string(),
+            factor: set.factor,
+            level: set.level,
+            tally: Tally::of(episodes, |e| e.method == m),
+        })
+        .collect()
+}
+
+/// robustness.csv, robustness.md and report.html in `out`.
+fn write_tables(out: &Path, cells: &[SuiteCell], command: &str) -> Result<(), BenchError> {
+    let sheet = out.join(CONTACT_SHEET).is_file();
+    for (name, text) in [
+        ("robustness.csv", robustness_csv(cells)),
+        ("robustness.md", robustness_md(cells)),
+        ("report.html", suite_report_html(cells, command, sheet)),
+    ] {
+        let path = out.join(name);
+        crate::files::write_atomically(&path, text.as_bytes())
+            .map_err(|error| BenchError::Write { path, error })?;
+    }
+    Ok(())
+}
+
+/// The contact sheet: a row per factor, its levels 0–3 side by side, each the first scene of
+/// the set as the robot gets it ([`crate::scene::show::robot_view`], half size; the `depth`
+/// row shows measured depth).
+pub fn contact_sheet(
+    suite_dir: &Path,
+    factors: &[Factor],
+    library: &Library,
+    objects_dir: &Path,
+) -> Result<Canvas, BenchError> {
+    const LABEL_H: u32 = 20;
+    let mut panels = Vec::new();
+    for factor in factors {
+        for level in 0..=LEVELS {
+            let set = if level == 0 {
+                SuiteSet::clean()
+            } else {
+                SuiteSet::shifted(*factor, level)
+            };
+            let dir = suite_dir.join(&set.folder);
+            let first = scene_files(&dir)?
+                .into_iter()
+                .next()
+                .ok_or_else(|| BenchError::NoScenes(dir.clone()))?;
+            let scene = SceneFile::load(&first, library)?;
+            let view = robot_view(&scene, library, objects_dir, *factor == Factor::Depth)
+                .map_err(|e| BenchError::SceneRun {
+                    scene: first.display().to_string(),
+                    why: e.to_string(),
+                })?
+                .half();
+            panels.push((format!("{} level {level}", factor.name()), view));
+        }
+    }
+    let (w, h) = panels
+        .first()
+        .map_or((1, 1), |(_, p)| (p.width, p.height + LABEL_H));
+    let columns = u32::from(LEVELS) + 1;
+    let rows = (panels.len() as u32).div_ceil(columns).max(1);
+    let mut sheet = Canvas::new(columns * w, rows * h, [250; 3]);
+    for (i, (label, panel)) in panels.iter().enumerate() {
+        let (x, y) = ((i as u32 % columns) * w, (i as u32 / columns) * h);
+        sheet.text(x + 4, y + 3, 2, label, [20, 20, 20]);
+        sheet.blit(x, y + LABEL_H, panel.width, panel.height, &panel.rgb);
+    }
+    Ok(sheet)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sets_are_the_clean_one_then_each_factor_s_levels() {
+        let sets = suite_sets(&[Factor::Table, Factor::Calibration]);
+        let folders: Vec<String> = sets
+            .iter()
+            .map(|s| s.folder.display().to_string())
+            .collect();
+        assert_eq!(
+            folders,
+            [
+                "level0",
+                "table/level1",
+                "table/level2",
+                "table/level3",
+                "calibration/level1",
+                "calibration/level2",
+                "calibration/level3"
+            ]
+        );
+    }
+}

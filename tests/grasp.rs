@@ -30,6 +30,7 @@ fn alone_on_table(
         &[],
         CameraRig::d415_on_base(),
         Appearance::default(),
+        TABLE.top_z,
         RenderQuality::default(),
     )
     .unwrap();

@@ -324,6 +324,19 @@ pub fn run_planned(
     } else {
         prepare_workers(opts, opts.jobs.clamp(1, planned.to_run.len()))?
     };
+    run_planned_on(opts, planned, workers, started, on_episode).map(|(result, _)| result)
+}
+
+/// [`run_planned`] on workers already built for `opts`'s methods ([`prepare_workers`]), timed
+/// from `started`; gives the workers back with the result, for the next run of the same
+/// methods (the robustness suite's sets).
+pub fn run_planned_on(
+    opts: &BenchOptions,
+    planned: PlannedRun,
+    workers: Vec<Vec<Stages>>,
+    started: Instant,
+    on_episode: &(dyn Fn() + Sync),
+) -> Result<(BenchResult, Vec<Vec<Stages>>), BenchError> {
     let write = |path: PathBuf, error| BenchError::Write { path, error };
     store::write_plan(&opts.out, &planned.plan)
         .map_err(|e| write(opts.out.join(store::PLAN_FILE), e))?;
@@ -336,7 +349,7 @@ pub fn run_planned(
     } = planned;
     let todo: Vec<(usize, &(String, SceneFile))> =
         to_run.iter().map(|&i| (i, &scenes[i])).collect();
-    let per_scene = run_scenes(opts, &plan, &library, &todo, workers, on_episode)?;
+    let (per_scene, workers) = run_scenes(opts, &plan, &library, &todo, workers, on_episode)?;
     for (i, r) in to_run.iter().zip(per_scene) {
         done.insert(*i, r?);
     }
@@ -344,11 +357,12 @@ pub fn run_planned(
     let wall_s = started.elapsed().as_secs_f64();
     let record = run_record(&opts.command, &plan, Some(opts.jobs), &episodes, wall_s);
     let files = write_results(&opts.out, &episodes, &record)?;
-    Ok(BenchResult {
+    let result = BenchResult {
         episodes,
         wall_s,
         files,
-    })
+    };
+    Ok((result, workers))
 }
 
 type SceneResult = Result<Vec<EpisodeRecord>, BenchError>;
@@ -362,11 +376,11 @@ fn run_scenes(
     scenes: &[(usize, &(String, SceneFile))],
     workers: Vec<Vec<Stages>>,
     on_episode: &(dyn Fn() + Sync),
-) -> Result<Vec<SceneResult>, BenchError> {
+) -> Result<(Vec<SceneResult>, Vec<Vec<Stages>>), BenchError> {
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<SceneResult>>> =
         Mutex::new((0..scenes.len()).map(|_| None).collect());
-    std::thread::scope(|s| {
+    let workers = std::thread::scope(|s| {
         let handles: Vec<_> = workers
             .into_iter()
             .map(|mut stages| {
@@ -381,21 +395,22 @@ fn run_scenes(
                             .and_then(|episodes| keep_scene(opts, plan, index, episodes));
                         results.lock().expect("no worker panics holding it")[i] = Some(r);
                     }
+                    stages
                 })
             })
             .collect();
-        for h in handles {
-            h.join()
-                .map_err(|e| BenchError::Worker(panic_message(&e)))?;
-        }
-        Ok::<(), BenchError>(())
+        handles
+            .into_iter()
+            .map(|h| h.join().map_err(|e| BenchError::Worker(panic_message(&e))))
+            .collect::<Result<Vec<_>, _>>()
     })?;
-    Ok(results
+    let results = results
         .into_inner()
         .expect("workers have finished")
         .into_iter()
         .map(|r| r.expect("every scene ran"))
-        .collect())
+        .collect();
+    Ok((results, workers))
 }
 
 fn panic_message(e: &Box<dyn std::any::Any + Send>) -> String {

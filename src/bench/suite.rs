@@ -14,8 +14,12 @@ use super::report::Tally;
 use super::robustness::{
     CONTACT_SHEET, SuiteCell, robustness_csv, robustness_md, suite_report_html,
 };
-use super::run::{BenchError, BenchOptions, PlannedRun, generate_scene_set, plan_run, run_planned};
+use super::run::{
+    BenchError, BenchOptions, PlannedRun, generate_scene_set, plan_run, prepare_workers,
+    run_planned_on,
+};
 use crate::imaging::Canvas;
+use crate::method::Stages;
 use crate::objects::Library;
 use crate::scene::perturb::shifted_scene;
 use crate::scene::shift::{Factor, LEVELS};
@@ -24,6 +28,7 @@ use crate::scene::{SceneFile, scene_files};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use std::time::Instant;
 
 /// The suite's seed: its clean scenes are `scenes generate --seed 4040`'s, a seed no figure was
 /// tuned on.
@@ -239,10 +244,10 @@ pub fn plan_suite(opts: &SuiteOptions) -> Result<PlannedSuite, BenchError> {
 }
 
 /// Runs what `planned` has left (each set's folder resumable as a `bench` run's), then writes
-/// robustness.csv and robustness.md at the top of the run's folder; `on_set` hears each set as
-/// it starts, `on_episode` each episode. Sets with fewer scenes than workers run side by side,
-/// the workers shared out among them, so that a suite of one scene per set keeps every core
-/// busy; the results do not depend on how.
+/// robustness.csv, robustness.md, report.html and the contact sheet at the top of the run's
+/// folder; `on_set` hears each set as it starts, `on_episode` each episode. Sets run side by
+/// side, one worker each (all workers on one set when there is only one); the results do not
+/// depend on how.
 pub fn run_suite(
     planned: PlannedSuite,
     on_set: &(dyn Fn(&SuiteSet) + Sync),
@@ -251,12 +256,9 @@ pub fn run_suite(
     let PlannedSuite { sets, opts } = planned;
     let library = sets.first().map(|(_, _, p)| p.library.clone());
     let jobs = sets.first().map_or(1, |(_, b, _)| b.jobs.max(1));
-    let widest = sets
-        .iter()
-        .map(|(_, _, p)| p.to_run.len())
-        .max()
-        .unwrap_or(1);
-    let side_by_side = (jobs / widest.clamp(1, jobs)).clamp(1, sets.len().max(1));
+    // One worker per set, as many sets at once as there are workers: each set loads its
+    // methods' models once rather than once per worker.
+    let side_by_side = jobs.clamp(1, sets.len().max(1));
     let count = sets.len();
     let queue = Mutex::new(sets.into_iter().enumerate());
     let finished: Mutex<Vec<Option<Vec<SuiteCell>>>> = Mutex::new(vec![None; count]);
@@ -264,6 +266,8 @@ pub fn run_suite(
     std::thread::scope(|scope| {
         for _ in 0..side_by_side {
             scope.spawn(|| {
+                // Built once, for the first set with scenes to run, and kept for the next.
+                let mut worker: Vec<Vec<Stages>> = Vec::new();
                 loop {
                     if failure.lock().expect("no panics hold it").is_some() {
                         return;
@@ -278,8 +282,17 @@ pub fn run_suite(
                         jobs: (jobs / side_by_side).max(1),
                         ..bench
                     };
-                    match run_planned(&bench, plan, on_episode) {
-                        Ok(result) => {
+                    let started = Instant::now();
+                    let built = if worker.is_empty() && !plan.to_run.is_empty() {
+                        prepare_workers(&bench, bench.jobs)
+                    } else {
+                        Ok(std::mem::take(&mut worker))
+                    };
+                    let ran =
+                        built.and_then(|w| run_planned_on(&bench, plan, w, started, on_episode));
+                    match ran {
+                        Ok((result, kept)) => {
+                            worker = kept;
                             finished.lock().expect("no panics hold it")[k] =
                                 Some(set_cells(&set, &result.episodes));
                         }

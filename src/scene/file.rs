@@ -11,6 +11,8 @@ use crate::sim::TABLE;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+/// A scene's table top may be this far above or below the benchmark table's, metres.
+pub const MAX_TABLE_SHIFT_M: f64 = 0.15;
 /// Scene file format version of a clean scene.
 pub const SCENE_VERSION: u32 = 2;
 /// The format version of a perturbed scene: a clean one's fields and its `perturbation`.
@@ -38,6 +40,10 @@ pub struct SceneFile {
     pub appearance: Appearance,
     /// Instructions, each naming its target.
     pub instructions: Vec<Instruction>,
+    /// The table top's height where it is not the benchmark's (the robustness suite's
+    /// `table-height`), metres in the base frame; absent, [`TABLE`]'s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub table_top_z: Option<f64>,
     /// For a robustness-suite scene (version [`PERTURBED_SCENE_VERSION`]): the factor, level
     /// and values it was shifted by.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -277,6 +283,17 @@ impl SceneFile {
                 ));
             }
         }
+        if let Some(z) = self.table_top_z
+            && !(z - TABLE.top_z).abs().le(&MAX_TABLE_SHIFT_M)
+        {
+            return Err((
+                "table_top_z".into(),
+                format!(
+                    "{z} m is more than {MAX_TABLE_SHIFT_M} m from the benchmark table's {} m: Baxter cannot work at that height",
+                    TABLE.top_z
+                ),
+            ));
+        }
         if self.objects.is_empty() {
             return Err(("objects".into(), "a scene needs at least one object".into()));
         }
@@ -302,7 +319,9 @@ impl SceneFile {
                     )
                 })?;
             check_pose(&o.pose)
-                .and_then(|()| check_on_table(&o.id, &Pose::from(&o.pose), record))
+                .and_then(|()| {
+                    check_on_table(&o.id, &Pose::from(&o.pose), record, self.table_top())
+                })
                 .map_err(|r| (format!("objects[{i}].pose"), r))?;
             if let Some(look) = &o.look {
                 look.check()
@@ -350,6 +369,11 @@ impl SceneFile {
             .collect()
     }
 
+    /// The height of the scene's table top, metres in the base frame.
+    pub fn table_top(&self) -> f64 {
+        self.table_top_z.unwrap_or(TABLE.top_z)
+    }
+
     /// The scene's depth sensor: the D415 model seeded by the scene, with the file's
     /// `camera.depth` settings where it has them.
     pub fn depth_sensor(&self) -> crate::sim::DepthSensor {
@@ -392,7 +416,7 @@ fn check_pose(p: &PoseRecord) -> Result<(), String> {
 
 /// A settled object stands on the table top: its centre over the top and its lowest box corner
 /// at the top's height.
-fn check_on_table(id: &str, pose: &Pose, record: &ObjectRecord) -> Result<(), String> {
+fn check_on_table(id: &str, pose: &Pose, record: &ObjectRecord, top_z: f64) -> Result<(), String> {
     let c = pose.translation.vector;
     let [cx, cy] = TABLE.centre_xy;
     let [hx, hy] = TABLE.half_xy;
@@ -415,7 +439,7 @@ fn check_on_table(id: &str, pose: &Pose, record: &ObjectRecord) -> Result<(), St
     .iter()
     .map(|p| p.z)
     .fold(f64::INFINITY, f64::min);
-    let above = lowest - TABLE.top_z;
+    let above = lowest - top_z;
     if above.abs() > RESTING_TOLERANCE_M {
         let (how, way) = if above > 0.0 {
             ("above", "lower it onto")

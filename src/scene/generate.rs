@@ -192,6 +192,7 @@ pub fn generate_scene_with(
             &[],
             camera,
             appearance,
+            TABLE.top_z,
             RenderQuality::default(),
         )?;
         sw.world
@@ -233,6 +234,7 @@ pub fn generate_scene_with(
             },
             appearance,
             instructions,
+            table_top_z: None,
             perturbation: None,
         });
     }

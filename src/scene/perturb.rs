@@ -1,11 +1,12 @@
 //! The robustness suite's shifts (DESIGN.md, "Robustness suite"): a clean scene copied with
-//! one factor changed at one level, the factor, level and every changed value written in the
-//! copy's `perturbation` block.
+//! one factor changed at one level (or, for `clutter`, a new scene), the factor, level and every
+//! changed value written in the scene's `perturbation` block.
 //!
-//! The suite is a test set: nothing here is used by training renders (`dataset`), whose looks
-//! come from [`super::generate::random_appearance`] alone. The levels' values lie outside what
-//! that randomisation draws: no table finish, light intensity or key-light elevation here is
-//! one training renders use, and training renders have an exact calibration.
+//! The suite is a test set: nothing here is used by training renders (`dataset`, which
+//! `tests/layers.rs` keeps from reaching this file), whose looks come from
+//! [`super::generate::random_appearance`], the D415 model and the library's colours. The levels'
+//! values lie outside what training draws: no table finish, tint, shadow, key-light elevation,
+//! depth sensor, object shade or gloss here is one training renders have.
 //!
 //! Factors built so far, levels 1–3 (each level's numbers are the constants below):
 //! - `table`: tops outside the four training finishes: muted plain colours, saturated plain
@@ -20,7 +21,9 @@
 //! - `object-look`: each object's colour shifted in hue, saturation and brightness while it
 //!   stays nearest its own name's colour, and its surface glossier;
 //! - `clutter`: new scenes of the suite's seed with more objects, closer together (the only
-//!   factor that is not a copy of a clean scene).
+//!   factor that is not a copy of a clean scene);
+//! - `table-height`: the table top and everything on it higher or lower, the robot and its
+//!   camera where they are.
 
 use super::file::{DepthSettings, SceneFile};
 use super::generate::{GenerateError, Layout, generate_scene_with};
@@ -28,7 +31,6 @@ use super::resolve::SceneView;
 use super::shift::{Factor, LEVELS, Perturbation};
 use crate::geometry::{Pose, PoseRecord, Vector3};
 use crate::objects::{COLOURS, Library, ObjectLook, TRANSPARENT};
-use crate::sim::TABLE;
 use nalgebra::{Translation3, Unit, UnitQuaternion};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -116,6 +118,9 @@ pub const OBJECT_BRIGHTNESS: [f64; 3] = [0.06, 0.12, 0.18];
 /// `object-look`'s (specular, shininess) per level (MuJoCo's default, every training render's,
 /// is 0.5, 0.5).
 pub const OBJECT_GLOSS: [(f64, f64); 3] = [(0.6, 0.6), (0.8, 0.8), (1.0, 0.95)];
+
+/// `table-height`'s change of the table top's height per level, metres (up or down, drawn).
+pub const TABLE_HEIGHT_M: [f64; 3] = [0.03, 0.06, 0.10];
 
 /// `clutter`'s layouts per level: 7, 9 and 12 objects, 15, 8 and 0 mm apart (touching at level
 /// 3), each at least 50, 45 and 40% visible (the benchmark's: 5 objects, 20 mm, 60%).
@@ -228,7 +233,7 @@ fn perturb(
         Factor::Viewpoint => {
             let yaw = VIEW_YAW_DEG[at] * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
             let dz = VIEW_HEIGHT_M[at] * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
-            let pivot = viewed_point(&Pose::from(&scene.camera.calibrated));
+            let pivot = viewed_point(&Pose::from(&scene.camera.calibrated), scene.table_top());
             let turn = Translation3::from(pivot)
                 * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw.to_radians())
                 * Translation3::from(-pivot);
@@ -296,6 +301,14 @@ fn perturb(
             }
         }
         Factor::Clutter => unreachable!("clutter scenes are generated (shifted_scene), not copied"),
+        Factor::TableHeight => {
+            let dz = TABLE_HEIGHT_M[at] * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+            out.table_top_z = Some(scene.table_top() + dz);
+            for o in &mut out.objects {
+                o.pose.position[2] += dz;
+            }
+            values.insert("height_change_m".into(), dz);
+        }
         Factor::Depth => {
             let sensor = DEPTH_SENSORS[at];
             out.camera.depth = Some(sensor);
@@ -437,11 +450,11 @@ fn from_hsv(h: f64, s: f64, v: f64) -> [f64; 3] {
     [r + m, g + m, b + m]
 }
 
-/// Where the optical axis of a camera at `pose` (OpenCV frame) meets the table top.
-fn viewed_point(pose: &Pose) -> Vector3 {
+/// Where the optical axis of a camera at `pose` (OpenCV frame) meets a table top at `top_z`.
+fn viewed_point(pose: &Pose, top_z: f64) -> Vector3 {
     let eye = pose.translation.vector;
     let forward = pose.rotation * Vector3::z();
-    let along = (TABLE.top_z - eye.z) / forward.z.min(-1e-6);
+    let along = (top_z - eye.z) / forward.z.min(-1e-6);
     eye + forward * along
 }
 
@@ -499,7 +512,9 @@ mod tests {
                     s.objects.iter_mut().for_each(|o| o.look = None);
                     s.objects
                 };
-                assert_eq!(strip(&p), clean.objects, "objects stay where they are");
+                if factor != Factor::TableHeight {
+                    assert_eq!(strip(&p), clean.objects, "objects stay where they are");
+                }
                 assert_eq!(looks_changed, factor == Factor::ObjectLook);
                 let camera_moved = p.camera != clean.camera;
                 let look_changed = p.appearance != clean.appearance;
@@ -514,6 +529,15 @@ mod tests {
                         assert_eq!(camera_moved, factor == Factor::Depth);
                         assert!(!poses_moved && !look_changed);
                         assert_eq!(p.instructions, clean.instructions);
+                    }
+                    Factor::TableHeight => {
+                        assert!(!camera_moved && !look_changed);
+                        let dz = p.table_top() - clean.table_top();
+                        assert!((dz.abs() - TABLE_HEIGHT_M[usize::from(level - 1)]).abs() < 1e-12);
+                        for (a, b) in p.objects.iter().zip(&clean.objects) {
+                            assert!((a.pose.position[2] - b.pose.position[2] - dz).abs() < 1e-12);
+                        }
+                        p.validate(&lib).unwrap();
                     }
                     Factor::Clutter => unreachable!("filtered out above"),
                 }

@@ -26,11 +26,13 @@ pub enum Factor {
     ObjectLook,
     /// More objects, closer together.
     Clutter,
+    /// The table higher or lower, the robot where it is.
+    TableHeight,
 }
 
 impl Factor {
     /// Every factor built so far, in the suite's order.
-    pub const ALL: [Factor; 7] = [
+    pub const ALL: [Factor; 8] = [
         Factor::Table,
         Factor::Light,
         Factor::Viewpoint,
@@ -38,6 +40,7 @@ impl Factor {
         Factor::Depth,
         Factor::ObjectLook,
         Factor::Clutter,
+        Factor::TableHeight,
     ];
 
     /// The name in scene files, folders and tables.
@@ -50,6 +53,7 @@ impl Factor {
             Factor::Depth => "depth",
             Factor::ObjectLook => "object-look",
             Factor::Clutter => "clutter",
+            Factor::TableHeight => "table-height",
         }
     }
 

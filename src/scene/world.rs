@@ -73,10 +73,14 @@ pub fn assemble(
     looks: &[Option<ObjectLook>],
     camera: CameraRig,
     appearance: Appearance,
+    table_top_z: f64,
     quality: RenderQuality,
 ) -> Result<SceneWorld, SceneWorldError> {
     let mut builder = WorldBuilder::tabletop(quality);
-    builder.set_camera(camera).set_appearance(appearance);
+    builder
+        .set_camera(camera)
+        .set_appearance(appearance)
+        .set_table_top(table_top_z);
     add_baxter(&mut builder);
     for (k, (id, record, pose)) in objects.iter().enumerate() {
         let look = looks.get(k).and_then(Option::as_ref);
@@ -124,6 +128,7 @@ pub fn scene_world(
         &looks,
         scene_camera(&scene.camera),
         scene.appearance,
+        scene.table_top(),
         quality,
     )
 }

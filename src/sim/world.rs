@@ -154,6 +154,7 @@ pub enum SimError {
 #[derive(Clone, Debug)]
 pub struct WorldBuilder {
     quality: RenderQuality,
+    table: Table,
     appearance: Appearance,
     camera: CameraRig,
     assets: Vec<Element>,
@@ -168,6 +169,7 @@ impl WorldBuilder {
     pub fn tabletop(quality: RenderQuality) -> WorldBuilder {
         let mut builder = WorldBuilder {
             quality,
+            table: TABLE,
             appearance: Appearance::default(),
             camera: CameraRig::d415_on_base(),
             assets: Vec::new(),
@@ -192,8 +194,14 @@ impl WorldBuilder {
                 .attr("texture", "floor_grid")
                 .attr("texrepeat", "8 8"),
         );
-        builder.add_body(table_body(&TABLE));
         builder
+    }
+
+    /// Puts the table's top at `top_z` (its legs reach the floor), the robot where it is: a
+    /// table of another height than the benchmark's [`TABLE`].
+    pub fn set_table_top(&mut self, top_z: f64) -> &mut Self {
+        self.table = Table { top_z, ..TABLE };
+        self
     }
 
     /// Sets the lights and the table's finish.
@@ -297,6 +305,8 @@ impl WorldBuilder {
             .into_iter()
             .for_each(|l| worldbody.push(l));
         worldbody.push(self.camera.mjcf_element());
+        // The table is the first body, as it always was: body ids stay those of every reference.
+        worldbody.push(table_body(&self.table));
         self.bodies.iter().cloned().for_each(|b| worldbody.push(b));
         root.push(worldbody);
         for (tag, items) in [

@@ -289,7 +289,7 @@ impl SceneFile {
             return Err((
                 "table_top_z".into(),
                 format!(
-                    "{z} m is more than {MAX_TABLE_SHIFT_M} m from the benchmark table's {} m: Baxter cannot work at that height",
+                    "{z} m is more than {MAX_TABLE_SHIFT_M} m from the benchmark table's {} m: give a table top within that",
                     TABLE.top_z
                 ),
             ));

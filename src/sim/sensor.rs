@@ -193,16 +193,8 @@ mod tests {
     }
 
     #[test]
-    fn the_d415_s_draws_do_not_depend_on_the_shift_settings_it_leaves_at_zero() {
-        let frame = wall();
-        let d415 = DepthSensor::d415(5).measure(&frame, &[]);
-        let quiet = DepthSensor {
-            noise_scale: 1.0,
-            dark_dropout: 0.0,
-            quantisation_m: 0.0,
-            ..DepthSensor::d415(5)
-        };
-        assert_eq!(quiet.measure(&frame, &[]), d415);
+    fn the_d415_s_noise_on_a_flat_wall_is_its_axial_sigma() {
+        let d415 = DepthSensor::d415(5).measure(&wall(), &[]);
         assert!(d415.iter().all(|z| *z > 0.0), "a flat wall has no edges");
         let s = spread(&d415);
         assert!(

@@ -389,8 +389,9 @@ fn only_the_simulator_names_mujoco_rs() {
 #[test]
 fn training_data_reaches_none_of_the_robustness_suite() {
     let graph = read_source().imports();
-    let suite: [Module; 2] = [
+    let suite: [Module; 3] = [
         vec!["scene".into(), "perturb".into()],
+        vec!["scene".into(), "reword".into()],
         vec!["bench".into(), "suite".into()],
     ];
     let mut reached: BTreeSet<&Module> = graph.keys().filter(|m| m[0] == "dataset").collect();
@@ -420,7 +421,15 @@ fn training_data_reaches_none_of_the_robustness_suite() {
     for f in train_files {
         let text = code(&std::fs::read_to_string(&f).unwrap());
         assert!(
-            !text.contains("perturb") && !text.contains("suite"),
+            ![
+                "perturb",
+                "suite",
+                "reword",
+                "wording-lexicon",
+                "wording_lexicon"
+            ]
+            .iter()
+            .any(|w| text.contains(w)),
             "{} names the robustness suite",
             f.display()
         );

@@ -461,7 +461,7 @@ fn write_tables(out: &Path, cells: &[SuiteCell], command: &str) -> Result<(), Be
 
 /// The contact sheet: a row per factor, its levels 0–3 side by side, each the first scene of
 /// the set as the robot gets it ([`crate::scene::show::robot_view`], half size; the `depth`
-/// row shows measured depth).
+/// row shows measured depth, the `wording` row its first instruction written over the image).
 pub fn contact_sheet(
     suite_dir: &Path,
     factors: &[Factor],
@@ -489,6 +489,10 @@ pub fn contact_sheet(
                     why: e.to_string(),
                 })?
                 .half();
+            let mut view = view;
+            if *factor == Factor::Wording {
+                caption_first_instruction(&mut view, &scene);
+            }
             panels.push((format!("{} level {level}", factor.name()), view));
         }
     }
@@ -504,6 +508,33 @@ pub fn contact_sheet(
         sheet.blit(x, y + LABEL_H, panel.width, panel.height, &panel.rgb);
     }
     Ok(sheet)
+}
+
+/// The scene's first instruction written on a pale band at the bottom of `panel`, wrapped.
+fn caption_first_instruction(panel: &mut Canvas, scene: &SceneFile) {
+    const LINE_H: u32 = 10;
+    let Some(text) = scene.instructions.first().map(|i| i.text.as_str()) else {
+        return;
+    };
+    let per_line = (panel.width.saturating_sub(8) / Canvas::text_width("m", 1)).max(1) as usize;
+    let mut lines: Vec<String> = vec![String::new()];
+    for word in text.split(' ') {
+        let last = lines.last_mut().expect("one line at least");
+        if !last.is_empty() && last.len() + 1 + word.len() > per_line {
+            lines.push(word.to_string());
+        } else {
+            if !last.is_empty() {
+                last.push(' ');
+            }
+            last.push_str(word);
+        }
+    }
+    let band = LINE_H * lines.len() as u32 + 6;
+    let top = panel.height.saturating_sub(band);
+    panel.fill_rect(0, top, panel.width, band, [250, 250, 240]);
+    for (k, line) in lines.iter().enumerate() {
+        panel.text(4, top + 3 + LINE_H * k as u32, 1, line, [20, 20, 20]);
+    }
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@
 //! - [`world`]: a scene as a MuJoCo world (and the default world of props); [`show`]: the scene
 //!   drawn for a person to check;
 //! - [`perturb`]: the robustness suite's shifts of a clean scene, factor by factor, and [`shift`]:
-//!   what a shifted scene file records of its shift.
+//!   what a shifted scene file records of its shift; [`reword`]: the suite's held-out wording.
 
 pub mod file;
 pub mod generate;
@@ -16,6 +16,7 @@ pub mod instructions;
 pub mod parts;
 pub mod perturb;
 pub mod resolve;
+pub mod reword;
 pub mod shift;
 pub mod show;
 pub mod wording;

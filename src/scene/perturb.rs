@@ -23,11 +23,15 @@
 //! - `clutter`: new scenes of the suite's seed with more objects, closer together (the only
 //!   factor that is not a copy of a clean scene);
 //! - `table-height`: the table top and everything on it higher or lower, the robot and its
-//!   camera where they are.
+//!   camera where they are;
+//! - `wording`: every instruction said in a sentence shape the generator never makes, and from
+//!   level 2 on in held-out colour words, from level 3 on held-out nouns and size words
+//!   ([`super::reword`]); the images are the clean scene's.
 
 use super::file::{DepthSettings, SceneFile};
 use super::generate::{GenerateError, Layout, generate_scene_with};
 use super::resolve::SceneView;
+use super::reword::{Lexicon, Reworded, reword};
 use super::shift::{Factor, LEVELS, Perturbation};
 use crate::geometry::{Pose, PoseRecord, Vector3};
 use crate::objects::{COLOURS, Library, ObjectLook, TRANSPARENT};
@@ -309,6 +313,16 @@ fn perturb(
             }
             values.insert("height_change_m".into(), dz);
         }
+        Factor::Wording => {
+            let lexicon = Lexicon::committed();
+            let mut count = Reworded::default();
+            for i in &mut out.instructions {
+                i.text = reword(i, level, &lexicon, &mut rng, &mut count);
+            }
+            values.insert("colour_words_replaced".into(), count.colours as f64);
+            values.insert("nouns_replaced".into(), count.nouns as f64);
+            values.insert("size_words_replaced".into(), count.sizes as f64);
+        }
         Factor::Depth => {
             let sensor = DEPTH_SENSORS[at];
             out.camera.depth = Some(sensor);
@@ -476,6 +490,7 @@ fn random_unit(rng: &mut ChaCha8Rng) -> Vector3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::reword::HELD_OUT_SHAPES;
 
     fn library() -> Library {
         Library::load(&Library::default_dir()).unwrap()
@@ -501,11 +516,17 @@ mod tests {
                 assert!(!record.values.is_empty());
                 let dropped = record.values["instructions_dropped"] as usize;
                 assert_eq!(p.instructions.len() + dropped, clean.instructions.len());
-                assert!(
-                    p.instructions
-                        .iter()
-                        .all(|i| clean.instructions.contains(i))
-                );
+                let unsaid = |s: &SceneFile| {
+                    let mut s = s.instructions.clone();
+                    s.iter_mut().for_each(|i| i.text.clear());
+                    s
+                };
+                assert!(unsaid(&p).iter().all(|i| unsaid(&clean).contains(i)));
+                let texts_changed = p
+                    .instructions
+                    .iter()
+                    .any(|i| !clean.instructions.contains(i));
+                assert_eq!(texts_changed, factor == Factor::Wording);
                 let looks_changed = p.objects.iter().any(|o| o.look.is_some());
                 let strip = |s: &SceneFile| {
                     let mut s = s.clone();
@@ -538,6 +559,15 @@ mod tests {
                             assert!((a.pose.position[2] - b.pose.position[2] - dz).abs() < 1e-12);
                         }
                         p.validate(&lib).unwrap();
+                    }
+                    Factor::Wording => {
+                        assert!(!camera_moved && !look_changed);
+                        assert_eq!(p.instructions.len(), clean.instructions.len());
+                        assert!(p.instructions.iter().all(|i| {
+                            HELD_OUT_SHAPES
+                                .iter()
+                                .any(|(a, b)| i.text.starts_with(a) && i.text.ends_with(b))
+                        }));
                     }
                     Factor::Clutter => unreachable!("filtered out above"),
                 }

@@ -28,11 +28,13 @@ pub enum Factor {
     Clutter,
     /// The table higher or lower, the robot where it is.
     TableHeight,
+    /// Instructions in held-out words and sentence shapes.
+    Wording,
 }
 
 impl Factor {
     /// Every factor built so far, in the suite's order.
-    pub const ALL: [Factor; 8] = [
+    pub const ALL: [Factor; 9] = [
         Factor::Table,
         Factor::Light,
         Factor::Viewpoint,
@@ -41,6 +43,7 @@ impl Factor {
         Factor::ObjectLook,
         Factor::Clutter,
         Factor::TableHeight,
+        Factor::Wording,
     ];
 
     /// The name in scene files, folders and tables.
@@ -54,6 +57,7 @@ impl Factor {
             Factor::ObjectLook => "object-look",
             Factor::Clutter => "clutter",
             Factor::TableHeight => "table-height",
+            Factor::Wording => "wording",
         }
     }
 

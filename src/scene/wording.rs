@@ -66,7 +66,7 @@ fn pick<'a, R: Rng>(rng: &mut R, words: &[&'a str]) -> &'a str {
 }
 
 /// The article "a" or "an" for a word.
-fn indefinite(word: &str) -> &'static str {
+pub(super) fn indefinite(word: &str) -> &'static str {
     if word.starts_with(['a', 'e', 'i', 'o', 'u']) {
         "an"
     } else {
@@ -91,7 +91,8 @@ fn anchor_phrase<R: Rng>(rng: &mut R, anchor: &Anchor) -> String {
     }
 }
 
-fn plural(noun: &str) -> String {
+/// A noun's plural ("mugs").
+pub(super) fn plural(noun: &str) -> String {
     format!("{noun}s")
 }
 

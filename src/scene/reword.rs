@@ -1,0 +1,277 @@
+//! The robustness suite's `wording` factor: instructions said in words and sentence shapes the
+//! generator ([`super::wording`]) never uses, with their parts (and so their targets) unchanged.
+//!
+//! The words are the held-out half of `scenes/wording-lexicon.json`, which
+//! `scripts/wording_lexicon.py` draws from two public lexicons (the CSS colour list and WordNet
+//! 3.1) and splits once by a fixed rule; the file records the sources and the rule. Only the
+//! suite reads it: `tests/layers.rs` keeps what makes training data from reaching this file, and
+//! `tests/wording.rs` checks that no held-out word is one the generator says.
+//!
+//! Levels: 1, a held-out sentence shape around the generator's phrase; 2, also the colours in
+//! held-out words; 3, also the nouns and the plain size words (graded ones, "bigger", stay the
+//! generator's: the lexicons have no comparatives of their rarer adjectives).
+
+use super::file::Instruction;
+use super::wording::{PREFIXES, colour_words, nouns, plural};
+use crate::objects::{COLOUR_NAMES, Category};
+use rand::Rng;
+use rand::seq::IndexedRandom;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// The committed lexicon (its sources, its rule and both halves).
+const LEXICON: &str = include_str!("../../scenes/wording-lexicon.json");
+
+/// Sentence shapes the generator never makes: text before and after the object phrase.
+pub const HELD_OUT_SHAPES: [(&str, &str); 8] = [
+    ("Could you bring me ", "?"),
+    ("I would like ", ", please"),
+    ("Fetch ", " for me"),
+    ("Can I have ", "?"),
+    ("I need ", " over here"),
+    ("Would you pass ", " my way?"),
+    ("Bring ", " over"),
+    ("Get me ", " please"),
+];
+
+/// From this level on colours are said in held-out words.
+pub const COLOURS_FROM: u8 = 2;
+/// From this level on nouns and plain size words are held-out words.
+pub const NOUNS_FROM: u8 = 3;
+
+/// One slot's words, split by the lexicon's rule.
+#[derive(Clone, Debug, Deserialize)]
+pub struct Halves {
+    /// Words training may use.
+    pub training: Vec<String>,
+    /// Words only the suite uses.
+    pub held_out: Vec<String>,
+}
+
+/// The lexicon file.
+#[derive(Clone, Debug, Deserialize)]
+pub struct Lexicon {
+    /// Colour words per colour name.
+    pub colours: BTreeMap<String, Halves>,
+    /// Nouns per category.
+    pub nouns: BTreeMap<String, Halves>,
+    /// Adjectives per plain size word (`big`, `small`, `tall`, `short`).
+    pub sizes: BTreeMap<String, Halves>,
+    /// The rule that split them.
+    pub rule: String,
+    /// The packages the words came from.
+    pub sources: Vec<BTreeMap<String, String>>,
+    /// The CSS RGB of the colour words the CSS list has.
+    pub css_rgb: BTreeMap<String, [u8; 3]>,
+}
+
+impl Lexicon {
+    /// The committed lexicon.
+    pub fn committed() -> Lexicon {
+        serde_json::from_str(LEXICON)
+            .expect("scenes/wording-lexicon.json parses (tests/wording.rs checks it)")
+    }
+
+    /// Every held-out word and phrase, each once, sorted.
+    pub fn held_out(&self) -> Vec<&str> {
+        let mut words: Vec<&str> = [&self.colours, &self.nouns, &self.sizes]
+            .into_iter()
+            .flat_map(|group| group.values())
+            .flat_map(|h| h.held_out.iter().map(String::as_str))
+            .collect();
+        words.sort_unstable();
+        words.dedup();
+        words
+    }
+}
+
+/// What rewording a scene's instructions changed, for its `perturbation` values.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Reworded {
+    /// Colour words replaced.
+    pub colours: usize,
+    /// Nouns replaced.
+    pub nouns: usize,
+    /// Size words replaced.
+    pub sizes: usize,
+}
+
+/// `instruction`'s text said at `level` (1–3): a held-out shape around its phrase, and from
+/// [`COLOURS_FROM`] and [`NOUNS_FROM`] on held-out words, each drawn once per instruction.
+pub fn reword<R: Rng>(
+    instruction: &Instruction,
+    level: u8,
+    lexicon: &Lexicon,
+    rng: &mut R,
+    count: &mut Reworded,
+) -> String {
+    let (article, phrase) = phrase_of(&instruction.text);
+    let mut swaps: Vec<(String, String, Slot)> = Vec::new();
+    if level >= COLOURS_FROM {
+        for name in COLOUR_NAMES {
+            if let Some(word) = draw(rng, lexicon.colours.get(name)) {
+                for said in colour_words(name) {
+                    swaps.push((said.to_string(), word.clone(), Slot::Colour));
+                }
+            }
+        }
+    }
+    if level >= NOUNS_FROM {
+        for category in Category::ALL {
+            if let Some(word) = draw(rng, lexicon.nouns.get(category.name())) {
+                for said in nouns(category) {
+                    swaps.push((plural(said), plural(&word), Slot::Noun));
+                    swaps.push((said.to_string(), word.clone(), Slot::Noun));
+                }
+            }
+        }
+        for (plain, said) in PLAIN_SIZES {
+            if let Some(word) = draw(rng, lexicon.sizes.get(plain)) {
+                for s in said {
+                    swaps.push((s.to_string(), word.clone(), Slot::Size));
+                }
+            }
+        }
+    }
+    let phrase = swap_words(&phrase, &swaps, count);
+    let article = match article {
+        "a" | "an" => super::wording::indefinite(&phrase),
+        other => other,
+    };
+    let (start, end) = *HELD_OUT_SHAPES.choose(rng).expect("shapes are not empty");
+    format!("{start}{article} {phrase}{end}")
+}
+
+/// The generator's plain size words, by the lexicon's slot.
+const PLAIN_SIZES: [(&str, &[&str]); 4] = [
+    ("big", &["big", "large"]),
+    ("small", &["small", "little"]),
+    ("tall", &["tall"]),
+    ("short", &["short"]),
+];
+
+#[derive(Clone, Copy)]
+enum Slot {
+    Colour,
+    Noun,
+    Size,
+}
+
+fn draw<R: Rng>(rng: &mut R, halves: Option<&Halves>) -> Option<String> {
+    halves.and_then(|h| h.held_out.choose(rng).cloned())
+}
+
+/// The generator's sentence split into its article and the phrase after it ("the", "red mug
+/// behind the bowl"), its prefix and suffix dropped.
+fn phrase_of(text: &str) -> (&str, String) {
+    let core = PREFIXES
+        .iter()
+        .filter_map(|(start, end)| text.strip_prefix(start)?.strip_suffix(end))
+        .max_by_key(|core| std::cmp::Reverse(core.len()))
+        .unwrap_or(text);
+    match core.split_once(' ') {
+        Some((article @ ("the" | "a" | "an"), rest)) => (article, rest.to_string()),
+        _ => ("the", core.to_string()),
+    }
+}
+
+/// `phrase` with each of `swaps`' word sequences replaced where it stands as whole words, the
+/// longest match first.
+fn swap_words(phrase: &str, swaps: &[(String, String, Slot)], count: &mut Reworded) -> String {
+    let words: Vec<&str> = phrase.split(' ').collect();
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < words.len() {
+        let best = swaps
+            .iter()
+            .map(|s| (s, s.0.split(' ').collect::<Vec<_>>()))
+            .filter(|(_, from)| words[i..].starts_with(from))
+            .max_by_key(|(_, from)| from.len());
+        match best {
+            Some(((_, to, slot), from)) => {
+                out.push(to.clone());
+                i += from.len();
+                match slot {
+                    Slot::Colour => count.colours += 1,
+                    Slot::Noun => count.nouns += 1,
+                    Slot::Size => count.sizes += 1,
+                }
+            }
+            None => {
+                out.push(words[i].to_string());
+                i += 1;
+            }
+        }
+    }
+    out.join(" ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::file::InstructionType;
+    use crate::scene::parts::Parts;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn instruction(text: &str) -> Instruction {
+        Instruction {
+            id: "i01".into(),
+            text: text.into(),
+            target: "o1".into(),
+            kind: InstructionType::B,
+            parts: Parts::category(Category::Mug),
+        }
+    }
+
+    #[test]
+    fn each_level_says_more_in_held_out_words() {
+        let lexicon = Lexicon::committed();
+        let held = lexicon.held_out();
+        let ins = instruction("Hand the red mug behind the big bowl to me");
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut count = Reworded::default();
+        let one = reword(&ins, 1, &lexicon, &mut rng, &mut count);
+        assert!(one.contains("the red mug behind the big bowl"), "{one}");
+        assert!(!one.starts_with("Hand "), "{one}");
+        let two = reword(&ins, 2, &lexicon, &mut rng, &mut count);
+        assert!(!two.contains(" red ") && two.contains(" mug "), "{two}");
+        let three = reword(&ins, 3, &lexicon, &mut rng, &mut count);
+        assert!(
+            !three.contains(" mug ") && !three.contains(" big "),
+            "{three}"
+        );
+        assert_eq!(
+            count,
+            Reworded {
+                colours: 2,
+                nouns: 2,
+                sizes: 1
+            }
+        );
+        let used = three.trim_end_matches(['?', ' ']);
+        assert!(
+            held.iter().any(|w| used.contains(&format!(" {w} "))),
+            "{three} uses a held-out word"
+        );
+    }
+
+    #[test]
+    fn plurals_and_articles_follow_the_new_words() {
+        let lexicon = Lexicon::committed();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut count = Reworded::default();
+        let ins = instruction("Please give me a bowl between the two mugs");
+        for _ in 0..20 {
+            let text = reword(&ins, 3, &lexicon, &mut rng, &mut count);
+            assert!(
+                !text.contains("two mugs") && !text.contains(" bowl "),
+                "{text}"
+            );
+            let phrase = text.split_once(" a ").or_else(|| text.split_once(" an "));
+            let (_, rest) = phrase.expect("the indefinite article stays");
+            let article = if text.contains(" an ") { "an" } else { "a" };
+            assert_eq!(super::super::wording::indefinite(rest), article, "{text}");
+        }
+    }
+}

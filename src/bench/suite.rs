@@ -34,7 +34,7 @@ use std::time::Instant;
 /// tuned on.
 pub const SUITE_SEED: u64 = 4040;
 /// Clean scenes per level in the default suite.
-pub const DEFAULT_SCENES_PER_LEVEL: usize = 4;
+pub const DEFAULT_SCENES_PER_LEVEL: usize = 3;
 /// The methods `suite run` runs unless told others.
 pub const DEFAULT_METHODS: [&str; 5] = [
     "ingress",

@@ -269,6 +269,7 @@ fn render_image_in(
         camera,
         appearance,
         TABLE.top_z,
+        &[],
         RenderQuality::default(),
     )
     .map_err(|e| fail(e.to_string()))?;

@@ -40,6 +40,10 @@ pub struct SceneFile {
     pub appearance: Appearance,
     /// Instructions, each naming its target.
     pub instructions: Vec<Instruction>,
+    /// Things on the table that no instruction names (the robustness suite's `distractors` and
+    /// `occlusion`); absent, none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub props: Vec<super::props::SceneProp>,
     /// The table top's height where it is not the benchmark's (the robustness suite's
     /// `table-height`), metres in the base frame; absent, [`TABLE`]'s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -296,6 +300,22 @@ impl SceneFile {
         }
         if self.objects.is_empty() {
             return Err(("objects".into(), "a scene needs at least one object".into()));
+        }
+        for (i, p) in self.props.iter().enumerate() {
+            p.check(i, &TABLE)?;
+            let taken = self.objects.iter().map(|o| &o.id);
+            if taken
+                .chain(self.props[..i].iter().map(|q| &q.id))
+                .any(|id| *id == p.id)
+            {
+                return Err((
+                    format!("props[{i}].id"),
+                    format!(
+                        "`{}` is used twice: give each object and prop its own id",
+                        p.id
+                    ),
+                ));
+            }
         }
         let mut records = Vec::new();
         for (i, o) in self.objects.iter().enumerate() {

@@ -193,6 +193,7 @@ pub fn generate_scene_with(
             camera,
             appearance,
             TABLE.top_z,
+            &[],
             RenderQuality::default(),
         )?;
         sw.world
@@ -234,6 +235,7 @@ pub fn generate_scene_with(
             },
             appearance,
             instructions,
+            props: Vec::new(),
             table_top_z: None,
             perturbation: None,
         });
@@ -393,13 +395,14 @@ pub fn visible_fractions(
     let saved: Vec<(usize, f64)> = sw.world.qpos().iter().copied().enumerate().collect();
     let mut fractions = vec![Vec::new(); alones.len()];
     for (i, &(_, body)) in sw.bodies.iter().enumerate() {
-        // The others behind the robot, out of the camera's view.
+        // The others and the props behind the robot, out of the camera's view.
         let away: Vec<(usize, f64)> = sw
             .free_qpos
             .iter()
             .enumerate()
             .filter(|&(j, _)| j != i)
             .map(|(j, &adr)| (adr, -10.0 - j as f64))
+            .chain((sw.prop_qpos.iter().enumerate()).map(|(k, &adr)| (adr, -30.0 - k as f64)))
             .collect();
         sw.world.reset_coordinates(&away, &[]);
         sw.world.forward();

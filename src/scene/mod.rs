@@ -5,16 +5,20 @@
 //! - [`resolve`]: which objects satisfy the parts (the one definition of the spatial words);
 //! - [`instructions`] and [`wording`]: generating instructions that mean their target alone;
 //! - [`generate`]: seeded placement, physics settling, visibility, and the scene files written;
+//! - [`props`]: things on the table no instruction names (the suite's distractors and
+//!   occluders);
 //! - [`world`]: a scene as a MuJoCo world (and the default world of props); [`show`]: the scene
 //!   drawn for a person to check;
 //! - [`perturb`]: the robustness suite's shifts of a clean scene, factor by factor, and [`shift`]:
-//!   what a shifted scene file records of its shift; [`reword`]: the suite's held-out wording.
+//!   what a shifted scene file records of its shift; [`distract`]: its props added; [`reword`]: the suite's held-out wording.
 
+pub mod distract;
 pub mod file;
 pub mod generate;
 pub mod instructions;
 pub mod parts;
 pub mod perturb;
+pub mod props;
 pub mod resolve;
 pub mod reword;
 pub mod shift;

@@ -26,8 +26,10 @@
 //!   camera where they are;
 //! - `wording`: every instruction said in a sentence shape the generator never makes, and from
 //!   level 2 on in held-out colour words, from level 3 on held-out nouns and size words
-//!   ([`super::reword`]); the images are the clean scene's.
+//!   ([`super::reword`]); the images are the clean scene's;
+//! - `distractors` and `occlusion`: props added to the clean scene ([`super::distract`]).
 
+use super::distract::{with_distractors, with_occluder};
 use super::file::{DepthSettings, SceneFile};
 use super::generate::{GenerateError, Layout, generate_scene_with};
 use super::resolve::SceneView;
@@ -156,10 +158,18 @@ pub fn shifted_scene(
     level: u8,
     seed: u64,
 ) -> Result<SceneFile, GenerateError> {
+    assert!((1..=LEVELS).contains(&level), "level {level}");
+    let added = match factor {
+        Factor::Distractors => Some(with_distractors(clean, library, lib_dir, level, seed)?),
+        Factor::Occlusion => Some(with_occluder(clean, library, lib_dir, level, seed)?),
+        _ => None,
+    };
+    if let Some((out, values)) = added {
+        return Ok(finish(out, library, factor, level, values));
+    }
     if factor != Factor::Clutter {
         return Ok(perturb(clean, library, factor, level, seed));
     }
-    assert!((1..=LEVELS).contains(&level), "level {level}");
     let layout = CLUTTER_LAYOUTS[usize::from(level - 1)];
     let mut out = generate_scene_with(seed, library, lib_dir, layout)?;
     let values = BTreeMap::from([
@@ -304,7 +314,9 @@ fn perturb(
                 );
             }
         }
-        Factor::Clutter => unreachable!("clutter scenes are generated (shifted_scene), not copied"),
+        Factor::Clutter | Factor::Distractors | Factor::Occlusion => {
+            unreachable!("{} scenes are made in shifted_scene", factor.name())
+        }
         Factor::TableHeight => {
             let dz = TABLE_HEIGHT_M[at] * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
             out.table_top_z = Some(scene.table_top() + dz);
@@ -332,6 +344,19 @@ fn perturb(
             values.insert("quantisation_m".into(), sensor.quantisation_m);
         }
     }
+    finish(out, library, factor, level, values)
+}
+
+/// `out` as a suite scene of `factor` at `level`: an instruction is kept only while its words
+/// still mean its target alone (a turned camera can swap left and right), `instructions_dropped`
+/// counting the others, and the values recorded.
+fn finish(
+    mut out: SceneFile,
+    library: &Library,
+    factor: Factor,
+    level: u8,
+    mut values: BTreeMap<String, f64>,
+) -> SceneFile {
     let view = SceneView::of_scene(&out, library);
     let before = out.instructions.len();
     out.instructions
@@ -507,7 +532,11 @@ mod tests {
     #[test]
     fn each_factor_changes_only_its_fields_and_records_its_values() {
         let (clean, lib) = (scene(), library());
-        for factor in Factor::ALL.into_iter().filter(|f| *f != Factor::Clutter) {
+        let made_elsewhere = [Factor::Clutter, Factor::Distractors, Factor::Occlusion];
+        for factor in Factor::ALL
+            .into_iter()
+            .filter(|f| !made_elsewhere.contains(f))
+        {
             for level in 1..=LEVELS {
                 let p = perturb(&clean, &lib, factor, level, 7);
                 assert_eq!(p, perturb(&clean, &lib, factor, level, 7), "deterministic");
@@ -569,9 +598,36 @@ mod tests {
                                 .any(|(a, b)| i.text.starts_with(a) && i.text.ends_with(b))
                         }));
                     }
-                    Factor::Clutter => unreachable!("filtered out above"),
+                    Factor::Clutter | Factor::Distractors | Factor::Occlusion => {
+                        unreachable!("filtered out above")
+                    }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn distractors_and_occluders_stand_on_the_table_and_hide_what_their_level_says() {
+        let (clean, lib) = (scene(), library());
+        let dir = Library::default_dir();
+        for level in 1..=LEVELS {
+            let at = usize::from(level - 1);
+            let d = shifted_scene(&clean, &lib, &dir, Factor::Distractors, level, 11).unwrap();
+            d.validate(&lib).unwrap();
+            assert_eq!(d.props.len(), super::super::distract::DISTRACTORS[at].0);
+            assert_eq!(d.objects, clean.objects);
+            assert_eq!(d.instructions, clean.instructions);
+            let o = shifted_scene(&clean, &lib, &dir, Factor::Occlusion, level, 11).unwrap();
+            o.validate(&lib).unwrap();
+            assert_eq!(o.props.len(), 1);
+            let values = &o.perturbation.as_ref().unwrap().values;
+            let (low, high) = super::super::distract::OCCLUDED_VISIBLE[at];
+            assert!(
+                (low..=high).contains(&values["target_visible"]),
+                "{values:?}"
+            );
+            let target = &o.instructions[0].target;
+            assert!(o.instructions.iter().all(|i| &i.target == target));
         }
     }
 

@@ -30,11 +30,15 @@ pub enum Factor {
     TableHeight,
     /// Instructions in held-out words and sentence shapes.
     Wording,
+    /// Things of categories the pipeline does not grasp on the table.
+    Distractors,
+    /// The target partly hidden behind a box.
+    Occlusion,
 }
 
 impl Factor {
     /// Every factor built so far, in the suite's order.
-    pub const ALL: [Factor; 9] = [
+    pub const ALL: [Factor; 11] = [
         Factor::Table,
         Factor::Light,
         Factor::Viewpoint,
@@ -44,6 +48,8 @@ impl Factor {
         Factor::Clutter,
         Factor::TableHeight,
         Factor::Wording,
+        Factor::Distractors,
+        Factor::Occlusion,
     ];
 
     /// The name in scene files, folders and tables.
@@ -58,6 +64,8 @@ impl Factor {
             Factor::Clutter => "clutter",
             Factor::TableHeight => "table-height",
             Factor::Wording => "wording",
+            Factor::Distractors => "distractors",
+            Factor::Occlusion => "occlusion",
         }
     }
 

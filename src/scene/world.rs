@@ -2,6 +2,7 @@
 //! camera at its true pose, and the objects at their poses.
 
 use super::file::{SceneCamera, SceneFile};
+use super::props::SceneProp;
 use crate::geometry::{CameraPose, Intrinsics, Pose};
 use crate::objects::{Library, LibraryError, ObjectLook, ObjectRecord, object_body};
 use crate::robot::{Baxter, add_baxter};
@@ -29,6 +30,8 @@ pub struct SceneWorld {
     pub bodies: Vec<(String, usize)>,
     /// qpos address of each object's free joint, in scene order.
     pub free_qpos: Vec<usize>,
+    /// qpos address of each prop's free joint, in scene order.
+    pub prop_qpos: Vec<usize>,
 }
 
 impl SceneWorld {
@@ -65,8 +68,8 @@ pub fn numbered<'a>(placed: &[(&'a ObjectRecord, Pose)]) -> Vec<(String, &'a Obj
         .collect()
 }
 
-/// Builds the world of `objects` (scene id, record, pose) with `camera` and `appearance`,
-/// Baxter at home.
+/// Builds the world of `objects` (scene id, record, pose) and `props` with `camera` and
+/// `appearance`, Baxter at home.
 pub fn assemble(
     lib_dir: &Path,
     objects: &[(String, &ObjectRecord, Pose)],
@@ -74,6 +77,7 @@ pub fn assemble(
     camera: CameraRig,
     appearance: Appearance,
     table_top_z: f64,
+    props: &[SceneProp],
     quality: RenderQuality,
 ) -> Result<SceneWorld, SceneWorldError> {
     let mut builder = WorldBuilder::tabletop(quality);
@@ -90,6 +94,9 @@ pub fn assemble(
         });
         builder.add_body(body);
     }
+    for p in props {
+        builder.add_body(p.body(table_top_z));
+    }
     let mut world = builder.build()?;
     let baxter = Baxter::find(&world)?;
     baxter.reset_home(&mut world);
@@ -99,11 +106,16 @@ pub fn assemble(
         bodies.push((id.clone(), world.body_id(id)?));
         free_qpos.push(world.joint_address(&format!("{id}_free"))?.qpos);
     }
+    let prop_qpos = props
+        .iter()
+        .map(|p| Ok(world.joint_address(&format!("{}_free", p.id))?.qpos))
+        .collect::<Result<_, SimError>>()?;
     Ok(SceneWorld {
         world,
         baxter,
         bodies,
         free_qpos,
+        prop_qpos,
     })
 }
 
@@ -129,6 +141,7 @@ pub fn scene_world(
         scene_camera(&scene.camera),
         scene.appearance,
         scene.table_top(),
+        &scene.props,
         quality,
     )
 }

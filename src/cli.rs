@@ -1145,6 +1145,9 @@ fn run_suite(args: SuiteRunArgs) -> Result<()> {
         },
     };
     let planned = suite::plan_suite(&options)?;
+    if let Some(reference) = &args.check {
+        planned.check_reference(reference, args.strictness.allow_version_change)?;
+    }
     if planned.episodes_done() > 0 {
         eprintln!(
             "resuming {}: {} finished episodes kept, {} to run",

@@ -8,7 +8,7 @@ use langgrasp::objects::{Library, ObjectRecord, upright_pose};
 use langgrasp::perception::stages::{Estimate, Grounding, Observation};
 use langgrasp::robot::{Arm, ArmChain};
 use langgrasp::scene::SceneWorld;
-use langgrasp::scene::world::assemble;
+use langgrasp::scene::world::{Tabletop, assemble};
 use langgrasp::sim::{Appearance, Camera, CameraRig, DepthSensor, Observed, RenderQuality, TABLE};
 
 /// Library object `id` alone on the table at (x, y, yaw), settled, and the camera's look at it:
@@ -30,7 +30,7 @@ fn alone_on_table(
         &[],
         CameraRig::d415_on_base(),
         Appearance::default(),
-        TABLE.top_z,
+        Tabletop::BENCHMARK,
         RenderQuality::default(),
     )
     .unwrap();

@@ -64,10 +64,18 @@ pub fn timings_csv(episodes: &[EpisodeRecord]) -> String {
 
 /// The methods in the order they first appear.
 pub(crate) fn methods_of(episodes: &[EpisodeRecord]) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
-    for e in episodes {
-        if !out.contains(&e.method) {
-            out.push(e.method.clone());
+    in_first_seen_order(episodes.iter().map(|e| e.method.as_str()))
+        .into_iter()
+        .map(String::from)
+        .collect()
+}
+
+/// Each name once, in the order first seen.
+pub(crate) fn in_first_seen_order<'a>(names: impl IntoIterator<Item = &'a str>) -> Vec<&'a str> {
+    let mut out: Vec<&str> = Vec::new();
+    for n in names {
+        if !out.contains(&n) {
+            out.push(n);
         }
     }
     out

@@ -3,7 +3,7 @@
 //! as Colosseum reports), and report.html with a chart per factor and the contact sheet.
 
 use super::csv_rows::{RobustnessRow, write_rows};
-use super::report::Tally;
+use super::report::{Tally, in_first_seen_order};
 use crate::metrics::wilson_interval_percent;
 use crate::scene::shift::{Factor, LEVELS};
 use std::fmt::Write;
@@ -34,13 +34,7 @@ fn cell<'a>(
 }
 
 fn methods_of(cells: &[SuiteCell]) -> Vec<&str> {
-    let mut out: Vec<&str> = Vec::new();
-    for c in cells {
-        if !out.contains(&c.method.as_str()) {
-            out.push(&c.method);
-        }
-    }
-    out
+    in_first_seen_order(cells.iter().map(|c| c.method.as_str()))
 }
 
 fn factors_of(cells: &[SuiteCell]) -> Vec<Factor> {

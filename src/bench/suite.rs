@@ -7,10 +7,10 @@
 //! holds one `bench` run folder per set (each resumable) and, at its top, robustness.csv,
 //! robustness.md, report.html and contact_sheet.png.
 
-use super::compare::{CompareOptions, Unusable, compare_runs};
+use super::compare::{CompareOptions, Unusable, check_reference, compare_runs};
 use super::episode::EpisodeRecord;
 use super::merge::merge_runs;
-use super::report::Tally;
+use super::report::{Tally, in_first_seen_order};
 use super::robustness::{
     CONTACT_SHEET, SuiteCell, robustness_csv, robustness_md, suite_report_html,
 };
@@ -215,6 +215,29 @@ impl PlannedSuite {
     /// Episodes finished by an earlier, interrupted run and kept.
     pub fn episodes_done(&self) -> usize {
         self.sets.iter().map(|(_, _, p)| p.episodes_done()).sum()
+    }
+
+    /// Checks, before any episode runs, that every set the finished suite run `reference` also
+    /// ran can be compared with it ([`compare_suite`] skips the sets the reference lacks).
+    pub fn check_reference(
+        &self,
+        reference: &Path,
+        allow_version_change: bool,
+    ) -> Result<(), Unusable> {
+        for (set, bench, planned) in &self.sets {
+            let dir = reference.join(&set.folder);
+            if !dir.is_dir() {
+                continue;
+            }
+            check_reference(
+                &planned.plan.identity,
+                &dir,
+                bench.shard.is_some(),
+                allow_version_change,
+            )
+            .map_err(|Unusable(why)| Unusable(format!("set {}: {why}", set.folder.display())))?;
+        }
+        Ok(())
     }
 }
 
@@ -427,13 +450,7 @@ pub fn compare_suite(
 
 /// Each method's cell on one set, methods in the order they ran.
 fn set_cells(set: &SuiteSet, episodes: &[EpisodeRecord]) -> Vec<SuiteCell> {
-    let mut methods: Vec<&str> = Vec::new();
-    for e in episodes {
-        if !methods.contains(&e.method.as_str()) {
-            methods.push(&e.method);
-        }
-    }
-    methods
+    in_first_seen_order(episodes.iter().map(|e| e.method.as_str()))
         .into_iter()
         .map(|m| SuiteCell {
             method: m.to_string(),

@@ -11,7 +11,7 @@ use crate::metrics::handle_visible;
 use crate::objects::{Category, Library, ObjectRecord, Split, upright_pose};
 use crate::scene::file::footprint_radius;
 use crate::scene::generate::{Alone, random_appearance, visible_fractions};
-use crate::scene::world::{assemble, numbered};
+use crate::scene::world::{Tabletop, assemble, numbered};
 use crate::sim::{Camera, CameraRig, DepthSensor, Observed, RenderContexts, RenderQuality, TABLE};
 use rand::seq::IndexedRandom;
 use rand::{Rng, SeedableRng};
@@ -268,8 +268,7 @@ fn render_image_in(
         &[],
         camera,
         appearance,
-        TABLE.top_z,
-        &[],
+        Tabletop::BENCHMARK,
         RenderQuality::default(),
     )
     .map_err(|e| fail(e.to_string()))?;

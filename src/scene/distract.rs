@@ -5,8 +5,8 @@
 //! - `distractors`: boxes, fruit and camera- and laptop-like shapes, none of a category the
 //!   pipeline grasps; level 1 two of them in colours no object of the scene has, level 2 four,
 //!   half in the colours of the scene's objects, level 3 six, all in those colours, closer;
-//! - `occlusion`: one box stood between the camera and one object so that about 70, 50 or 30%
-//!   of it shows; only that object's instructions are kept.
+//! - `occlusion`: a box stood between the camera and an object so that about 70, 50 or 30% of
+//!   it shows, for up to two objects; only their instructions are kept.
 
 use super::file::{SceneFile, footprint_radius};
 use super::generate::{Alone, GenerateError, PLACE_X, PLACE_Y, visible_fractions};
@@ -38,6 +38,10 @@ const PROP_AREA: ((f64, f64), (f64, f64)) = (
 const SETTLE_DRIFT_M: f64 = 0.005;
 const SETTLE_S: f64 = 0.5;
 const TRIES: usize = 40;
+/// `occlusion`'s hidden objects per scene, at most (each behind its own box).
+pub const OCCLUDED_OBJECTS: usize = 2;
+/// `occlusion`'s box depth along the line of sight, metres.
+const OCCLUDER_DEPTH_M: f64 = 0.05;
 /// `occlusion`'s box heights tried, as multiples of the object's height, lowest first.
 const OCCLUDER_HEIGHTS: [f64; 4] = [1.1, 1.4, 1.8, 2.4];
 /// `occlusion`'s positions tried across the line of sight.
@@ -213,8 +217,8 @@ fn visibility(
     Ok(visible_fractions(&mut sw, &mut renderer, &[Alone::WithRobot])?.remove(0))
 }
 
-/// `scene` with one object partly hidden behind a box at `level`: the object, its instructions
-/// only, and the values recorded.
+/// `scene` with up to [`OCCLUDED_OBJECTS`] objects partly hidden, each behind its own box, at
+/// `level`: those objects' instructions only, and the values recorded.
 pub fn with_occluder(
     scene: &SceneFile,
     library: &Library,
@@ -223,6 +227,7 @@ pub fn with_occluder(
     seed: u64,
 ) -> Result<(SceneFile, BTreeMap<String, f64>), GenerateError> {
     let band = OCCLUDED_VISIBLE[usize::from(level - 1)];
+    let in_band = |v: f64| v >= band.0 && v <= band.1;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut targets: Vec<usize> = (0..scene.objects.len())
         .filter(|&i| {
@@ -233,74 +238,114 @@ pub fn with_occluder(
         })
         .collect();
     targets.shuffle(&mut rng);
-    let camera = Pose::from(&scene.camera.actual).translation.vector;
+    let mut out = scene.clone();
+    let mut hidden: Vec<usize> = Vec::new();
+    let mut values = BTreeMap::new();
     for &t in &targets {
-        let record = scene.records(library)[t];
-        let centre = scene.objects[t].pose.position;
-        let toward = nalgebra::Vector2::new(camera.x - centre[0], camera.y - centre[1]).normalize();
-        let across = nalgebra::Vector2::new(-toward.y, toward.x);
-        let side = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
-        let width = rng.random_range(0.10..0.14);
-        let colour = COLOURS.choose(&mut rng).expect("colours").1;
-        let depth = 0.05;
-        let r_target = footprint_radius(record);
-        let ahead = r_target + depth / 2.0 + 0.012;
-        let yaw_deg = toward.y.atan2(toward.x).to_degrees();
-        let reach = r_target + width / 2.0 + 0.01;
-        for scale in OCCLUDER_HEIGHTS {
-            let height = (record.size[1] * scale).min(PROP_SIZE_M.1);
-            // Slide the box across the line of sight, from covering the object to clear of it.
-            for k in 0..=SLIDE_STEPS {
-                let s = side * reach * f64::from(k) / f64::from(SLIDE_STEPS);
-                let at = nalgebra::Vector2::new(centre[0], centre[1]) + toward * ahead + across * s;
-                let prop = SceneProp {
-                    id: format!("p{}", scene.props.len() + 1),
-                    kind: PropKind::Box,
-                    size_m: [depth, width, height],
-                    xy: [at.x, at.y],
-                    yaw_deg,
-                    rgb: colour,
-                };
-                let mut others = scene.clone();
-                others.objects.remove(t);
-                if !is_free(&others, library, prop.xy, prop.footprint_radius() + 0.005)
-                    || prop.check(0, &crate::sim::TABLE).is_err()
-                {
-                    continue;
-                }
-                let mut out = scene.clone();
-                out.props.push(prop);
-                let v = visibility(&out, library, lib_dir)?[t];
-                if v > band.1 {
-                    break;
-                }
-                if v >= band.0 && settles(&out, library, lib_dir)? {
-                    let before = out.instructions.len();
-                    let id = out.objects[t].id.clone();
-                    out.instructions.retain(|i| i.target == id);
-                    let values = BTreeMap::from([
-                        ("target_visible".to_string(), v),
-                        ("band_low".to_string(), band.0),
-                        ("band_high".to_string(), band.1),
-                        ("occluder_height_m".to_string(), height),
-                        ("sideways_m".to_string(), s),
-                        (
-                            "instructions_of_other_objects".to_string(),
-                            (before - out.instructions.len()) as f64,
-                        ),
-                    ]);
-                    return Ok((out, values));
-                }
+        if hidden.len() == OCCLUDED_OBJECTS {
+            break;
+        }
+        let Some((prop, sideways)) = occluder_for(&out, t, band, library, lib_dir, &mut rng)?
+        else {
+            continue;
+        };
+        let mut next = out.clone();
+        let height = prop.size_m[2];
+        next.props.push(prop);
+        let visible = visibility(&next, library, lib_dir)?;
+        let kept = hidden.iter().chain([&t]).all(|&h| in_band(visible[h]));
+        if !kept || !settles(&next, library, lib_dir)? {
+            continue;
+        }
+        let id = &scene.objects[t].id;
+        values.insert(format!("{id}_occluder_height_m"), height);
+        values.insert(format!("{id}_sideways_m"), sideways);
+        hidden.push(t);
+        for &h in &hidden {
+            values.insert(format!("{}_visible", scene.objects[h].id), visible[h]);
+        }
+        out = next;
+    }
+    if hidden.is_empty() {
+        return Err(GenerateError::NoArrangement {
+            seed,
+            tries: targets.len(),
+            why: format!(
+                "no box hid {:.0}–{:.0}% of any object",
+                100.0 * (1.0 - band.1),
+                100.0 * (1.0 - band.0)
+            ),
+        });
+    }
+    let before = out.instructions.len();
+    let ids: Vec<&String> = hidden.iter().map(|&h| &scene.objects[h].id).collect();
+    out.instructions.retain(|i| ids.contains(&&i.target));
+    values.insert("objects_hidden".into(), hidden.len() as f64);
+    values.insert("band_low".into(), band.0);
+    values.insert("band_high".into(), band.1);
+    values.insert(
+        "instructions_of_other_objects".into(),
+        (before - out.instructions.len()) as f64,
+    );
+    Ok((out, values))
+}
+
+/// A box in front of object `t` of `scene` that leaves `band` of it visible, and how far across
+/// the line of sight it stands; `None` if no height and offset tried does.
+fn occluder_for(
+    scene: &SceneFile,
+    t: usize,
+    band: (f64, f64),
+    library: &Library,
+    lib_dir: &Path,
+    rng: &mut ChaCha8Rng,
+) -> Result<Option<(SceneProp, f64)>, GenerateError> {
+    let camera = Pose::from(&scene.camera.actual).translation.vector;
+    let record = scene.records(library)[t];
+    let centre = nalgebra::Vector2::new(
+        scene.objects[t].pose.position[0],
+        scene.objects[t].pose.position[1],
+    );
+    let toward = (nalgebra::Vector2::new(camera.x, camera.y) - centre).normalize();
+    let across = nalgebra::Vector2::new(-toward.y, toward.x);
+    let side = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+    let width = rng.random_range(0.10..0.14);
+    let colour = COLOURS.choose(rng).expect("colours").1;
+    let r_target = footprint_radius(record);
+    let ahead = r_target + OCCLUDER_DEPTH_M / 2.0 + 0.012;
+    let yaw_deg = toward.y.atan2(toward.x).to_degrees();
+    let reach = r_target + width / 2.0 + 0.01;
+    let mut others = scene.clone();
+    others.objects.remove(t);
+    for scale in OCCLUDER_HEIGHTS {
+        let height = (record.size[1] * scale).min(PROP_SIZE_M.1);
+        // Slide the box across the line of sight, from covering the object to clear of it.
+        for k in 0..=SLIDE_STEPS {
+            let sideways = side * reach * f64::from(k) / f64::from(SLIDE_STEPS);
+            let at = centre + toward * ahead + across * sideways;
+            let prop = SceneProp {
+                id: format!("p{}", scene.props.len() + 1),
+                kind: PropKind::Box,
+                size_m: [OCCLUDER_DEPTH_M, width, height],
+                xy: [at.x, at.y],
+                yaw_deg,
+                rgb: colour,
+            };
+            if !is_free(&others, library, prop.xy, prop.footprint_radius() + 0.005)
+                || prop.check(0, &crate::sim::TABLE).is_err()
+            {
+                continue;
+            }
+            let mut trial = scene.clone();
+            trial.props.push(prop.clone());
+            let v = visibility(&trial, library, lib_dir)?[t];
+            if v > band.1 {
+                break;
+            }
+            if v >= band.0 {
+                return Ok(Some((prop, sideways)));
             }
         }
     }
-    Err(GenerateError::NoArrangement {
-        seed,
-        tries: targets.len(),
-        why: format!(
-            "no box hid {:.0}–{:.0}% of any object",
-            100.0 * (1.0 - band.1),
-            100.0 * (1.0 - band.0)
-        ),
-    })
+    Ok(None)
 }

@@ -6,7 +6,7 @@
 use super::file::{SCENE_VERSION, SceneCamera, SceneFile, SceneObject, footprint_radius};
 use super::instructions::generate_instructions;
 use super::resolve::SceneView;
-use super::world::{SceneWorld, SceneWorldError, assemble};
+use super::world::{SceneWorld, SceneWorldError, Tabletop, assemble};
 use crate::geometry::{CameraPose, Pose, PoseRecord, Vector3};
 use crate::objects::{Category, Library, ObjectRecord, Split, upright_pose};
 use crate::robot::Arm;
@@ -192,8 +192,7 @@ pub fn generate_scene_with(
             &[],
             camera,
             appearance,
-            TABLE.top_z,
-            &[],
+            Tabletop::BENCHMARK,
             RenderQuality::default(),
         )?;
         sw.world

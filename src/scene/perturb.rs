@@ -619,15 +619,17 @@ mod tests {
             assert_eq!(d.instructions, clean.instructions);
             let o = shifted_scene(&clean, &lib, &dir, Factor::Occlusion, level, 11).unwrap();
             o.validate(&lib).unwrap();
-            assert_eq!(o.props.len(), 1);
             let values = &o.perturbation.as_ref().unwrap().values;
-            let (low, high) = super::super::distract::OCCLUDED_VISIBLE[at];
+            let hidden = values["objects_hidden"] as usize;
             assert!(
-                (low..=high).contains(&values["target_visible"]),
+                (1..=2).contains(&hidden) && o.props.len() == hidden,
                 "{values:?}"
             );
-            let target = &o.instructions[0].target;
-            assert!(o.instructions.iter().all(|i| &i.target == target));
+            let (low, high) = super::super::distract::OCCLUDED_VISIBLE[at];
+            for i in &o.instructions {
+                let v = values[&format!("{}_visible", i.target)];
+                assert!((low..=high).contains(&v), "{}: {values:?}", i.target);
+            }
         }
     }
 

@@ -6,7 +6,7 @@ use super::props::SceneProp;
 use crate::geometry::{CameraPose, Intrinsics, Pose};
 use crate::objects::{Library, LibraryError, ObjectLook, ObjectRecord, object_body};
 use crate::robot::{Baxter, add_baxter};
-use crate::sim::{Appearance, CameraRig, RenderQuality, SimError, World, WorldBuilder};
+use crate::sim::{Appearance, CameraRig, RenderQuality, SimError, TABLE, World, WorldBuilder};
 use std::path::Path;
 
 /// Why a scene could not be made into a world.
@@ -68,6 +68,23 @@ pub fn numbered<'a>(placed: &[(&'a ObjectRecord, Pose)]) -> Vec<(String, &'a Obj
         .collect()
 }
 
+/// The table's height and what stands on it besides the objects.
+#[derive(Clone, Copy, Debug)]
+pub struct Tabletop<'a> {
+    /// The top's height in the base frame, metres.
+    pub top_z: f64,
+    /// Props on it.
+    pub props: &'a [SceneProp],
+}
+
+impl Tabletop<'static> {
+    /// The benchmark table, bare.
+    pub const BENCHMARK: Tabletop<'static> = Tabletop {
+        top_z: TABLE.top_z,
+        props: &[],
+    };
+}
+
 /// Builds the world of `objects` (scene id, record, pose) and `props` with `camera` and
 /// `appearance`, Baxter at home.
 pub fn assemble(
@@ -76,15 +93,15 @@ pub fn assemble(
     looks: &[Option<ObjectLook>],
     camera: CameraRig,
     appearance: Appearance,
-    table_top_z: f64,
-    props: &[SceneProp],
+    tabletop: Tabletop,
     quality: RenderQuality,
 ) -> Result<SceneWorld, SceneWorldError> {
+    let Tabletop { top_z, props } = tabletop;
     let mut builder = WorldBuilder::tabletop(quality);
     builder
         .set_camera(camera)
         .set_appearance(appearance)
-        .set_table_top(table_top_z);
+        .set_table_top(top_z);
     add_baxter(&mut builder);
     for (k, (id, record, pose)) in objects.iter().enumerate() {
         let look = looks.get(k).and_then(Option::as_ref);
@@ -95,7 +112,7 @@ pub fn assemble(
         builder.add_body(body);
     }
     for p in props {
-        builder.add_body(p.body(table_top_z));
+        builder.add_body(p.body(top_z));
     }
     let mut world = builder.build()?;
     let baxter = Baxter::find(&world)?;
@@ -140,8 +157,10 @@ pub fn scene_world(
         &looks,
         scene_camera(&scene.camera),
         scene.appearance,
-        scene.table_top(),
-        &scene.props,
+        Tabletop {
+            top_z: scene.table_top(),
+            props: &scene.props,
+        },
         quality,
     )
 }

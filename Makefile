@@ -3,7 +3,7 @@ SHELL := /bin/bash
 CARGO ?= cargo
 OUT ?= results/render
 
-.PHONY: deps build bench regress reference suite-reference robustness browser test-slurm soak fuzz test test-train check-shared-build lint fmt clippy profile clean-deps train train-stage2 train-proposals train-head train-grounder eval-grounding wording-lexicon
+.PHONY: deps build bench regress reference suite-reference robustness browser test-slurm soak fuzz test test-train check-shared-build lint fmt clippy profile clean-deps train train-stage2 train-proposals train-head train-grounder eval-grounding wording-lexicon test-slurm-suite
 
 TRAIN_IMAGES ?= 800
 # The grounder learns from more scenes than the networks (its first 800 are theirs).
@@ -69,6 +69,11 @@ browser:
 # the merged tables are checked against a single run's (installs slurm-wlm and munge if missing).
 test-slurm: build
 	bash scripts/test_slurm.sh
+
+# The whole robustness suite through the same Slurm scripts (2 shards, about 14 minutes),
+# merged and checked against results/robustness/.
+test-slurm-suite: build
+	bash scripts/test_slurm.sh suite
 
 # Back-to-back dataset and bench runs under glibc's heap checks, outputs compared (issue 17's
 # heap abort; SOAK_RUNS, SOAK_IMAGES, SOAK_SCENES size it; about 12 minutes here).

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # `make test-slurm`: a single-node Slurm cluster on this machine (slurmctld + slurmd, munge, a
 # generated slurm.conf with 2 CPUs), a 2-task benchmark array over two scenes plus the merge job
-# that depends on it, and the merged tables checked against a single run's. Installs Debian's
+# that depends on it, and the merged tables checked against a single run's. With the argument
+# `suite` (`make test-slurm-suite`), the whole robustness suite as the array, checked against
+# the single run committed in results/robustness/. Installs Debian's
 # slurm-wlm and munge when missing; stops the daemons it started.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -80,29 +82,55 @@ done
 sinfo -h -o %T | grep -qE '^(idle|mixed|allocated)' || {
   echo "test-slurm: the node did not come up" >&2; tail -n 20 "$work"/*.out >&2; keep=1; exit 1; }
 
+export LANGGRASP=$bin
+
+# Waits up to $1 seconds for the array and merge jobs, then checks the merge ran.
+await_merge() {
+  for i in $(seq "$1"); do
+    [ -z "$(squeue -h -j "$array,$merge" 2>/dev/null)" ] && break
+    sleep 1
+  done
+  state=$(sacct -n -X -j "$merge" -o State 2>/dev/null | head -1 | tr -d ' ' || true)
+  if [ ! -f "$work/run/merged/$2" ]; then
+    echo "test-slurm: the merge did not finish (merge job state: ${state:-unknown})" >&2
+    tail -n 20 "$work"/run/*.out "$work"/*.out >&2 || true
+    keep=1
+    exit 1
+  fi
+}
+
+same() {
+  cmp "$1" "$2" || { echo "test-slurm: merged $1 differs from a single run's $2" >&2; keep=1; exit 1; }
+}
+
+if [ "${1:-bench}" = suite ]; then
+  # The whole committed robustness suite as a 2-task array, against the single run whose
+  # tables and episodes are committed in results/robustness/.
+  export LANGGRASP_JOB=suite
+  read -r array merge < <(scripts/slurm/submit.sh 2 "$work/run")
+  echo "test-slurm: suite array job $array, merge job $merge"
+  await_merge 3600 robustness.csv
+  same "$work/run/merged/robustness.csv" results/robustness/robustness.csv
+  sets=0
+  for f in results/robustness/level0/episodes.csv results/robustness/*/level*/episodes.csv; do
+    same "$work/run/merged/${f#results/robustness/}" "$f"
+    sets=$((sets + 1))
+  done
+  echo "test-slurm: passed: the suite's 2 shards, merged, equal the single run's robustness.csv and the episodes of all $sets sets"
+  exit 0
+fi
+
 # Two scenes, every named method; the array and the merge through scripts/slurm/.
 mkdir -p "$work/scenes"
 cp scenes/scene_03.json scenes/scene_07.json "$work/scenes/"
-export LANGGRASP=$bin
 read -r array merge < <(scripts/slurm/submit.sh 2 "$work/run" --scenes "$work/scenes")
 echo "test-slurm: array job $array, merge job $merge"
 "$bin" bench --scenes "$work/scenes" --out "$work/single" > /dev/null
-
-for i in $(seq 600); do
-  [ -z "$(squeue -h -j "$array,$merge" 2>/dev/null)" ] && break
-  sleep 1
-done
-state=$(sacct -n -X -j "$merge" -o State 2>/dev/null | head -1 | tr -d ' ' || true)
-if [ ! -f "$work/run/merged/run.json" ]; then
-  echo "test-slurm: the merge did not finish (merge job state: ${state:-unknown})" >&2
-  tail -n 20 "$work"/run/*.out "$work"/*.out >&2 || true
-  keep=1
-  exit 1
-fi
+await_merge 600 run.json
 for i in 0 1; do
   [ -d "$work/run/shard-$i/episodes" ] || { echo "test-slurm: shard $i wrote nothing" >&2; keep=1; exit 1; }
 done
 for f in episodes.csv summary.csv table.md table.csv; do
-  cmp "$work/run/merged/$f" "$work/single/$f" || { echo "test-slurm: merged $f differs from a single run's" >&2; keep=1; exit 1; }
+  same "$work/run/merged/$f" "$work/single/$f"
 done
 echo "test-slurm: passed: array tasks 0 ($(ls "$work/run/shard-0/episodes")) and 1 ($(ls "$work/run/shard-1/episodes")), merged after them, equal a single run's tables"

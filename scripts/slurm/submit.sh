@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Submits a langgrasp benchmark as an N-task Slurm array plus a merge job that waits for it:
 #   scripts/slurm/submit.sh N OUT [bench options...]
-# Prints the two job ids; the whole run's tables appear in OUT/merged.
+# Prints the two job ids; the whole run's tables appear in OUT/merged. LANGGRASP_JOB=suite
+# submits the robustness suite (`suite run` options) instead of a benchmark.
 set -euo pipefail
 count=${1:?give the number of shards}
 out=${2:?give the run folder}

@@ -62,6 +62,21 @@ pub struct ObjectLook {
     pub specular: f64,
     /// Shininess 0–1, the highlight's sharpness (MuJoCo's default is 0.5).
     pub shininess: f64,
+    /// A printed label round the body; absent, none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<Label>,
+}
+
+/// A printed label: a band of another colour round an object's body.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Label {
+    /// Its colour, RGB 0–1.
+    pub rgb: [f64; 3],
+    /// Its middle's height above the object's bottom, a fraction of the object's height.
+    pub centre: f64,
+    /// Its height, a fraction of the object's height.
+    pub height: f64,
 }
 
 impl ObjectLook {
@@ -74,10 +89,32 @@ impl ObjectLook {
             ("specular", self.specular),
             ("shininess", self.shininess),
         ];
-        match named.iter().find(|(_, v)| !(0.0..=1.0).contains(v)) {
-            Some((name, v)) => Err((name.to_string(), format!("{v} is outside 0 to 1"))),
-            None => Ok(()),
+        if let Some((name, v)) = named.iter().find(|(_, v)| !(0.0..=1.0).contains(v)) {
+            return Err((name.to_string(), format!("{v} is outside 0 to 1")));
         }
+        let Some(label) = &self.label else {
+            return Ok(());
+        };
+        let parts = [
+            ("label.rgb[0]", label.rgb[0]),
+            ("label.rgb[1]", label.rgb[1]),
+            ("label.rgb[2]", label.rgb[2]),
+            ("label.centre", label.centre),
+            ("label.height", label.height),
+        ];
+        if let Some((name, v)) = parts.iter().find(|(_, v)| !(0.0..=1.0).contains(v)) {
+            return Err((name.to_string(), format!("{v} is outside 0 to 1")));
+        }
+        if label.centre - label.height / 2.0 < 0.0 || label.centre + label.height / 2.0 > 1.0 {
+            return Err((
+                "label.height".into(),
+                format!(
+                    "a label {} high about {} runs off the object: keep centre ± height/2 within 0 to 1",
+                    label.height, label.centre
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 

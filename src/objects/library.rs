@@ -1,9 +1,10 @@
 //! The object library on disk: `objects.json` (one record per instance) beside each instance's
 //! visual mesh and collision pieces, and the MuJoCo bodies made from them.
 
-use super::appearance::{Colour, Material, ObjectLook, Pattern};
+use super::appearance::{Colour, Label, Material, ObjectLook, Pattern};
 use super::category::{Category, Symmetry};
 use super::collision::CollisionPiece;
+use super::mesh::revolve;
 use crate::geometry::Pose;
 use crate::robot::{Arm, opening_range};
 use crate::sim::mjcf::{Element, join};
@@ -300,6 +301,11 @@ pub fn object_body(
                 .attr("group", 1),
         );
     }
+    if let Some(label) = look.and_then(|l| l.label.as_ref()) {
+        let (mesh, geom) = label_geom(name, record, label);
+        assets.push(mesh);
+        body.push(geom);
+    }
     let friction = format!("{} 0.005 0.0001", record.friction);
     for (k, piece) in pieces.iter().enumerate() {
         let geom = Element::new("geom")
@@ -326,6 +332,53 @@ pub fn object_body(
     }
     Ok((assets, body))
 }
+
+/// How far a label stands off the body, and how thick it is, metres.
+const LABEL_OFFSET_M: (f64, f64) = (0.0015, 0.0005);
+
+/// A label's mesh and its geom: a thin ring round the canonical y axis (a can's or a bottle's
+/// axis), drawn only.
+fn label_geom(name: &str, record: &ObjectRecord, label: &Label) -> (Element, Element) {
+    let h = record.size[1];
+    let outer = record.size[2] / 2.0 + LABEL_OFFSET_M.0;
+    let inner = outer - LABEL_OFFSET_M.1;
+    let (y0, y1) = (
+        h * (label.centre - label.height / 2.0) - h / 2.0,
+        h * (label.centre + label.height / 2.0) - h / 2.0,
+    );
+    let ring = revolve(
+        &[
+            [inner, y0],
+            [outer, y0],
+            [outer, y1],
+            [inner, y1],
+            [inner, y0],
+        ],
+        LABEL_SEGMENTS,
+    );
+    let vertices: Vec<f64> = ring.vertices.iter().flatten().copied().collect();
+    let faces: Vec<f64> = ring.faces.iter().flatten().map(|&i| f64::from(i)).collect();
+    let mesh = format!("{name}_label");
+    let rgba = [label.rgb[0], label.rgb[1], label.rgb[2], 1.0];
+    (
+        Element::new("mesh")
+            .attr("name", &mesh)
+            .attr("vertex", join(&vertices))
+            .attr("face", join(&faces))
+            .attr("inertia", "shell"),
+        Element::new("geom")
+            .attr("name", format!("{name}_label"))
+            .attr("type", "mesh")
+            .attr("mesh", &mesh)
+            .attr_vec("rgba", &rgba)
+            .attr("contype", 0)
+            .attr("conaffinity", 0)
+            .attr("group", 1),
+    )
+}
+
+/// Segments round a label's ring.
+const LABEL_SEGMENTS: usize = 48;
 
 /// The pose of an instance standing upright on a surface at height `surface_z`, its canonical
 /// centre above (x, y), turned by `yaw` about the world's z axis.

@@ -11,7 +11,7 @@ mod shape;
 mod sheet;
 
 pub use appearance::{
-    COLOUR_NAMES, COLOURS, Colour, Material, ObjectLook, Pattern, TRANSPARENT, colour_index,
+    COLOUR_NAMES, COLOURS, Colour, Label, Material, ObjectLook, Pattern, TRANSPARENT, colour_index,
 };
 pub use category::{
     Category, HANDLE_BAR_PRIOR, NECK_DIAMETER_PRIOR, RIM_THICKNESS_PRIOR, Symmetry,

@@ -36,7 +36,7 @@ use super::resolve::SceneView;
 use super::reword::{Lexicon, Reworded, reword};
 use super::shift::{Factor, LEVELS, Perturbation};
 use crate::geometry::{Pose, PoseRecord, Vector3};
-use crate::objects::{COLOURS, Library, ObjectLook, TRANSPARENT};
+use crate::objects::{COLOURS, Category, Label, Library, ObjectLook, ObjectRecord, TRANSPARENT};
 use nalgebra::{Translation3, Unit, UnitQuaternion};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -121,6 +121,15 @@ pub const OBJECT_HUE_DEG: [f64; 3] = [8.0, 15.0, 22.0];
 pub const OBJECT_SATURATION: [f64; 3] = [0.9, 0.8, 0.7];
 /// `object-look`'s brightness change per level, a fraction (up or down, drawn per object).
 pub const OBJECT_BRIGHTNESS: [f64; 3] = [0.06, 0.12, 0.18];
+/// From this level on `object-look` prints a label round every can and bottle, in a colour
+/// other than its own.
+pub const LABELS_FROM: u8 = 2;
+/// `object-look`'s label height per level from [`LABELS_FROM`], a fraction of the object's
+/// height (centred at [`LABEL_CENTRE`]).
+pub const LABEL_HEIGHT: [f64; 2] = [0.2, 0.32];
+/// Where a label's middle sits on a can and on a bottle, a fraction of its height from the
+/// bottom (a bottle's below its shoulder).
+pub const LABEL_CENTRE: [(Category, f64); 2] = [(Category::Can, 0.5), (Category::Bottle, 0.35)];
 /// `object-look`'s (specular, shininess) per level (MuJoCo's default, every training render's,
 /// is 0.5, 0.5).
 pub const OBJECT_GLOSS: [(f64, f64); 3] = [(0.6, 0.6), (0.8, 0.8), (1.0, 0.95)];
@@ -298,10 +307,18 @@ fn perturb(
                     OBJECT_SATURATION[at],
                     brightness,
                 );
+                let label = label_for(record, level, &mut rng);
+                if let Some(l) = &label {
+                    values.insert(format!("{}_label_height", o.id), l.height);
+                    for (i, c) in ["r", "g", "b"].iter().enumerate() {
+                        values.insert(format!("{}_label_{c}", o.id), l.rgb[i]);
+                    }
+                }
                 o.look = Some(ObjectLook {
                     rgb,
                     specular,
                     shininess,
+                    label,
                 });
                 values.insert(format!("{}_hue_deg", o.id), hue * kept);
                 values.insert(
@@ -345,6 +362,24 @@ fn perturb(
         }
     }
     finish(out, library, factor, level, values)
+}
+
+/// From [`LABELS_FROM`] on, a label for a can or a bottle in a colour other than its own.
+fn label_for(record: &ObjectRecord, level: u8, rng: &mut ChaCha8Rng) -> Option<Label> {
+    let (_, centre) = LABEL_CENTRE.iter().find(|(c, _)| *c == record.category)?;
+    if level < LABELS_FROM {
+        return None;
+    }
+    let others: Vec<[f64; 3]> = COLOURS
+        .iter()
+        .filter(|(name, _)| *name != record.colour.name)
+        .map(|(_, rgb)| *rgb)
+        .collect();
+    Some(Label {
+        rgb: others[rng.random_range(0..others.len())],
+        centre: *centre,
+        height: LABEL_HEIGHT[usize::from(level - LABELS_FROM)],
+    })
 }
 
 /// `out` as a suite scene of `factor` at `level`: an instruction is kept only while its words
@@ -601,6 +636,34 @@ mod tests {
                     Factor::Clutter | Factor::Distractors | Factor::Occlusion => {
                         unreachable!("filtered out above")
                     }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn object_look_prints_labels_on_cans_and_bottles_from_level_2() {
+        let (clean, lib) = (scene(), library());
+        let records = clean.records(&lib);
+        assert!(records.iter().any(|r| r.category == Category::Bottle));
+        for level in 1..=LEVELS {
+            let p = perturb(&clean, &lib, Factor::ObjectLook, level, 4);
+            p.validate(&lib).unwrap();
+            for (o, r) in p.objects.iter().zip(&records) {
+                let label = o.look.and_then(|l| l.label);
+                let printable = matches!(r.category, Category::Can | Category::Bottle)
+                    && r.colour.name != TRANSPARENT;
+                assert_eq!(
+                    label.is_some(),
+                    printable && level >= LABELS_FROM,
+                    "{}",
+                    o.id
+                );
+                if let (Some(mut l), Some(mut look)) = (label, o.look) {
+                    assert_ne!(l.rgb[..], r.colour.rgba[..3], "another colour");
+                    l.height = 0.9;
+                    look.label = Some(l);
+                    assert_eq!(look.check().unwrap_err().0, "label.height");
                 }
             }
         }

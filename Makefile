@@ -70,7 +70,7 @@ browser:
 test-slurm: build
 	bash scripts/test_slurm.sh
 
-# The whole robustness suite through the same Slurm scripts (2 shards, about 14 minutes),
+# The whole robustness suite through the same Slurm scripts (2 shards, about 17 minutes),
 # merged and checked against results/robustness/.
 test-slurm-suite: build
 	bash scripts/test_slurm.sh suite

@@ -389,9 +389,10 @@ fn only_the_simulator_names_mujoco_rs() {
 #[test]
 fn training_data_reaches_none_of_the_robustness_suite() {
     let graph = read_source().imports();
-    let suite: [Module; 3] = [
+    let suite: [Module; 4] = [
         vec!["scene".into(), "perturb".into()],
         vec!["scene".into(), "reword".into()],
+        vec!["scene".into(), "distract".into()],
         vec!["bench".into(), "suite".into()],
     ];
     let mut reached: BTreeSet<&Module> = graph.keys().filter(|m| m[0] == "dataset").collect();

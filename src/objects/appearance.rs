@@ -79,6 +79,14 @@ pub struct Label {
     pub height: f64,
 }
 
+/// The first of `named` outside 0–1, as a field and a reason.
+fn within_unit(named: &[(&str, f64)]) -> Result<(), (String, String)> {
+    match named.iter().find(|(_, v)| !(0.0..=1.0).contains(v)) {
+        Some((name, v)) => Err((name.to_string(), format!("{v} is outside 0 to 1"))),
+        None => Ok(()),
+    }
+}
+
 impl ObjectLook {
     /// Checks every number; on failure the field and the reason.
     pub fn check(&self) -> Result<(), (String, String)> {
@@ -89,9 +97,7 @@ impl ObjectLook {
             ("specular", self.specular),
             ("shininess", self.shininess),
         ];
-        if let Some((name, v)) = named.iter().find(|(_, v)| !(0.0..=1.0).contains(v)) {
-            return Err((name.to_string(), format!("{v} is outside 0 to 1")));
-        }
+        within_unit(&named)?;
         let Some(label) = &self.label else {
             return Ok(());
         };
@@ -102,9 +108,7 @@ impl ObjectLook {
             ("label.centre", label.centre),
             ("label.height", label.height),
         ];
-        if let Some((name, v)) = parts.iter().find(|(_, v)| !(0.0..=1.0).contains(v)) {
-            return Err((name.to_string(), format!("{v} is outside 0 to 1")));
-        }
+        within_unit(&parts)?;
         if label.centre - label.height / 2.0 < 0.0 || label.centre + label.height / 2.0 > 1.0 {
             return Err((
                 "label.height".into(),

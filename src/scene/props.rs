@@ -5,6 +5,7 @@
 
 use crate::sim::Table;
 use crate::sim::mjcf::Element;
+use crate::sim::props::size_len;
 use serde::{Deserialize, Serialize};
 
 /// The sizes a prop may have along each axis, metres.
@@ -182,14 +183,6 @@ impl SceneProp {
             ));
         }
         Ok(())
-    }
-}
-
-fn size_len(shape: &str) -> usize {
-    match shape {
-        "sphere" => 1,
-        "cylinder" => 2,
-        _ => 3,
     }
 }
 

@@ -47,7 +47,8 @@ impl Prop {
     }
 }
 
-fn size_len(shape: &str) -> usize {
+/// How many numbers MuJoCo's `size` takes for a geom of `shape`.
+pub fn size_len(shape: &str) -> usize {
     match shape {
         "sphere" => 1,
         "cylinder" => 2,

@@ -67,7 +67,7 @@ fn score(stage: &mut ProposalStage, dir: &std::path::Path) -> ProposalEvaluation
 }
 
 /// The two-stage source kept an account of its steps (`eval-proposals --profile`): one network
-/// run, one table plane and one completion of the masks per frame, at least one head run per
+/// run, one pass over the points above the table and one completion of the masks per frame, at least one head run per
 /// frame.
 fn assert_profiled(stage: &ProposalStage, frames: usize) {
     let ProposalStage::Perceives(source) = stage else {
@@ -82,7 +82,7 @@ fn assert_profiled(stage: &ProposalStage, frames: usize) {
             .map_or(0, |s| s.calls)
     };
     assert_eq!(runs("network: ONNX Runtime"), frames, "{times:?}");
-    assert_eq!(runs("depth: table plane"), frames, "{times:?}");
+    assert_eq!(runs("depth: points above the table"), frames, "{times:?}");
     assert!(runs("head: ONNX Runtime") >= frames, "{times:?}");
     assert_eq!(
         runs("masks completed by depth outlines"),

@@ -506,6 +506,7 @@ mod tests {
             intrinsics: k,
             camera: CameraPose::looking_at(Point3::origin(), Point3::new(0.0, 0.0, 1.0)),
             instruction: "",
+            table: None,
         };
         let c = overlay(&frame, &obs);
         let at = |u: u32, v: u32| {

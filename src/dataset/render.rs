@@ -553,15 +553,16 @@ pub fn observation<'a>(
     image: &'a LoadedImage,
     rgb: &'a [u8],
 ) -> crate::perception::stages::Observation<'a> {
-    crate::perception::stages::Observation {
+    let camera = CameraPose {
+        world_from_camera: Pose::from(&meta.camera),
+    };
+    crate::perception::stages::Observation::of_frame(
         rgb,
-        depth_m: &image.depth_m,
-        intrinsics: meta.intrinsics,
-        camera: CameraPose {
-            world_from_camera: Pose::from(&meta.camera),
-        },
-        instruction: "",
-    }
+        &image.depth_m,
+        meta.intrinsics,
+        camera,
+        "",
+    )
 }
 
 #[cfg(test)]

@@ -9,7 +9,6 @@ use crate::geometry::Vector3;
 use crate::perception::stages::box_centre_point;
 use crate::robot::grip::top_down;
 use crate::robot::{Arm, DampedLeastSquares, opening_range};
-use crate::sim::TABLE;
 
 /// The grip site goes this far below the visible surface at the box centre, so that the pads
 /// close around what is seen there (metres).
@@ -48,14 +47,14 @@ impl GraspPlanner for BoxCentrePlanner {
             .coords;
         let across = Vector3::new(b.x - a.x, b.y - a.y, 0.0);
         let yaw = (-across.x).atan2(across.y);
-        let z = (centre.z - BELOW_SURFACE_M).max(TABLE.top_z + MIN_GRIP_HEIGHT_M);
+        let z = (centre.z - BELOW_SURFACE_M).max(obs.table_z() + MIN_GRIP_HEIGHT_M);
         let candidate = Candidate {
             feature: Feature::Centre,
             arm,
             grasp: top_down(Vector3::new(centre.x, centre.y, z), yaw),
             opening: opening_range(arm).max,
         };
-        plan_motion(&self.solver, &candidate).map_err(|why| PlanError::NoCandidate {
+        plan_motion(&self.solver, &candidate, obs.table_z()).map_err(|why| PlanError::NoCandidate {
             tried: 1,
             unreachable: true,
             reasons: format!("top-down at the box centre ({arm:?} arm): {why}"),

@@ -1,5 +1,5 @@
 //! Whether a gripper can move along its approach without hitting anything the robot knows of:
-//! the table (a fixed part of the cell), the points the depth camera sees and the surfaces of
+//! the table (as measured in the depth, `perception::table`), the points the depth camera sees and the surfaces of
 //! the other objects as perception completes them (a glass body, an opaque one's far side), less
 //! those of the target itself.
 
@@ -42,9 +42,11 @@ fn gripper_boxes(opening: f64) -> [GripBox; 3] {
     ]
 }
 
-/// What the depth camera shows of the cell above the table, in the world frame.
+/// What the depth camera shows of the cell: the table and what stands on it, in the world frame.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Obstacles {
+    /// The table top's height as measured, metres.
+    pub table_z: f64,
     /// Every point but the target's own (outside its estimated box): what the gripper must
     /// miss on its way in, since it closes on the target.
     pub others: Vec<Vector3>,
@@ -66,6 +68,7 @@ pub fn obstacle_cloud(
     others: &[Estimate],
 ) -> Obstacles {
     let k = &obs.intrinsics;
+    let table_z = obs.table_z();
     let mut all = Vec::new();
     for v in (0..k.height).step_by(CLOUD_STRIDE as usize) {
         for u in (0..k.width).step_by(CLOUD_STRIDE as usize) {
@@ -73,7 +76,7 @@ pub fn obstacle_cloud(
                 continue;
             };
             let p = obs.camera.to_world(&p).coords;
-            if p.z >= TABLE.top_z + TABLE_BAND_M {
+            if p.z >= table_z + TABLE_BAND_M {
                 all.push(p);
             }
         }
@@ -84,7 +87,11 @@ pub fn obstacle_cloud(
         .copied()
         .filter(|p| !target.is_some_and(|e| inside_box(&e.pose, &e.size, p, TARGET_MARGIN_M)))
         .collect();
-    Obstacles { others, all }
+    Obstacles {
+        table_z,
+        others,
+        all,
+    }
 }
 
 /// Points [`SURFACE_STEP_M`] apart over the side and top of the upright cylinder that fills
@@ -129,11 +136,16 @@ pub enum Blocked {
     },
 }
 
-/// Checks the gripper, open to `opening`, from the pre-grasp to `grasp` against the table and
-/// `cloud`.
-pub fn approach_clear(grasp: &Pose, opening: f64, cloud: &[Vector3]) -> Result<(), Blocked> {
+/// Checks the gripper, open to `opening`, from the pre-grasp to `grasp` against the table top at
+/// `table_z` and `cloud`.
+pub fn approach_clear(
+    grasp: &Pose,
+    opening: f64,
+    table_z: f64,
+    cloud: &[Vector3],
+) -> Result<(), Blocked> {
     let boxes = gripper_boxes(opening);
-    if fingertip_height(grasp, &boxes) < TABLE.top_z + TABLE_CLEARANCE_M {
+    if fingertip_height(grasp, &boxes) < table_z + TABLE_CLEARANCE_M {
         return Err(Blocked::Table);
     }
     let pre = backed_off(grasp, PRE_GRASP_M);
@@ -170,12 +182,13 @@ pub const PATH_GRIPPER_MARGIN_M: f64 = 0.01;
 pub const PATH_STEP_RAD: f64 = 0.04;
 
 /// Checks the arm along a joint path — piecewise linear through `waypoints` — against the
-/// table and `cloud`: its links (their URDF collision shapes, grown by [`LINK_MARGIN_M`]) and
+/// table top at `table_z` and `cloud`: its links (their URDF collision shapes, grown by [`LINK_MARGIN_M`]) and
 /// the gripper with its fingers open to `opening` (grown by [`GRIPPER_MARGIN_M`]).
 pub fn arm_path_clear(
     chain: &ArmChain,
     waypoints: &[ArmJoints],
     opening: f64,
+    table_z: f64,
     cloud: &[Vector3],
 ) -> Result<(), String> {
     if waypoints.is_empty() {
@@ -191,7 +204,7 @@ pub fn arm_path_clear(
             for shape in &spec.collisions {
                 let frame = pose * shape.origin;
                 if over_table(&frame.translation.vector)
-                    && lowest_point(&shape.primitive, &frame) < TABLE.top_z + TABLE_CLEARANCE_M
+                    && lowest_point(&shape.primitive, &frame) < table_z + TABLE_CLEARANCE_M
                 {
                     return Err(format!("the {link} would touch the table"));
                 }
@@ -213,7 +226,7 @@ pub fn arm_path_clear(
         }
         let grip = chain.fk(q, crate::robot::ArmFrame::Grip);
         if over_table(&grip.translation.vector)
-            && fingertip_height(&grip, &boxes) < TABLE.top_z + TABLE_CLEARANCE_M
+            && fingertip_height(&grip, &boxes) < table_z + TABLE_CLEARANCE_M
         {
             return Err("the fingers would touch the table".into());
         }
@@ -360,12 +373,18 @@ mod tests {
         let grasp = top_down(Vector3::new(0.6, 0.0, TABLE.top_z + 0.05), 0.0);
         // Between the pads (the target's place).
         assert!(
-            approach_clear(&grasp, 0.025, &[Vector3::new(0.6, 0.0, TABLE.top_z + 0.05)]).is_ok()
+            approach_clear(
+                &grasp,
+                0.025,
+                TABLE.top_z,
+                &[Vector3::new(0.6, 0.0, TABLE.top_z + 0.05)]
+            )
+            .is_ok()
         );
         // Under the +y finger, 4 cm above the grasp: the finger sweeps through it.
         let p = Vector3::new(0.6, 0.018, TABLE.top_z + 0.09);
         assert!(matches!(
-            approach_clear(&grasp, 0.025, &[p]),
+            approach_clear(&grasp, 0.025, TABLE.top_z, &[p]),
             Err(Blocked::Points { .. })
         ));
     }
@@ -373,15 +392,20 @@ mod tests {
     #[test]
     fn an_object_the_depth_camera_sees_through_blocks_a_finger_that_would_enter_it() {
         let (depth, rgb) = (vec![0.0f32; 640 * 480], vec![0u8; 640 * 480 * 3]);
+        let camera = crate::geometry::CameraPose::looking_at(
+            crate::geometry::Point3::new(0.2, 0.1, 0.35),
+            crate::geometry::Point3::new(0.75, 0.0, TABLE.top_z),
+        );
         let obs = Observation {
             rgb: &rgb,
             depth_m: &depth,
             intrinsics: crate::geometry::Intrinsics::D415_640X480,
-            camera: crate::geometry::CameraPose::looking_at(
-                crate::geometry::Point3::new(0.2, 0.1, 0.35),
-                crate::geometry::Point3::new(0.75, 0.0, TABLE.top_z),
-            ),
+            camera,
             instruction: "",
+            table: Some(crate::perception::table::MeasuredTable::level(
+                &camera,
+                TABLE.top_z,
+            )),
         };
         // A glass bottle 6 cm across standing 4 cm to the +y side of the target's centre: the
         // +y finger's path runs 1–3 cm from that centre, into the bottle.
@@ -399,10 +423,10 @@ mod tests {
         let grasp = top_down(Vector3::new(0.6, 0.0, TABLE.top_z + 0.05), 0.0);
         let unseen = obstacle_cloud(&obs, None, &[]);
         assert!(unseen.all.is_empty());
-        assert!(approach_clear(&grasp, 0.025, &unseen.others).is_ok());
+        assert!(approach_clear(&grasp, 0.025, TABLE.top_z, &unseen.others).is_ok());
         let placed = obstacle_cloud(&obs, None, std::slice::from_ref(&glass));
         assert!(matches!(
-            approach_clear(&grasp, 0.025, &placed.others),
+            approach_clear(&grasp, 0.025, TABLE.top_z, &placed.others),
             Err(Blocked::Points { .. })
         ));
         // The points are on the bottle's side or top, nowhere else.
@@ -417,6 +441,9 @@ mod tests {
     #[test]
     fn fingers_may_not_reach_into_the_table() {
         let grasp = top_down(Vector3::new(0.6, 0.0, TABLE.top_z + 0.01), 0.0);
-        assert_eq!(approach_clear(&grasp, 0.025, &[]), Err(Blocked::Table));
+        assert_eq!(
+            approach_clear(&grasp, 0.025, TABLE.top_z, &[]),
+            Err(Blocked::Table)
+        );
     }
 }

@@ -13,7 +13,6 @@ use crate::geometry::Vector3;
 use crate::perception::pose::crops::object_cluster;
 use crate::robot::grip::top_down;
 use crate::robot::{Arm, DampedLeastSquares, opening_range};
-use crate::sim::TABLE;
 use std::collections::HashMap;
 
 /// A cluster needs this many points to be grasped.
@@ -54,7 +53,8 @@ impl GraspPlanner for IngressPlanner {
                 what: "a cluster of depth points above the table in the box",
             });
         }
-        let mut ranked = BestFirst::new(closing_sites(&cluster), &cluster)
+        let table_z = obs.table_z();
+        let mut ranked = BestFirst::new(closing_sites(&cluster, table_z), &cluster, table_z)
             .take(CANDIDATES_CHECKED)
             .peekable();
         if ranked.peek().is_none() {
@@ -96,9 +96,9 @@ fn surface_centres(cluster: &[Vector3]) -> Vec<Vector3> {
         .collect()
 }
 
-/// Where the grip site goes for a candidate centre.
-fn grip_point(centre: &Vector3) -> Vector3 {
-    let z = (centre.z - BELOW_TOP_M).max(TABLE.top_z + MIN_GRIP_HEIGHT_M);
+/// Where the grip site goes for a candidate centre, over the table top at `table_z`.
+fn grip_point(centre: &Vector3, table_z: f64) -> Vector3 {
+    let z = (centre.z - BELOW_TOP_M).max(table_z + MIN_GRIP_HEIGHT_M);
     Vector3::new(centre.x, centre.y, z)
 }
 
@@ -120,14 +120,16 @@ fn pad_neighbourhood(cluster: &[Vector3], grip: &Vector3) -> Vec<Vector3> {
         .collect()
 }
 
-/// Every candidate centre × yaw of the cluster, in grid and yaw order, with its closing options.
-fn closing_sites(cluster: &[Vector3]) -> Vec<Vec<ClosingOption>> {
+/// Every candidate centre × yaw of the cluster on the table top at `table_z`, in grid and yaw
+/// order, with its closing options.
+fn closing_sites(cluster: &[Vector3], table_z: f64) -> Vec<Vec<ClosingOption>> {
     let mut sites = Vec::new();
     for centre in surface_centres(cluster) {
-        let near = pad_neighbourhood(cluster, &grip_point(&centre));
+        let grip = grip_point(&centre, table_z);
+        let near = pad_neighbourhood(cluster, &grip);
         for k in 0..YAWS {
             let yaw = std::f64::consts::PI * k as f64 / YAWS as f64;
-            sites.push(closing_options(&near, &centre, yaw));
+            sites.push(closing_options(&near, &grip, yaw));
         }
     }
     sites
@@ -143,13 +145,13 @@ struct ClosingOption {
     yaw: f64,
 }
 
-/// The grippers (the narrow left one first) whose closing line at `centre` along `yaw` meets
-/// points on both sides of the centre within their span, each with its score. `near` is the
-/// centre's [`pad_neighbourhood`].
-fn closing_options(near: &[Vector3], centre: &Vector3, yaw: f64) -> Vec<ClosingOption> {
+/// The grippers (the narrow left one first) whose closing line through the grip site `grip`
+/// along `yaw` meets points on both sides of it within their span, each with its score. `near`
+/// is the site's [`pad_neighbourhood`].
+fn closing_options(near: &[Vector3], grip: &Vector3, yaw: f64) -> Vec<ClosingOption> {
     let closing = Vector3::new(-yaw.sin(), yaw.cos(), 0.0);
     let across = Vector3::new(yaw.cos(), yaw.sin(), 0.0);
-    let grip = grip_point(centre);
+    let grip = *grip;
     let along: Vec<f64> = near
         .iter()
         .filter(|p| {
@@ -191,12 +193,12 @@ fn closing_options(near: &[Vector3], centre: &Vector3, yaw: f64) -> Vec<ClosingO
 /// The option's grasp if the fingers and pads can come down beside the object, not on it:
 /// straight down, or leaning across the closing line (a wall that curves under its rim needs
 /// it; which way is the collision check's to find, not a model's).
-fn clear_approach(option: &ClosingOption, cluster: &[Vector3]) -> Option<Candidate> {
+fn clear_approach(option: &ClosingOption, cluster: &[Vector3], table_z: f64) -> Option<Candidate> {
     let opening = opening_range(option.arm).max;
     TILTS.iter().find_map(|&tilt| {
         let grasp = top_down(option.grip, option.yaw)
             * nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), tilt);
-        approach_clear(&grasp, opening, cluster)
+        approach_clear(&grasp, opening, table_z, cluster)
             .is_ok()
             .then_some(Candidate {
                 feature: Feature::Centre,
@@ -208,10 +210,14 @@ fn clear_approach(option: &ClosingOption, cluster: &[Vector3]) -> Option<Candida
 }
 
 /// A site's candidate: its first option whose approach is clear, with that option's score.
-fn resolve(options: &[ClosingOption], cluster: &[Vector3]) -> Option<(f64, Candidate)> {
+fn resolve(
+    options: &[ClosingOption],
+    cluster: &[Vector3],
+    table_z: f64,
+) -> Option<(f64, Candidate)> {
     options
         .iter()
-        .find_map(|o| clear_approach(o, cluster).map(|c| (o.score, c)))
+        .find_map(|o| clear_approach(o, cluster, table_z).map(|c| (o.score, c)))
 }
 
 /// A site in the ranking: its index (grid and yaw order, which breaks ties) and either a bound
@@ -257,10 +263,11 @@ impl Ord for Ranked {
 struct BestFirst<'a> {
     heap: std::collections::BinaryHeap<Ranked>,
     cluster: &'a [Vector3],
+    table_z: f64,
 }
 
 impl<'a> BestFirst<'a> {
-    fn new(sites: Vec<Vec<ClosingOption>>, cluster: &'a [Vector3]) -> BestFirst<'a> {
+    fn new(sites: Vec<Vec<ClosingOption>>, cluster: &'a [Vector3], table_z: f64) -> BestFirst<'a> {
         let heap = sites
             .into_iter()
             .enumerate()
@@ -275,7 +282,11 @@ impl<'a> BestFirst<'a> {
                 state: RankedState::Unchecked(options),
             })
             .collect();
-        BestFirst { heap, cluster }
+        BestFirst {
+            heap,
+            cluster,
+            table_z,
+        }
     }
 }
 
@@ -287,7 +298,8 @@ impl Iterator for BestFirst<'_> {
             match top.state {
                 RankedState::Checked(candidate) => return Some(candidate),
                 RankedState::Unchecked(options) => {
-                    if let Some((score, candidate)) = resolve(&options, self.cluster) {
+                    if let Some((score, candidate)) = resolve(&options, self.cluster, self.table_z)
+                    {
                         self.heap.push(Ranked {
                             score,
                             index: top.index,
@@ -304,6 +316,7 @@ impl Iterator for BestFirst<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::TABLE;
 
     fn antipodal(
         cluster: &[Vector3],
@@ -311,7 +324,8 @@ mod tests {
         centre: &Vector3,
         yaw: f64,
     ) -> Option<(f64, Candidate)> {
-        resolve(&closing_options(near, centre, yaw), cluster)
+        let grip = grip_point(centre, TABLE.top_z);
+        resolve(&closing_options(near, &grip, yaw), cluster, TABLE.top_z)
     }
 
     /// A cup-like cloud: a ring wall 3 mm thick of radius 3.5 cm and 8 cm high, with a
@@ -338,15 +352,17 @@ mod tests {
     #[test]
     fn best_first_gives_the_order_of_checking_every_site_and_sorting() {
         let cluster = cup();
-        let sites = closing_sites(&cluster);
-        let mut every: Vec<(f64, Candidate)> =
-            sites.iter().filter_map(|o| resolve(o, &cluster)).collect();
+        let sites = closing_sites(&cluster, TABLE.top_z);
+        let mut every: Vec<(f64, Candidate)> = sites
+            .iter()
+            .filter_map(|o| resolve(o, &cluster, TABLE.top_z))
+            .collect();
         assert!(every.len() > 20, "{} candidates", every.len());
         let unchecked = sites.iter().filter(|o| !o.is_empty()).count();
         assert!(every.len() < unchecked, "some approaches are blocked");
         every.sort_by(|a, b| b.0.total_cmp(&a.0));
         let expected: Vec<Candidate> = every.into_iter().map(|(_, c)| c).collect();
-        let lazy: Vec<Candidate> = BestFirst::new(sites, &cluster).collect();
+        let lazy: Vec<Candidate> = BestFirst::new(sites, &cluster, TABLE.top_z).collect();
         assert_eq!(lazy, expected);
     }
 
@@ -364,7 +380,7 @@ mod tests {
             .collect();
         let top = wall.iter().map(|p| p.z).fold(f64::MIN, f64::max);
         let centre = Vector3::new(0.60, 0.0, top);
-        let near = pad_neighbourhood(&wall, &grip_point(&centre));
+        let near = pad_neighbourhood(&wall, &grip_point(&centre, TABLE.top_z));
         assert!(
             near.len() < wall.len(),
             "the far end of the wall is out of the pads' reach"

@@ -19,7 +19,6 @@ use crate::robot::{
     Arm, ArmChain, ArmFrame, ArmJoints, DampedLeastSquares, IkSolver, home, opening_range,
     solve_path, straight_line,
 };
-use crate::sim::TABLE;
 
 /// A mug's rim is pinched this far below its top (the grip site is at the pads' centre)…
 pub const RIM_DEPTH_M: f64 = 0.014;
@@ -102,7 +101,8 @@ pub fn first_feasible(
     for c in candidates {
         tried += 1;
         let slot = usize::from(c.arm == Arm::Right);
-        let over_home = *over[slot].get_or_insert_with(|| raised_home(solver, c.arm));
+        let over_home =
+            *over[slot].get_or_insert_with(|| raised_home(solver, c.arm, obstacles.table_z));
         match checked_plan(solver, &c, obstacles, over_home) {
             Ok(plan) => return Ok(plan),
             Err(rejection) => {
@@ -156,8 +156,9 @@ fn checked_plan(
 ) -> Result<GraspPlan, Rejection> {
     let pre = backed_off(&c.grasp, PRE_GRASP_M);
     let near = &obstacles.others;
-    approach_clear(&c.grasp, c.opening, near)
-        .and_then(|()| sweep_clear(&raised(&pre), &pre, c.opening, near))
+    let table_z = obstacles.table_z;
+    approach_clear(&c.grasp, c.opening, table_z, near)
+        .and_then(|()| sweep_clear(&raised(&pre, table_z), &pre, c.opening, near))
         .map_err(|b| {
             let why = match b {
                 Blocked::Table => "the fingers would hit the table".to_string(),
@@ -170,7 +171,7 @@ fn checked_plan(
             };
             Rejection::Blocked(why)
         })?;
-    let mut plan = plan_motion(solver, c)?;
+    let mut plan = plan_motion(solver, c, table_z)?;
     let chain = ArmChain::baxter(c.arm);
     let mut first_block = None;
     for route in transit_routes(over_home, &plan.transit) {
@@ -178,7 +179,7 @@ fn checked_plan(
             .chain(route.iter().copied())
             .chain(plan.descent.iter().copied())
             .collect();
-        match arm_path_clear(&chain, &motion, c.opening, &obstacles.all) {
+        match arm_path_clear(&chain, &motion, c.opening, table_z, &obstacles.all) {
             Ok(()) => {
                 plan.transit = route;
                 return Ok(plan);
@@ -191,24 +192,25 @@ fn checked_plan(
     Err(Rejection::Blocked(first_block.unwrap_or_default()))
 }
 
-/// `pose` raised by [`ABOVE_M`], and to at least [`TRANSIT_HEIGHT_M`] above the table.
-pub fn raised(pose: &Pose) -> Pose {
+/// `pose` raised by [`ABOVE_M`], and to at least [`TRANSIT_HEIGHT_M`] above the table top at
+/// `table_z`.
+pub fn raised(pose: &Pose, table_z: f64) -> Pose {
     let mut p = *pose;
     let z = p.translation.vector.z + ABOVE_M;
-    p.translation.vector.z = z.max(TABLE.top_z + TRANSIT_HEIGHT_M);
+    p.translation.vector.z = z.max(table_z + TRANSIT_HEIGHT_M);
     p
 }
 
 /// The joints with the hand straight above its home place at [`OVER_HOME_HEIGHT_M`] over the
-/// table, if home is lower and IK reaches it.
-fn raised_home(solver: &dyn IkSolver, arm: Arm) -> Option<ArmJoints> {
+/// table top at `table_z`, if home is lower and IK reaches it.
+fn raised_home(solver: &dyn IkSolver, arm: Arm, table_z: f64) -> Option<ArmJoints> {
     let chain = ArmChain::baxter(arm);
     let start = home(arm);
     let mut over = chain.fk(&start, ArmFrame::Grip);
-    if over.translation.vector.z >= TABLE.top_z + OVER_HOME_HEIGHT_M {
+    if over.translation.vector.z >= table_z + OVER_HOME_HEIGHT_M {
         return None;
     }
-    over.translation.vector.z = TABLE.top_z + OVER_HOME_HEIGHT_M;
+    over.translation.vector.z = table_z + OVER_HOME_HEIGHT_M;
     solver.solve(&chain, &over, &start).ok()
 }
 
@@ -229,13 +231,17 @@ fn leg<E: std::fmt::Display>(leg: &'static str) -> impl Fn(E) -> MotionError {
     }
 }
 
-/// Solves the motion of a candidate: above and pre-grasp from home, the straight approach and
-/// the lift.
-pub fn plan_motion(solver: &dyn IkSolver, c: &Candidate) -> Result<GraspPlan, MotionError> {
+/// Solves the motion of a candidate over the table top at `table_z`: above and pre-grasp from
+/// home, the straight approach and the lift.
+pub fn plan_motion(
+    solver: &dyn IkSolver,
+    c: &Candidate,
+    table_z: f64,
+) -> Result<GraspPlan, MotionError> {
     let chain = ArmChain::baxter(c.arm);
     let start = home(c.arm);
     let pre = backed_off(&c.grasp, PRE_GRASP_M);
-    let above = raised(&pre);
+    let above = raised(&pre, table_z);
     let q_pre = solver
         .solve(&chain, &pre, &start)
         .map_err(leg("pre-grasp"))?;

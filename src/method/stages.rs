@@ -99,6 +99,10 @@ impl Stages {
                 plan: Err(StageFailure { failure, detail }),
                 perception_ms: elapsed_ms(),
             };
+        if obs.table.is_none() {
+            let why = "the depth image shows no table plane to measure (perception::table)";
+            return stopped(None, Failure::NoOutput, why.into());
+        }
         let grounding = match self.grounding.ground(obs, truth) {
             Ok(g) => g,
             Err(e @ GroundingFailure::NoMatch(_)) => {

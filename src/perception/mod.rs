@@ -9,7 +9,8 @@
 //! - [`pose`]: stage 2, the grounded object's pose and size (network, crops, glass, neighbours).
 //!
 //! And what the stages share: [`stages`] (their inputs, outputs and traits), [`slots`] (the
-//! slots a method fills), [`oracle`] (the ground-truth stages), [`onnx`] (loading a network
+//! slots a method fills), [`table`] (the table plane measured in the depth), [`oracle`] (the
+//! ground-truth stages), [`onnx`] (loading a network
 //! against its stage's contract) and [`language`] (the sentence encoder, tokenizers + MiniLM).
 
 pub mod grounding;
@@ -20,5 +21,6 @@ pub mod pose;
 pub mod proposals;
 pub mod slots;
 pub mod stages;
+pub mod table;
 
 pub use language::{TextEncoder, TokenFeatures};

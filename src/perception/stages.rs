@@ -12,6 +12,7 @@
 
 use crate::geometry::{CameraPose, Intrinsics, PixelRect, Pose, Vector3, backproject};
 use crate::objects::{COLOUR_NAMES, Category};
+use crate::perception::table::MeasuredTable;
 use crate::sim::Percept;
 
 /// What the robot perceives in one episode: the sensor's RGB-D frame, the calibrated camera,
@@ -28,18 +29,48 @@ pub struct Observation<'a> {
     pub camera: CameraPose,
     /// What the person said.
     pub instruction: &'a str,
+    /// The table as measured in the depth through the calibrated camera (`None` when the depth
+    /// shows no table plane: [`Stages::run`](crate::method::Stages::run) then stops the
+    /// episode before any stage).
+    pub table: Option<MeasuredTable>,
 }
 
 impl<'a> Observation<'a> {
     /// The observation of `percept` with the instruction `instruction`.
+    /// The table is measured here, once per observation.
     pub fn new(percept: &'a Percept, instruction: &'a str) -> Observation<'a> {
-        Observation {
-            rgb: &percept.rgb,
-            depth_m: &percept.depth_m,
-            intrinsics: percept.intrinsics,
-            camera: percept.camera,
+        Observation::of_frame(
+            &percept.rgb,
+            &percept.depth_m,
+            percept.intrinsics,
+            percept.camera,
             instruction,
+        )
+    }
+
+    /// The observation of an RGB-D frame from a camera calibrated at `camera`, with the table
+    /// measured in its depth.
+    pub fn of_frame(
+        rgb: &'a [u8],
+        depth_m: &'a [f32],
+        intrinsics: Intrinsics,
+        camera: CameraPose,
+        instruction: &'a str,
+    ) -> Observation<'a> {
+        Observation {
+            rgb,
+            depth_m,
+            intrinsics,
+            camera,
+            instruction,
+            table: MeasuredTable::measure(&intrinsics, depth_m, &camera),
         }
+    }
+
+    /// The measured table top's height in the world frame, metres; NaN when the depth shows no
+    /// table (no stage runs on such an observation: see [`Observation::table`]).
+    pub fn table_z(&self) -> f64 {
+        self.table.map_or(f64::NAN, |t| t.top_z)
     }
 }
 
@@ -246,12 +277,13 @@ pub enum GroundingFailure {
     Stage(#[from] StageError),
 }
 
-/// Where the ray through pixel (u, v) meets the table top, in the world (`None` when it does
-/// not head down toward it).
+/// Where the ray through pixel (u, v) meets the measured table top, in the world (`None` when
+/// it does not head down toward it, or no table was measured).
 pub fn pixel_on_table(obs: &Observation, u: f64, v: f64) -> Option<Vector3> {
     let eye = obs.camera.position().coords;
     let ray = obs.camera.world_from_camera.rotation * obs.intrinsics.ray(u, v);
-    (ray.z < -1e-6).then(|| eye + ray * ((crate::sim::TABLE.top_z - eye.z) / ray.z))
+    let top_z = obs.table?.top_z;
+    (ray.z < -1e-6).then(|| eye + ray * ((top_z - eye.z) / ray.z))
 }
 
 /// The 3D point a 2D method takes for its target: the centre pixel of the box back-projected

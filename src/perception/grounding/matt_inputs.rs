@@ -27,7 +27,6 @@ use crate::perception::pose::crops::points_above_table;
 use crate::perception::stages::Proposal;
 use crate::perception::stages::{Observation, pixel_on_table};
 use crate::scene::resolve::table_axes;
-use crate::sim::TABLE;
 use crate::stats::quantile;
 
 /// Proposals scored per frame.
@@ -217,7 +216,8 @@ pub fn measure(obs: &Observation, p: &Proposal, extent: (f64, f64)) -> Measured 
     if points.len() < MIN_POINTS_ABOVE_TABLE {
         return measured_from_box(obs, p, extent, on_table);
     }
-    let mut heights: Vec<f64> = points.iter().map(|w| w.z - TABLE.top_z).collect();
+    let table_z = obs.table_z();
+    let mut heights: Vec<f64> = points.iter().map(|w| w.z - table_z).collect();
     let (mut forwards, mut sideways): (Vec<f64>, Vec<f64>) = points.iter().map(on_table).unzip();
     Measured {
         height: quantile(&mut heights, 0.95),
@@ -257,7 +257,7 @@ fn measured_from_box(
     let reach = (foot.xy() - eye.xy()).norm() + width / 2.0;
     let top = obs.camera.world_from_camera.rotation * obs.intrinsics.ray(centre_u, b.y0 as f64);
     let height = match top.xy().norm() {
-        n if n > 1e-6 => (eye.z + top.z * reach / n - TABLE.top_z).max(0.0),
+        n if n > 1e-6 => (eye.z + top.z * reach / n - obs.table_z()).max(0.0),
         _ => extent.1,
     };
     let (forward, sideways) = on_table(&foot);
@@ -422,6 +422,10 @@ mod tests {
             intrinsics: Intrinsics::D415_640X480,
             camera,
             instruction: "",
+            table: Some(crate::perception::table::MeasuredTable::level(
+                &camera,
+                crate::sim::TABLE.top_z,
+            )),
         }
     }
 
@@ -488,6 +492,7 @@ mod tests {
                 crate::geometry::Point3::origin(),
             ),
             instruction: "",
+            table: None,
         };
         let proposals = vec![
             proposal(Category::Mug, 100, 0.9, &k),

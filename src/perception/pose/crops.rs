@@ -8,7 +8,6 @@ use crate::geometry::{
     largest_cluster,
 };
 use crate::perception::stages::Observation;
-use crate::sim::TABLE;
 
 /// Points this close above the table top are the table (noise included), metres.
 pub const TABLE_BAND_M: f64 = 0.01;
@@ -77,13 +76,13 @@ pub fn points_above_table(
     crop_pixels(&obs.intrinsics, obs.depth_m, rect, mask)
         .into_iter()
         .map(|(i, p)| (i, obs.camera.to_world(&p).coords))
-        .filter(|(_, p)| above_table(p))
+        .filter(|(_, p)| above_table(p, obs.table_z()))
         .collect()
 }
 
-/// Whether world point `p` lies above the table top by more than [`TABLE_BAND_M`].
-fn above_table(p: &Vector3) -> bool {
-    p.z > TABLE.top_z + TABLE_BAND_M
+/// Whether world point `p` lies above the table top at `table_z` by more than [`TABLE_BAND_M`].
+fn above_table(p: &Vector3, table_z: f64) -> bool {
+    p.z > table_z + TABLE_BAND_M
 }
 
 /// Of [`points_above_table`], the largest cluster of [`CLUSTER_VOXEL_M`] voxels: the object's
@@ -109,7 +108,7 @@ pub fn mask_crop_points(obs: &Observation, rect: PixelRect, mask: &[bool]) -> Ve
         .map(|(_, p)| obs.camera.to_world(p).coords)
         .collect();
     let above: Vec<usize> = (0..world.len())
-        .filter(|&n| above_table(&world[n]))
+        .filter(|&n| above_table(&world[n], obs.table_z()))
         .collect();
     let above_points: Vec<Vector3> = above.iter().map(|&n| world[n]).collect();
     let members = in_largest_cluster(&above_points, CLUSTER_VOXEL_M);
@@ -225,6 +224,7 @@ pub fn pose_from_output(out: &[f32], centre: &Point3) -> (Pose, [f64; 3]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::TABLE;
 
     #[test]
     fn pose_target_and_output_invert_each_other() {
@@ -292,6 +292,10 @@ mod tests {
             intrinsics: k,
             camera,
             instruction: "",
+            table: Some(crate::perception::table::MeasuredTable::level(
+                &camera,
+                TABLE.top_z,
+            )),
         };
         let mask = vec![true; 64 * 48];
         let got = mask_crop_points(&obs, PixelRect::full(&k), &mask);

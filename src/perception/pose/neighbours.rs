@@ -11,7 +11,6 @@ use crate::objects::Category;
 use crate::perception::pose::crops::object_cluster;
 use crate::perception::pose::silhouette;
 use crate::perception::stages::{Estimate, Grounding, Observation};
-use crate::sim::TABLE;
 use crate::stats::sorted_quantile;
 
 /// An opaque object is completed from at least this many of its depth points above the table.
@@ -54,11 +53,15 @@ fn from_depth(obs: &Observation, g: &Grounding) -> Option<Estimate> {
     let along_view = quantiles(points.iter().map(|p| (p - eye).dot(&away)).collect());
     let across_view = quantiles(points.iter().map(|p| (p - eye).dot(&across)).collect());
     let radius = ((across_view.1 - across_view.0) / 2.0).clamp(RADIUS_RANGE.0, RADIUS_RANGE.1);
-    let height = points.iter().map(|p| p.z).fold(f64::MIN, f64::max) - TABLE.top_z;
+    let table_z = obs.table_z();
+    let height = points.iter().map(|p| p.z).fold(f64::MIN, f64::max) - table_z;
     let centre =
         eye + away * (along_view.0 + radius) + across * (across_view.0 + across_view.1) / 2.0;
     Some(silhouette::upright_cylinder(
-        centre.x, centre.y, radius, height, g.category,
+        [centre.x, centre.y, table_z],
+        radius,
+        height,
+        g.category,
     ))
 }
 

@@ -16,7 +16,6 @@
 use crate::geometry::{PixelRect, Point3, Pose, Vector3};
 use crate::objects::{Category, NECK_DIAMETER_PRIOR};
 use crate::perception::stages::{Estimate, Grounding, Observation, StageError, pixel_on_table};
-use crate::sim::TABLE;
 use nalgebra::{Rotation3, Translation3, UnitQuaternion};
 
 /// Below this share of the grounding's mask pixels with any depth return, the target is taken
@@ -252,8 +251,11 @@ impl Upright {
         for (z, r) in self.circles(category) {
             for i in 0..OUTLINE_POINTS {
                 let a = std::f64::consts::TAU * i as f64 / OUTLINE_POINTS as f64;
-                let world =
-                    Point3::new(self.x + r * a.cos(), self.y + r * a.sin(), TABLE.top_z + z);
+                let world = Point3::new(
+                    self.x + r * a.cos(),
+                    self.y + r * a.sin(),
+                    obs.table_z() + z,
+                );
                 let (u, v) = k.project(&obs.camera.to_camera(&world))?;
                 if (-0.5..=u_end).contains(&u) && (-0.5..=v_end).contains(&v) {
                     out = [out[0].min(u), out[1].max(u), out[2].min(v), out[3].max(v)];
@@ -324,7 +326,7 @@ fn first_guess(
     let ray = obs.camera.world_from_camera.rotation * obs.intrinsics.ray(mid, edges[2]);
     let along = Vector3::new(ray.x, ray.y, 0.0);
     let t = (centre - eye).xy().dot(&along.xy()) / along.norm_squared().max(1e-12);
-    let height = eye.z + ray.z * t - TABLE.top_z;
+    let height = eye.z + ray.z * t - obs.table_z();
     Some(Upright::from_params([centre.x, centre.y, radius, height]))
 }
 
@@ -400,16 +402,16 @@ pub fn upright_estimate(obs: &Observation, grounding: &Grounding) -> Result<Esti
     let model = fit(obs, &bbox, grounding.category)
         .ok_or_else(|| fail("the box's rays do not meet the table in front of the camera"))?;
     Ok(upright_cylinder(
-        model.x,
-        model.y,
+        [model.x, model.y, obs.table_z()],
         model.radius,
         model.height,
         grounding.category,
     ))
 }
 
-/// An upright cylinder standing on the table at (x, y) as an [`Estimate`] (canonical y up).
-pub fn upright_cylinder(x: f64, y: f64, radius: f64, height: f64, category: Category) -> Estimate {
+/// An upright cylinder whose base centre is at `base` (on the table) as an [`Estimate`]
+/// (canonical y up).
+pub fn upright_cylinder(base: [f64; 3], radius: f64, height: f64, category: Category) -> Estimate {
     let upright = Rotation3::from_matrix_unchecked(crate::geometry::Matrix3::from_columns(&[
         Vector3::x(),
         Vector3::z(),
@@ -418,7 +420,7 @@ pub fn upright_cylinder(x: f64, y: f64, radius: f64, height: f64, category: Cate
     Estimate {
         category,
         pose: Pose::from_parts(
-            Translation3::new(x, y, TABLE.top_z + height / 2.0),
+            Translation3::new(base[0], base[1], base[2] + height / 2.0),
             UnitQuaternion::from_rotation_matrix(&upright),
         ),
         size: [2.0 * radius, height, 2.0 * radius],
@@ -429,17 +431,23 @@ pub fn upright_cylinder(x: f64, y: f64, radius: f64, height: f64, category: Cate
 mod tests {
     use super::*;
     use crate::geometry::{CameraPose, Intrinsics};
+    use crate::sim::TABLE;
 
     fn observation<'a>(depth: &'a [f32], rgb: &'a [u8]) -> Observation<'a> {
+        let camera = CameraPose::looking_at(
+            Point3::new(0.2, 0.1, 0.35),
+            Point3::new(0.75, 0.0, TABLE.top_z),
+        );
         Observation {
             rgb,
             depth_m: depth,
             intrinsics: Intrinsics::D415_640X480,
-            camera: CameraPose::looking_at(
-                Point3::new(0.2, 0.1, 0.35),
-                Point3::new(0.75, 0.0, TABLE.top_z),
-            ),
+            camera,
             instruction: "",
+            table: Some(crate::perception::table::MeasuredTable::level(
+                &camera,
+                TABLE.top_z,
+            )),
         }
     }
 

@@ -25,7 +25,6 @@ use crate::perception::proposals::{category_slot, touching_groups};
 use crate::perception::stages::Observation;
 use crate::perception::stages::Proposal;
 use crate::scene::resolve::table_axes;
-use crate::sim::TABLE;
 use crate::stats::quantile;
 
 /// The tallest training object of each category ([`Category::ALL`]'s order) plus 5 mm for the
@@ -74,7 +73,8 @@ pub fn shape_of(obs: &Observation, p: &Proposal) -> Option<Shape> {
     if points.len() < MIN_POINTS || (points.len() as f64) < ONE_SURFACE_SHARE * above.len() as f64 {
         return None;
     }
-    let mut heights: Vec<f64> = points.iter().map(|(_, wp)| wp.z - TABLE.top_z).collect();
+    let table_z = obs.table_z();
+    let mut heights: Vec<f64> = points.iter().map(|(_, wp)| wp.z - table_z).collect();
     let height = quantile(&mut heights, 0.95);
     let at_edge = |i: usize| {
         let (u, v) = (i % w, i / w);
@@ -83,7 +83,7 @@ pub fn shape_of(obs: &Observation, p: &Proposal) -> Option<Shape> {
     let top = height - TOP_BAND_M;
     if points
         .iter()
-        .any(|(i, wp)| wp.z - TABLE.top_z >= top && at_edge(*i))
+        .any(|(i, wp)| wp.z - table_z >= top && at_edge(*i))
     {
         return None;
     }
@@ -91,7 +91,7 @@ pub fn shape_of(obs: &Observation, p: &Proposal) -> Option<Shape> {
     let band_width = |lo: f64, hi: f64| {
         let mut across: Vec<f64> = points
             .iter()
-            .filter(|(_, wp)| (lo..=hi).contains(&(wp.z - TABLE.top_z)))
+            .filter(|(_, wp)| (lo..=hi).contains(&(wp.z - table_z)))
             .map(|(_, wp)| wp.xy().dot(&right))
             .collect();
         (across.len() >= MIN_BAND_POINTS)

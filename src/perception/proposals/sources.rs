@@ -10,9 +10,8 @@ use crate::geometry::{PixelRect, Point3, Vector3, backproject_pixel};
 use crate::objects::{COLOUR_NAMES, Category};
 use crate::perception::proposals::colour::colour_of_pixels;
 use crate::perception::stages::{LabelledInstance, Observation, Proposal, StageError};
+use crate::perception::table::{PLANE_BAND_M, Plane};
 use crate::timing::StepTimes;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
 /// Length of a proposal's feature vector from the model-free sources: mean RGB (0–1), its
@@ -95,12 +94,6 @@ pub fn category_slot(c: Category) -> usize {
         .expect("every category is in ALL")
 }
 
-/// Depth pixels are sampled on this grid for the plane fit.
-const PLANE_STRIDE: u32 = 4;
-/// RANSAC tries this many planes (seeded, so a frame always gives the same one).
-const PLANE_TRIES: usize = 200;
-/// A point within this of the plane is the table (the depth model's noise included), metres.
-const PLANE_BAND_M: f64 = 0.008;
 /// Margin below the band within which a pixel's height from its ray slopes is not trusted and
 /// the exact point is found (their difference is some 1e-15 m).
 const ROUGH_HEIGHT_M: f64 = 1e-6;
@@ -200,9 +193,11 @@ impl ProposalSource for DepthProposals {
             stage: "depth proposals",
             why: why.into(),
         };
-        let started = Instant::now();
-        let plane = table_plane(obs).ok_or_else(|| fail("no plane in the depth"))?;
-        self.times.add("depth: table plane", started);
+        // The table was measured with the observation (`perception::table`).
+        let plane = obs
+            .table
+            .map(|t| t.plane)
+            .ok_or_else(|| fail("no table plane in the depth"))?;
         let started = Instant::now();
         self.points.fill(obs, &plane);
         self.times.add("depth: points above the table", started);
@@ -225,88 +220,6 @@ impl ProposalSource for DepthProposals {
     fn step_times(&self) -> StepTimes {
         self.times.clone()
     }
-}
-
-/// A plane `normal · p = offset`, `normal` pointing toward the camera.
-#[derive(Clone, Copy, Debug)]
-struct Plane {
-    normal: Vector3,
-    offset: f64,
-}
-
-impl Plane {
-    /// Height of `p` above the plane (toward the camera).
-    fn height(&self, p: &Point3) -> f64 {
-        self.normal.dot(&p.coords) - self.offset
-    }
-
-    /// How many of the points (by coordinate) lie within [`PLANE_BAND_M`] of the plane (the
-    /// same sum as [`Plane::height`]'s, term by term), or None as soon as they cannot number
-    /// more than `beat`: most random planes are far worse than the best one found.
-    fn inliers(&self, xs: &[f64], ys: &[f64], zs: &[f64], beat: Option<usize>) -> Option<usize> {
-        const CHUNK: usize = 1024;
-        let n = self.normal;
-        let mut count = 0;
-        let mut left = xs.len();
-        for ((xs, ys), zs) in xs.chunks(CHUNK).zip(ys.chunks(CHUNK)).zip(zs.chunks(CHUNK)) {
-            count += xs
-                .iter()
-                .zip(ys)
-                .zip(zs)
-                .map(|((x, y), z)| {
-                    let h = n.x * x + n.y * y + n.z * z - self.offset;
-                    usize::from(h.abs() < PLANE_BAND_M)
-                })
-                .sum::<usize>();
-            left -= xs.len();
-            if beat.is_some_and(|b| count + left <= b) {
-                return None;
-            }
-        }
-        Some(count)
-    }
-}
-
-/// The plane with the most depth points within [`PLANE_BAND_M`] (the table fills most of a
-/// tabletop frame).
-fn table_plane(obs: &Observation) -> Option<Plane> {
-    let k = &obs.intrinsics;
-    let mut pts = Vec::new();
-    for v in (0..k.height).step_by(PLANE_STRIDE as usize) {
-        for u in (0..k.width).step_by(PLANE_STRIDE as usize) {
-            if let Some(p) = backproject_pixel(k, obs.depth_m, u, v) {
-                pts.push(p);
-            }
-        }
-    }
-    if pts.len() < 3 {
-        return None;
-    }
-    // The points by coordinate, so that the inlier count below vectorises.
-    let [xs, ys, zs] = [0, 1, 2].map(|c| pts.iter().map(|p| p[c]).collect::<Vec<f64>>());
-    let mut rng = ChaCha8Rng::seed_from_u64(0x7ab1e);
-    let mut best: Option<(usize, Plane)> = None;
-    for _ in 0..PLANE_TRIES {
-        let [a, b, c] = [0, 1, 2].map(|_| pts[rng.random_range(0..pts.len())]);
-        let n = (b - a).cross(&(c - a));
-        if n.norm() < 1e-9 {
-            continue;
-        }
-        let mut n = n.normalize();
-        // Toward the camera (at the origin): a point on the plane has n · p < 0.
-        if n.dot(&a.coords) > 0.0 {
-            n = -n;
-        }
-        let plane = Plane {
-            normal: n,
-            offset: n.dot(&a.coords),
-        };
-        let beat = best.as_ref().map(|(count, _)| *count);
-        if let Some(inliers) = plane.inliers(&xs, &ys, &zs, beat) {
-            best = Some((inliers, plane));
-        }
-    }
-    best.map(|(_, p)| p)
 }
 
 /// The 4-connected groups of at least [`MIN_PIXELS`] pixels with points whose neighbours lie
@@ -483,32 +396,6 @@ mod tests {
     use crate::geometry::{CameraPose, Intrinsics};
 
     #[test]
-    fn the_inlier_count_by_coordinate_is_the_count_by_height() {
-        let plane = Plane {
-            normal: Vector3::new(0.1, -0.7, -0.3).normalize(),
-            offset: -0.6,
-        };
-        // Points on a grid around the plane, some exactly at the band's edge.
-        let pts: Vec<Point3> = (0..400)
-            .map(|i| {
-                let (a, b) = ((i % 20) as f64 * 0.05 - 0.5, (i / 20) as f64 * 0.05 - 0.5);
-                let on = Point3::new(a, b, 0.0);
-                let lift = (i % 7) as f64 * 0.004 - 0.012;
-                let h = plane.height(&on);
-                on + plane.normal * (lift - h)
-            })
-            .collect();
-        let [xs, ys, zs] = [0, 1, 2].map(|c| pts.iter().map(|p| p[c]).collect::<Vec<f64>>());
-        let by_height = pts
-            .iter()
-            .filter(|p| plane.height(p).abs() < PLANE_BAND_M)
-            .count();
-        assert_eq!(plane.inliers(&xs, &ys, &zs, None), Some(by_height));
-        assert_eq!(plane.inliers(&xs, &ys, &zs, Some(by_height)), None);
-        assert!(by_height > 0 && by_height < pts.len());
-    }
-
-    #[test]
     fn a_box_on_a_plane_is_one_proposal_and_the_plane_is_none() {
         let k = Intrinsics::D415_640X480;
         let (w, h) = (k.width as usize, k.height as usize);
@@ -526,6 +413,11 @@ mod tests {
             intrinsics: k,
             camera: CameraPose::looking_at(Point3::origin(), Point3::new(0.0, 0.0, 1.0)),
             instruction: "",
+            table: None,
+        };
+        let obs = Observation {
+            table: crate::perception::table::MeasuredTable::measure(&k, &depth, &obs.camera),
+            ..obs
         };
         let found = DepthProposals::default().propose(&obs).unwrap();
         assert_eq!(found.len(), 1);

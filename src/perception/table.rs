@@ -1,0 +1,235 @@
+//! The table as the robot measures it: the plane the depth image shows most of, fitted by a
+//! seeded RANSAC, and the height of its top in the world frame through the calibrated camera.
+//!
+//! Perception and planning use this measured height wherever they need the table (crops, shape
+//! checks, the grounder's heights, silhouettes, clearance); the table's true height is a world
+//! fact that reaches only the oracle stages and the judge (DESIGN.md, "Physical honesty").
+
+use crate::geometry::Vector3;
+use crate::geometry::{CameraPose, Intrinsics, Point3, backproject_pixel};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Depth pixels are sampled on this grid for the plane fit.
+const PLANE_STRIDE: u32 = 4;
+/// RANSAC tries this many planes (seeded, so a frame always gives the same one).
+const PLANE_TRIES: usize = 200;
+/// A point within this of the plane is the table (the depth model's noise included), metres.
+pub const PLANE_BAND_M: f64 = 0.008;
+/// A plane is the table only if at least this share of the sampled depth points lies on it:
+/// the table fills most of a tabletop frame, and a frame without depth has no table to measure.
+const MIN_TABLE_SHARE: f64 = 0.2;
+
+/// A plane `normal · p = offset` in the camera frame, `normal` pointing toward the camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    /// Unit normal, toward the camera.
+    pub normal: Vector3,
+    /// Offset along the normal, metres.
+    pub offset: f64,
+}
+
+impl Plane {
+    /// Height of `p` above the plane (toward the camera).
+    pub fn height(&self, p: &Point3) -> f64 {
+        self.normal.dot(&p.coords) - self.offset
+    }
+
+    /// How many of the points (by coordinate) lie within [`PLANE_BAND_M`] of the plane (the
+    /// same sum as [`Plane::height`]'s, term by term), or None as soon as they cannot number
+    /// more than `beat`: most random planes are far worse than the best one found.
+    fn inliers(&self, xs: &[f64], ys: &[f64], zs: &[f64], beat: Option<usize>) -> Option<usize> {
+        const CHUNK: usize = 1024;
+        let n = self.normal;
+        let mut count = 0;
+        let mut left = xs.len();
+        for ((xs, ys), zs) in xs.chunks(CHUNK).zip(ys.chunks(CHUNK)).zip(zs.chunks(CHUNK)) {
+            count += xs
+                .iter()
+                .zip(ys)
+                .zip(zs)
+                .map(|((x, y), z)| {
+                    let h = n.x * x + n.y * y + n.z * z - self.offset;
+                    usize::from(h.abs() < PLANE_BAND_M)
+                })
+                .sum::<usize>();
+            left -= xs.len();
+            if beat.is_some_and(|b| count + left <= b) {
+                return None;
+            }
+        }
+        Some(count)
+    }
+}
+
+/// The table as measured in one frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeasuredTable {
+    /// The table's plane in the camera frame.
+    pub plane: Plane,
+    /// The height of the table top in the world frame (through the calibrated camera): the
+    /// median height of the depth points on the plane, metres.
+    pub top_z: f64,
+}
+
+impl MeasuredTable {
+    /// The table in the depth image `depth_m` (row-major z-depth, metres, 0 = no return) of a
+    /// camera with intrinsics `k` at the calibrated pose `camera`; None when no plane holds
+    /// [`MIN_TABLE_SHARE`] of the frame's depth points.
+    pub fn measure(k: &Intrinsics, depth_m: &[f32], camera: &CameraPose) -> Option<MeasuredTable> {
+        let pts = sampled_points(k, depth_m);
+        let (plane, inliers) = fit_plane(&pts)?;
+        if (inliers as f64) < MIN_TABLE_SHARE * pts.len() as f64 {
+            return None;
+        }
+        let mut heights: Vec<f64> = pts
+            .iter()
+            .filter(|p| plane.height(p).abs() < PLANE_BAND_M)
+            .map(|p| camera.to_world(p).z)
+            .collect();
+        heights.sort_unstable_by(f64::total_cmp);
+        let top_z = heights[heights.len() / 2];
+        Some(MeasuredTable { plane, top_z })
+    }
+
+    /// The table a camera at `camera` would measure if its top were exactly at world height
+    /// `top_z` (level): what tests of stages that need a table give them.
+    pub fn level(camera: &CameraPose, top_z: f64) -> MeasuredTable {
+        let up = camera.world_from_camera.rotation.inverse() * Vector3::z();
+        let on = camera.to_camera(&Point3::new(0.0, 0.0, top_z));
+        MeasuredTable {
+            plane: Plane {
+                normal: up,
+                offset: up.dot(&on.coords),
+            },
+            top_z,
+        }
+    }
+}
+
+/// The depth image's points on a [`PLANE_STRIDE`] grid, camera frame.
+fn sampled_points(k: &Intrinsics, depth_m: &[f32]) -> Vec<Point3> {
+    let mut pts = Vec::new();
+    for v in (0..k.height).step_by(PLANE_STRIDE as usize) {
+        for u in (0..k.width).step_by(PLANE_STRIDE as usize) {
+            if let Some(p) = backproject_pixel(k, depth_m, u, v) {
+                pts.push(p);
+            }
+        }
+    }
+    pts
+}
+
+/// The plane with the most of `pts` within [`PLANE_BAND_M`], and how many those are.
+fn fit_plane(pts: &[Point3]) -> Option<(Plane, usize)> {
+    if pts.len() < 3 {
+        return None;
+    }
+    // The points by coordinate, so that the inlier count below vectorises.
+    let [xs, ys, zs] = [0, 1, 2].map(|c| pts.iter().map(|p| p[c]).collect::<Vec<f64>>());
+    let mut rng = ChaCha8Rng::seed_from_u64(0x7ab1e);
+    let mut best: Option<(usize, Plane)> = None;
+    for _ in 0..PLANE_TRIES {
+        let [a, b, c] = [0, 1, 2].map(|_| pts[rng.random_range(0..pts.len())]);
+        let n = (b - a).cross(&(c - a));
+        if n.norm() < 1e-9 {
+            continue;
+        }
+        let mut n = n.normalize();
+        // Toward the camera (at the origin): a point on the plane has n · p < 0.
+        if n.dot(&a.coords) > 0.0 {
+            n = -n;
+        }
+        let plane = Plane {
+            normal: n,
+            offset: n.dot(&a.coords),
+        };
+        let beat = best.as_ref().map(|(count, _)| *count);
+        if let Some(inliers) = plane.inliers(&xs, &ys, &zs, beat) {
+            best = Some((inliers, plane));
+        }
+    }
+    best.map(|(count, p)| (p, count))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_inlier_count_by_coordinate_is_the_count_by_height() {
+        let plane = Plane {
+            normal: Vector3::new(0.1, -0.7, -0.3).normalize(),
+            offset: -0.6,
+        };
+        // Points on a grid around the plane, some exactly at the band's edge.
+        let pts: Vec<Point3> = (0..400)
+            .map(|i| {
+                let (a, b) = ((i % 20) as f64 * 0.05 - 0.5, (i / 20) as f64 * 0.05 - 0.5);
+                let on = Point3::new(a, b, 0.0);
+                let lift = (i % 7) as f64 * 0.004 - 0.012;
+                let h = plane.height(&on);
+                on + plane.normal * (lift - h)
+            })
+            .collect();
+        let [xs, ys, zs] = [0, 1, 2].map(|c| pts.iter().map(|p| p[c]).collect::<Vec<f64>>());
+        let by_height = pts
+            .iter()
+            .filter(|p| plane.height(p).abs() < PLANE_BAND_M)
+            .count();
+        assert_eq!(plane.inliers(&xs, &ys, &zs, None), Some(by_height));
+        assert_eq!(plane.inliers(&xs, &ys, &zs, Some(by_height)), None);
+        assert!(by_height > 0 && by_height < pts.len());
+    }
+
+    /// The depth of a level table at world height `top_z` seen by `camera` (0 where a ray
+    /// misses it), with a block standing on it.
+    fn table_depth(k: &Intrinsics, camera: &CameraPose, top_z: f64) -> Vec<f32> {
+        let eye = camera.world_from_camera.translation.vector;
+        let mut depth = vec![0.0f32; (k.width * k.height) as usize];
+        for v in 0..k.height {
+            for u in 0..k.width {
+                let ray_cam = k.unproject(u as f64, v as f64, 1.0);
+                let ray = camera.world_from_camera.rotation * ray_cam.coords;
+                if ray.z < -1e-6 {
+                    let t = (top_z - eye.z) / ray.z;
+                    depth[(v * k.width + u) as usize] = t as f32;
+                }
+            }
+        }
+        // A block nearer the camera in the middle of the frame.
+        for v in 200..280 {
+            for u in 280..360 {
+                depth[(v * k.width + u) as usize] *= 0.9;
+            }
+        }
+        depth
+    }
+
+    #[test]
+    fn a_level_table_is_measured_at_its_height() {
+        let k = Intrinsics::D415_640X480;
+        let camera =
+            CameraPose::looking_at(Point3::new(0.0, 0.0, 0.4), Point3::new(0.7, 0.1, -0.25));
+        for top_z in [-0.29, -0.19, -0.09] {
+            let depth = table_depth(&k, &camera, top_z);
+            let measured = MeasuredTable::measure(&k, &depth, &camera).expect("a table");
+            assert!(
+                (measured.top_z - top_z).abs() < 1e-6,
+                "{measured:?} for {top_z}"
+            );
+            let level = MeasuredTable::level(&camera, top_z);
+            assert!((measured.plane.normal - level.plane.normal).norm() < 1e-6);
+            assert!((measured.plane.offset - level.plane.offset).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn a_frame_without_depth_has_no_table() {
+        let k = Intrinsics::D415_640X480;
+        let camera =
+            CameraPose::looking_at(Point3::new(0.0, 0.0, 0.4), Point3::new(0.7, 0.0, -0.2));
+        let depth = vec![0.0f32; (k.width * k.height) as usize];
+        assert_eq!(MeasuredTable::measure(&k, &depth, &camera), None);
+    }
+}

@@ -82,11 +82,20 @@ impl MeasuredTable {
         if (inliers as f64) < MIN_TABLE_SHARE * pts.len() as f64 {
             return None;
         }
-        let mut heights: Vec<f64> = pts
+        let on: Vec<Point3> = pts
             .iter()
             .filter(|p| plane.height(p).abs() < PLANE_BAND_M)
+            .copied()
+            .collect();
+        let plane = least_squares(&on).unwrap_or(plane);
+        let mut heights: Vec<f64> = on
+            .iter()
+            .filter(|p| plane.height(p).abs() < PLANE_BAND_M / 2.0)
             .map(|p| camera.to_world(p).z)
             .collect();
+        if heights.is_empty() {
+            return None;
+        }
         heights.sort_unstable_by(f64::total_cmp);
         let top_z = heights[heights.len() / 2];
         Some(MeasuredTable { plane, top_z })
@@ -118,6 +127,39 @@ fn sampled_points(k: &Intrinsics, depth_m: &[f32]) -> Vec<Point3> {
         }
     }
     pts
+}
+
+/// The plane through `pts` that minimises their squared distances to it (its normal the
+/// covariance's least eigenvector, toward the camera): a RANSAC plane through three noisy points
+/// is tilted by their noise, this one by the noise of thousands.
+fn least_squares(pts: &[Point3]) -> Option<Plane> {
+    if pts.len() < 3 {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let mean = pts.iter().map(|p| p.coords).sum::<Vector3>() / n;
+    let cov = pts
+        .iter()
+        .map(|p| {
+            let d = p.coords - mean;
+            d * d.transpose()
+        })
+        .sum::<crate::geometry::Matrix3>()
+        / n;
+    let eigen = cov.symmetric_eigen();
+    let (least, _) = eigen
+        .eigenvalues
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))?;
+    let mut normal = eigen.eigenvectors.column(least).into_owned();
+    if normal.dot(&mean) > 0.0 {
+        normal = -normal;
+    }
+    Some(Plane {
+        normal,
+        offset: normal.dot(&mean),
+    })
 }
 
 /// The plane with the most of `pts` within [`PLANE_BAND_M`], and how many those are.

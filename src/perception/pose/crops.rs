@@ -65,9 +65,9 @@ pub fn crop_points(
         .collect()
 }
 
-/// The crop's depth points above the table (the table's plane is a fixed part of the cell:
-/// points within [`TABLE_BAND_M`] of it are it), in the world, each with its row-major pixel
-/// index.
+/// The crop's depth points above the table (the table as measured, `perception::table`:
+/// points within [`TABLE_BAND_M`] of its top are it), in the world, each with its row-major
+/// pixel index.
 pub fn points_above_table(
     obs: &Observation,
     rect: PixelRect,

@@ -14,7 +14,7 @@ use crate::perception::proposals::colour::with_seen_colour;
 use crate::perception::proposals::net::{
     CATEGORY_CHANNELS, LearnedProposals, bilinear, lower_corner, near_any,
 };
-use crate::perception::proposals::shape::with_shape_category;
+use crate::perception::proposals::shape::{lies_flat_on_table, with_shape_category};
 use crate::perception::proposals::{DepthProposals, ProposalSource};
 use crate::perception::stages::Proposal;
 use crate::perception::stages::{Observation, StageError};
@@ -542,9 +542,13 @@ impl ProposalSource for TwoStageProposals {
         let started = Instant::now();
         let checked = named
             .into_iter()
+            .filter(|p| !lies_flat_on_table(p, obs))
             .map(|p| with_shape_category(p, obs))
             .collect();
-        self.times.add("categories checked by shape", started);
+        self.times.add(
+            "table patches dropped, categories checked by shape",
+            started,
+        );
         Ok(checked)
     }
 

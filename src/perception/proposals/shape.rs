@@ -20,7 +20,7 @@
 
 use crate::geometry::{PixelRect, Point3, Vector3};
 use crate::objects::Category;
-use crate::perception::pose::crops::points_above_table;
+use crate::perception::pose::crops::{crop_pixels, points_above_table};
 use crate::perception::proposals::{category_slot, touching_groups};
 use crate::perception::stages::Observation;
 use crate::perception::stages::Proposal;
@@ -148,6 +148,30 @@ pub fn rules_out(shape: &Shape, c: Category) -> bool {
         }
         _ => false,
     }
+}
+
+/// A proposal with fewer than this share of its mask's depth points above the table is a patch
+/// of the table top, not an object standing on it: every object of the four categories rises
+/// well above the table's depth band over most of what the camera sees of it (a bowl's floor is
+/// the lowest part, its walls and rim stand higher).
+pub const MIN_SHARE_ABOVE_TABLE: f64 = 0.25;
+/// Fewest depth points a mask needs for [`lies_flat_on_table`] to judge it.
+const MIN_FLAT_POINTS: usize = 50;
+
+/// Whether `p` is a patch of the table rather than an object: opaque (glass returns the depth
+/// of the table behind it), with enough depth points in its mask, and fewer than
+/// [`MIN_SHARE_ABOVE_TABLE`] of them above the measured table. A table top of a finish the
+/// proposal network never saw can be proposed as a flat, table-sized "bowl".
+pub fn lies_flat_on_table(p: &Proposal, obs: &Observation) -> bool {
+    if p.transparent() > GLASS_ABOVE {
+        return false;
+    }
+    let points = crop_pixels(&obs.intrinsics, obs.depth_m, p.bbox, Some(&p.mask));
+    if points.len() < MIN_FLAT_POINTS {
+        return false;
+    }
+    let above = points_above_table(obs, p.bbox, Some(&p.mask)).len();
+    (above as f64) < MIN_SHARE_ABOVE_TABLE * points.len() as f64
 }
 
 /// `p` with its category the head's likeliest of those its shape does not rule out: the two

@@ -36,8 +36,8 @@ pub struct Observation<'a> {
 }
 
 impl<'a> Observation<'a> {
-    /// The observation of `percept` with the instruction `instruction`.
-    /// The table is measured here, once per observation.
+    /// The observation of `percept` with the instruction `instruction` (the table measured in
+    /// its depth, once per observation).
     pub fn new(percept: &'a Percept, instruction: &'a str) -> Observation<'a> {
         Observation::of_frame(
             &percept.rgb,

@@ -16,9 +16,23 @@ const PLANE_STRIDE: u32 = 4;
 const PLANE_TRIES: usize = 200;
 /// A point within this of the plane is the table (the depth model's noise included), metres.
 pub const PLANE_BAND_M: f64 = 0.008;
-/// A plane is the table only if at least this share of the sampled depth points lies on it:
-/// the table fills most of a tabletop frame, and a frame without depth has no table to measure.
-const MIN_TABLE_SHARE: f64 = 0.2;
+/// A plane is the table only if at least this share of the sampled depth points lies on it, so
+/// that a frame with next to no depth has no table to measure. It is low because an object
+/// close to the camera can hide most of the table (a rendered benchmark image of seed 515151
+/// shows it in under a fifth of the frame); [`MAX_TABLE_TILT_DEG`] keeps the object's walls
+/// from being taken for it.
+const MIN_TABLE_SHARE: f64 = 0.05;
+/// A plane is the table only if its normal lies within this of the vertical through the
+/// calibrated camera (degrees): the table is level, and the calibration knows which way is up
+/// to a degree or so. A wall of an object close to the camera can hold more depth points than
+/// the table does.
+const MAX_TABLE_TILT_DEG: f64 = 10.0;
+/// Points per row of the sampling grid (a 640-pixel image at [`PLANE_STRIDE`]); rows with
+/// pixels without depth hold fewer, so "a row down" is approximate, which RANSAC does not mind.
+const GRID_ROW_POINTS: usize = 160;
+/// RANSAC's second and third points lie up to this many grid steps from its first (about 15 cm
+/// of table at a metre).
+const LOCAL_SPAN: i64 = 40;
 
 /// A plane `normal · p = offset` in the camera frame, `normal` pointing toward the camera.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,14 +49,17 @@ impl Plane {
         self.normal.dot(&p.coords) - self.offset
     }
 
-    /// How many of the points (by coordinate) lie within [`PLANE_BAND_M`] of the plane (the
-    /// same sum as [`Plane::height`]'s, term by term), or None as soon as they cannot number
-    /// more than `beat`: most random planes are far worse than the best one found.
-    fn inliers(&self, xs: &[f64], ys: &[f64], zs: &[f64], beat: Option<usize>) -> Option<usize> {
+    /// How well the points (by coordinate) support the plane as the table: how many lie within
+    /// [`PLANE_BAND_M`] of it, less how many lie further beneath it (objects stand on a table,
+    /// nothing the camera sees is under it; the top of a can lying close to the camera is level
+    /// too, but the table and the rest lie beneath it). The same sums as [`Plane::height`]'s,
+    /// term by term. None as soon as the support cannot exceed `beat`: most random planes are
+    /// far worse than the best one found.
+    fn support(&self, xs: &[f64], ys: &[f64], zs: &[f64], beat: Option<isize>) -> Option<isize> {
         const CHUNK: usize = 1024;
         let n = self.normal;
-        let mut count = 0;
-        let mut left = xs.len();
+        let mut count = 0isize;
+        let mut left = xs.len() as isize;
         for ((xs, ys), zs) in xs.chunks(CHUNK).zip(ys.chunks(CHUNK)).zip(zs.chunks(CHUNK)) {
             count += xs
                 .iter()
@@ -50,10 +67,10 @@ impl Plane {
                 .zip(zs)
                 .map(|((x, y), z)| {
                     let h = n.x * x + n.y * y + n.z * z - self.offset;
-                    usize::from(h.abs() < PLANE_BAND_M)
+                    isize::from(h.abs() < PLANE_BAND_M) - isize::from(h <= -PLANE_BAND_M)
                 })
-                .sum::<usize>();
-            left -= xs.len();
+                .sum::<isize>();
+            left -= xs.len() as isize;
             if beat.is_some_and(|b| count + left <= b) {
                 return None;
             }
@@ -78,8 +95,9 @@ impl MeasuredTable {
     /// [`MIN_TABLE_SHARE`] of the frame's depth points.
     pub fn measure(k: &Intrinsics, depth_m: &[f32], camera: &CameraPose) -> Option<MeasuredTable> {
         let pts = sampled_points(k, depth_m);
-        let (plane, inliers) = fit_plane(&pts)?;
-        if (inliers as f64) < MIN_TABLE_SHARE * pts.len() as f64 {
+        let up = camera.world_from_camera.rotation.inverse() * Vector3::z();
+        let (plane, support) = fit_plane(&pts, &up)?;
+        if (support as f64) < MIN_TABLE_SHARE * pts.len() as f64 {
             return None;
         }
         let on: Vec<Point3> = pts
@@ -162,17 +180,34 @@ fn least_squares(pts: &[Point3]) -> Option<Plane> {
     })
 }
 
-/// The plane with the most of `pts` within [`PLANE_BAND_M`], and how many those are.
-fn fit_plane(pts: &[Point3]) -> Option<(Plane, usize)> {
+/// The plane within [`MAX_TABLE_TILT_DEG`] of level (`up`, the world's vertical in the camera
+/// frame) best supported by `pts` ([`Plane::support`]), and its support. RANSAC draws each plane
+/// through three points near each other in the image (`pts` are in row-major grid order), so
+/// that most tries lie on one surface: a table that shows in a small part of the frame is still
+/// drawn, where three points drawn anywhere would seldom all lie on it.
+fn fit_plane(pts: &[Point3], up: &Vector3) -> Option<(Plane, isize)> {
+    let min_cos = MAX_TABLE_TILT_DEG.to_radians().cos();
     if pts.len() < 3 {
         return None;
     }
-    // The points by coordinate, so that the inlier count below vectorises.
+    // The points by coordinate, so that the support count below vectorises.
     let [xs, ys, zs] = [0, 1, 2].map(|c| pts.iter().map(|p| p[c]).collect::<Vec<f64>>());
+    let row = GRID_ROW_POINTS as i64;
+    let near = |i: usize, rows: i64, cols: i64| -> Point3 {
+        let j = (i as i64 + rows * row + cols).clamp(0, pts.len() as i64 - 1);
+        pts[j as usize]
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(0x7ab1e);
-    let mut best: Option<(usize, Plane)> = None;
+    let mut best: Option<(isize, Plane)> = None;
     for _ in 0..PLANE_TRIES {
-        let [a, b, c] = [0, 1, 2].map(|_| pts[rng.random_range(0..pts.len())]);
+        let i = rng.random_range(0..pts.len());
+        let a = pts[i];
+        let b = near(i, 0, rng.random_range(4..=LOCAL_SPAN));
+        let c = near(
+            i,
+            rng.random_range(4..=LOCAL_SPAN),
+            rng.random_range(-LOCAL_SPAN..=LOCAL_SPAN),
+        );
         let n = (b - a).cross(&(c - a));
         if n.norm() < 1e-9 {
             continue;
@@ -182,13 +217,16 @@ fn fit_plane(pts: &[Point3]) -> Option<(Plane, usize)> {
         if n.dot(&a.coords) > 0.0 {
             n = -n;
         }
+        if n.dot(up) < min_cos {
+            continue;
+        }
         let plane = Plane {
             normal: n,
             offset: n.dot(&a.coords),
         };
-        let beat = best.as_ref().map(|(count, _)| *count);
-        if let Some(inliers) = plane.inliers(&xs, &ys, &zs, beat) {
-            best = Some((inliers, plane));
+        let beat = best.as_ref().map(|(support, _)| *support);
+        if let Some(support) = plane.support(&xs, &ys, &zs, beat) {
+            best = Some((support, plane));
         }
     }
     best.map(|(count, p)| (p, count))
@@ -199,7 +237,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_inlier_count_by_coordinate_is_the_count_by_height() {
+    fn the_support_by_coordinate_is_the_count_by_height() {
         let plane = Plane {
             normal: Vector3::new(0.1, -0.7, -0.3).normalize(),
             offset: -0.6,
@@ -215,13 +253,18 @@ mod tests {
             })
             .collect();
         let [xs, ys, zs] = [0, 1, 2].map(|c| pts.iter().map(|p| p[c]).collect::<Vec<f64>>());
-        let by_height = pts
+        let on = pts
             .iter()
             .filter(|p| plane.height(p).abs() < PLANE_BAND_M)
             .count();
-        assert_eq!(plane.inliers(&xs, &ys, &zs, None), Some(by_height));
-        assert_eq!(plane.inliers(&xs, &ys, &zs, Some(by_height)), None);
-        assert!(by_height > 0 && by_height < pts.len());
+        let beneath = pts
+            .iter()
+            .filter(|p| plane.height(p) <= -PLANE_BAND_M)
+            .count();
+        let by_height = on as isize - beneath as isize;
+        assert_eq!(plane.support(&xs, &ys, &zs, None), Some(by_height));
+        assert_eq!(plane.support(&xs, &ys, &zs, Some(by_height)), None);
+        assert!(on > 0 && beneath > 0 && on + beneath < pts.len());
     }
 
     /// The depth of a level table at world height `top_z` seen by `camera` (0 where a ray
@@ -264,6 +307,36 @@ mod tests {
             assert!((measured.plane.normal - level.plane.normal).norm() < 1e-6);
             assert!((measured.plane.offset - level.plane.offset).abs() < 1e-6);
         }
+    }
+
+    #[test]
+    fn a_wall_that_fills_most_of_the_frame_is_not_the_table() {
+        let k = Intrinsics::D415_640X480;
+        let camera =
+            CameraPose::looking_at(Point3::new(0.0, 0.0, 0.4), Point3::new(0.7, 0.1, -0.25));
+        let top_z = -0.19;
+        let mut depth = table_depth(&k, &camera, top_z);
+        // An upright wall facing the camera 0.35 m ahead, in front of the table's far part.
+        let eye = camera.world_from_camera.translation.vector;
+        let mut on_wall = 0;
+        for v in 0..k.height {
+            for u in 0..k.width {
+                let ray_cam = k.unproject(u as f64, v as f64, 1.0);
+                let ray = camera.world_from_camera.rotation * ray_cam.coords;
+                let t = (0.35 - eye.x) / ray.x;
+                let i = (v * k.width + u) as usize;
+                if ray.x > 1e-6 && (depth[i] == 0.0 || (t as f32) < depth[i]) {
+                    depth[i] = t as f32;
+                    on_wall += 1;
+                }
+            }
+        }
+        assert!(
+            on_wall * 2 > depth.len(),
+            "the wall holds most of the frame"
+        );
+        let measured = MeasuredTable::measure(&k, &depth, &camera).expect("a table");
+        assert!((measured.top_z - top_z).abs() < 1e-6, "{measured:?}");
     }
 
     #[test]

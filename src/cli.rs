@@ -1322,10 +1322,12 @@ fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
         t.p90,
         t.max
     );
-    if args.profile
-        && let ProposalStage::Perceives(source) = &stage
-    {
-        eprint!("{}", step_table(&source.step_times(), ms.len()));
+    if args.profile {
+        let table_ms = evaluation.table_s.iter().sum::<f64>() * 1e3 / ms.len().max(1) as f64;
+        eprintln!("of which the table measured in the depth: {table_ms:.2} ms per frame");
+        if let ProposalStage::Perceives(source) = &stage {
+            eprint!("{}", step_table(&source.step_times(), ms.len()));
+        }
     }
     write_report(
         &evaluation.report,

@@ -72,8 +72,11 @@ pub struct ProposalEvaluation {
     pub report: BTreeMap<String, ProposalScores>,
     /// Every instance to find.
     pub results: Vec<TruthResult>,
-    /// Wall time of each frame's proposals, seconds.
+    /// Wall time of each frame's proposals, the table's measurement included, seconds.
     pub frame_s: Vec<f64>,
+    /// Wall time of each frame's table measurement ([`crate::perception::table`]), which every
+    /// stage's observation carries, seconds.
+    pub table_s: Vec<f64>,
     /// Frames the stage failed on (image index, why); they score as frames with no proposals.
     pub failed: Vec<(usize, String)>,
 }
@@ -97,13 +100,15 @@ pub fn evaluate_proposals(
     let n = images.unwrap_or(usize::MAX).min(available);
     let mut frames = Vec::new();
     let mut frame_s = Vec::new();
+    let mut table_s = Vec::new();
     let mut failed = Vec::new();
     for index in 0..n {
         let image = load_image(dir, index)?;
         let rgb = load_rgb(dir, index)?;
-        let obs = observation(&image.meta, &image, &rgb);
         let labels = labels_of(&image.meta, &library, library_dir)?;
         let started = std::time::Instant::now();
+        let obs = observation(&image.meta, &image, &rgb);
+        table_s.push(started.elapsed().as_secs_f64());
         let proposals = stage
             .propose(&obs, &image.instances, &labels)
             .unwrap_or_else(|e| {
@@ -127,6 +132,7 @@ pub fn evaluate_proposals(
         report: report(&frames),
         results: frames.iter().flat_map(truth_results).collect(),
         frame_s,
+        table_s,
         failed,
     })
 }

@@ -17,6 +17,42 @@ pub const COLOURS: [(&str, [f64; 3]); 11] = [
     ("brown", [0.45, 0.28, 0.14]),
 ];
 
+/// CIELAB (D65) of an sRGB colour (0–1 per channel): a space in which distances follow the
+/// differences people see better than RGB's do. The suite's colour shifts and the colour namer
+/// both judge names in it.
+pub fn to_lab(rgb: [f64; 3]) -> [f64; 3] {
+    let linear = rgb.map(|c| {
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    });
+    let [r, g, b] = linear;
+    let xyz = [
+        (0.4124 * r + 0.3576 * g + 0.1805 * b) / 0.95047,
+        0.2126 * r + 0.7152 * g + 0.0722 * b,
+        (0.0193 * r + 0.1192 * g + 0.9505 * b) / 1.08883,
+    ];
+    let f = xyz.map(|t| {
+        if t > 0.008856 {
+            t.cbrt()
+        } else {
+            7.787 * t + 16.0 / 116.0
+        }
+    });
+    [
+        116.0 * f[1] - 16.0,
+        500.0 * (f[0] - f[1]),
+        200.0 * (f[1] - f[2]),
+    ]
+}
+
+/// The CIE 1976 colour difference ΔE*ab of two CIELAB colours.
+pub fn delta_e(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
+}
+
 /// The colour name of clear glass.
 pub const TRANSPARENT: &str = "transparent";
 

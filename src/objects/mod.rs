@@ -12,6 +12,7 @@ mod sheet;
 
 pub use appearance::{
     COLOUR_NAMES, COLOURS, Colour, Label, Material, ObjectLook, Pattern, TRANSPARENT, colour_index,
+    delta_e, to_lab,
 };
 pub use category::{
     Category, HANDLE_BAR_PRIOR, NECK_DIAMETER_PRIOR, RIM_THICKNESS_PRIOR, Symmetry,

@@ -36,7 +36,9 @@ use super::resolve::SceneView;
 use super::reword::{Lexicon, Reworded, reword};
 use super::shift::{Factor, LEVELS, Perturbation};
 use crate::geometry::{Pose, PoseRecord, Vector3};
-use crate::objects::{COLOURS, Category, Label, Library, ObjectLook, ObjectRecord, TRANSPARENT};
+use crate::objects::{
+    COLOURS, Category, Label, Library, ObjectLook, ObjectRecord, TRANSPARENT, delta_e, to_lab,
+};
 use nalgebra::{Translation3, Unit, UnitQuaternion};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -443,13 +445,7 @@ pub const NAME_MARGIN: f64 = 0.6;
 /// distances in CIELAB (ΔE 1976), which follows what people see better than RGB does.
 fn clearly_named(rgb: [f64; 3], name: &str) -> bool {
     let lab = to_lab(rgb);
-    let distance = |c: [f64; 3]| {
-        let other = to_lab(c);
-        (0..3)
-            .map(|i| (other[i] - lab[i]).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    };
+    let distance = |c: [f64; 3]| delta_e(&lab, &to_lab(c));
     let own = COLOURS
         .iter()
         .find(|(n, _)| *n == name)
@@ -460,35 +456,6 @@ fn clearly_named(rgb: [f64; 3], name: &str) -> bool {
         .map(|(_, c)| distance(*c))
         .fold(f64::INFINITY, f64::min);
     own.is_some_and(|d| d <= NAME_MARGIN * others)
-}
-
-/// CIELAB (D65) of an sRGB colour.
-fn to_lab(rgb: [f64; 3]) -> [f64; 3] {
-    let linear = rgb.map(|c| {
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    });
-    let [r, g, b] = linear;
-    let xyz = [
-        (0.4124 * r + 0.3576 * g + 0.1805 * b) / 0.95047,
-        0.2126 * r + 0.7152 * g + 0.0722 * b,
-        (0.0193 * r + 0.1192 * g + 0.9505 * b) / 1.08883,
-    ];
-    let f = xyz.map(|t| {
-        if t > 0.008856 {
-            t.cbrt()
-        } else {
-            7.787 * t + 16.0 / 116.0
-        }
-    });
-    [
-        116.0 * f[1] - 16.0,
-        500.0 * (f[0] - f[1]),
-        200.0 * (f[1] - f[2]),
-    ]
 }
 
 /// Hue (degrees), saturation and value of an RGB colour.

@@ -1,6 +1,6 @@
 //! An object's colour name from the pixels the camera shows of it: each pixel is named by the
-//! library colour that, dimmed or brightened by the light, comes closest to it, and the name
-//! most of the object's pixels take is the object's.
+//! library colour that, dimmed or brightened by the light, comes closest to it in CIELAB (the
+//! differences a person sees), and the name most of the object's pixels take is the object's.
 //!
 //! Why the pixels name an object's hue rather than the networks: both networks had learned
 //! each training instance's look, and on an unseen blue bottle with yellow stripes they
@@ -10,17 +10,27 @@
 //! narrower), so the plurality of pixels names the main colour. White, gray and black are
 //! left to the network ([`with_seen_colour`]); the model-free depth baseline, which has none,
 //! takes the vote for every colour.
+//!
+//! Why CIELAB and not RGB: nearest in RGB, a red turned 8° toward orange, which a person still
+//! calls red, was named orange (3 of 12 renders right under the robustness suite's
+//! `object-look` level 1; 12 of 12 in CIELAB, `tests/colour.rs`). CIELAB's distances follow
+//! what people call the same colour. What neither tells apart is a dark yellow from a brown:
+//! with the light's dimming unknown, a brown turned toward yellow is named yellow.
 
 use std::sync::OnceLock;
 
-use crate::objects::{COLOUR_NAMES, COLOURS};
+use crate::objects::{COLOUR_NAMES, COLOURS, delta_e, to_lab};
 use crate::perception::stages::Proposal;
 
 /// How much the light can dim (first) or brighten (second) a colour: a pixel is compared with
-/// each library colour scaled by the factor in this range that fits it best. Chosen on 150
-/// benchmark renders of seed 2 (opaque bottles 93.5% right with a floor of 0.35, 95.3% with
-/// any floor from 0.1 to 0.25; the ceiling made no difference from 1.3 to 2.0).
+/// each library colour at [`SHADE_STEPS`] factors evenly over this range. Chosen on 150
+/// benchmark renders of seed 2 with distances in RGB (opaque bottles 93.5% right with a floor
+/// of 0.35, 95.3% with any floor from 0.1 to 0.25; the ceiling made no difference from 1.3 to
+/// 2.0), and kept for CIELAB.
 pub const SHADE_RANGE: (f64, f64) = (0.2, 1.3);
+
+/// Shade factors per library colour over [`SHADE_RANGE`] (0.05 apart).
+const SHADE_STEPS: usize = 23;
 
 /// The library colours that are no hue.
 pub const ACHROMATIC: [&str; 3] = ["white", "gray", "black"];
@@ -28,20 +38,33 @@ pub const ACHROMATIC: [&str; 3] = ["white", "gray", "black"];
 /// Bits kept of each 8-bit channel in the lookup table of pixel names.
 const TABLE_BITS: u32 = 5;
 
-/// The index in [`COLOURS`] of the colour that, scaled by a factor in [`SHADE_RANGE`], is
-/// nearest to `rgb` (0–1 sRGB).
+/// Every library colour at each of [`SHADE_STEPS`] shades, in CIELAB: (index in [`COLOURS`],
+/// Lab).
+fn shades() -> &'static [(usize, [f64; 3])] {
+    static SHADES: OnceLock<Vec<(usize, [f64; 3])>> = OnceLock::new();
+    SHADES.get_or_init(|| {
+        let (lo, hi) = SHADE_RANGE;
+        COLOURS
+            .iter()
+            .enumerate()
+            .flat_map(|(i, (_, rgb))| {
+                (0..SHADE_STEPS).map(move |s| {
+                    let k = lo + (hi - lo) * s as f64 / (SHADE_STEPS - 1) as f64;
+                    (i, to_lab(rgb.map(|c| (k * c).min(1.0))))
+                })
+            })
+            .collect()
+    })
+}
+
+/// The index in [`COLOURS`] of the colour that, at one of its shades over [`SHADE_RANGE`], is
+/// nearest to `rgb` (0–1 sRGB) in CIELAB.
 pub fn shaded_nearest(rgb: [f64; 3]) -> usize {
-    let residual = |c: &[f64; 3]| -> f64 {
-        let dot: f64 = (0..3).map(|i| rgb[i] * c[i]).sum();
-        let norm: f64 = c.iter().map(|x| x * x).sum();
-        let k = (dot / norm).clamp(SHADE_RANGE.0, SHADE_RANGE.1);
-        (0..3).map(|i| (rgb[i] - k * c[i]).powi(2)).sum()
-    };
-    COLOURS
+    let lab = to_lab(rgb);
+    shades()
         .iter()
-        .enumerate()
-        .min_by(|a, b| residual(&a.1.1).total_cmp(&residual(&b.1.1)))
-        .map_or(0, |(i, _)| i)
+        .min_by(|a, b| delta_e(&lab, &a.1).total_cmp(&delta_e(&lab, &b.1)))
+        .map_or(0, |&(i, _)| i)
 }
 
 /// [`shaded_nearest`] of every RGB8 value, at [`TABLE_BITS`] per channel (a bin's centre).

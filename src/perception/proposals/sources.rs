@@ -399,7 +399,7 @@ mod tests {
     fn a_box_on_a_plane_is_one_proposal_and_the_plane_is_none() {
         let k = Intrinsics::D415_640X480;
         let (w, h) = (k.width as usize, k.height as usize);
-        // A table 1 m ahead facing the camera; a 10 cm block 5 cm in front of it.
+        // A level table 1 m below a camera looking straight down; a block standing 5 cm on it.
         let mut depth = vec![1.0f32; w * h];
         for v in 200..280 {
             for u in 300..360 {
@@ -411,7 +411,10 @@ mod tests {
             rgb: &rgb,
             depth_m: &depth,
             intrinsics: k,
-            camera: CameraPose::looking_at(Point3::origin(), Point3::new(0.0, 0.0, 1.0)),
+            camera: CameraPose::looking_at(
+                Point3::new(0.0, 0.0, 0.81),
+                Point3::new(0.0, 0.0, -0.19),
+            ),
             instruction: "",
             table: None,
         };

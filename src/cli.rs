@@ -1342,21 +1342,26 @@ fn eval_proposals(args: EvalProposalsArgs) -> Result<()> {
 fn step_table(times: &langgrasp::timing::StepTimes, frames: usize) -> String {
     let frames = frames.max(1) as f64;
     let total: f64 = times.steps().iter().map(|s| s.total.as_secs_f64()).sum();
+    let width = times
+        .steps()
+        .iter()
+        .map(|s| s.name.len())
+        .fold(34, usize::max);
     let mut out = format!(
-        "{:<34} {:>12} {:>14} {:>7}\n",
+        "{:<width$} {:>12} {:>14} {:>7}\n",
         "step", "ms / frame", "runs / frame", "share"
     );
     for s in times.steps() {
         let secs = s.total.as_secs_f64();
         out += &format!(
-            "{:<34} {:>12.2} {:>14.1} {:>6.1}%\n",
+            "{:<width$} {:>12.2} {:>14.1} {:>6.1}%\n",
             s.name,
             secs * 1e3 / frames,
             s.calls as f64 / frames,
             100.0 * secs / total.max(1e-12)
         );
     }
-    out += &format!("{:<34} {:>12.2}\n", "all steps", total * 1e3 / frames);
+    out += &format!("{:<width$} {:>12.2}\n", "all steps", total * 1e3 / frames);
     out
 }
 

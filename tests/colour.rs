@@ -106,8 +106,8 @@ fn every_hue_keeps_its_name_under_the_suites_light_and_object_look_levels_1_and_
             }
         }
     }
-    // As measured at commit 98a3844 with the CIELAB namer: every render under `light` named
-    // right, and 156 of 180 under `object-look` (the RGB namer before it: 147). What it still
+    // As measured when the CIELAB namer came in (commit 6c99d86): every render under `light`
+    // named right, and 156 of 180 under `object-look` (the RGB namer before it: 147). What it still
     // gets wrong is a brown turned toward yellow, named yellow, and an orange turned toward
     // yellow or red, named brown or pink: a dark yellow is brown to a person, so the light's
     // unknown dimming leaves the two apart by the object's brightness alone.

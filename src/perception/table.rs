@@ -269,21 +269,45 @@ mod tests {
         assert!(by_height > 0 && by_height < pts.len());
     }
 
-    /// The depth of a level table at world height `top_z` seen by `camera` (0 where a ray
-    /// misses it), with a block standing on it.
-    fn table_depth(k: &Intrinsics, camera: &CameraPose, top_z: f64) -> Vec<f32> {
+    /// The z-depth image of `camera`: each pixel's ray (from the eye, its world direction at
+    /// unit z-depth) gives the z-depth it meets, or 0 where `meets` says it meets nothing.
+    fn depth_of(
+        k: &Intrinsics,
+        camera: &CameraPose,
+        meets: impl Fn(&Vector3, &Vector3) -> Option<f64>,
+    ) -> Vec<f32> {
         let eye = camera.world_from_camera.translation.vector;
         let mut depth = vec![0.0f32; (k.width * k.height) as usize];
         for v in 0..k.height {
             for u in 0..k.width {
-                let ray_cam = k.unproject(u as f64, v as f64, 1.0);
-                let ray = camera.world_from_camera.rotation * ray_cam.coords;
-                if ray.z < -1e-6 {
-                    let t = (top_z - eye.z) / ray.z;
-                    depth[(v * k.width + u) as usize] = t as f32;
-                }
+                let ray =
+                    camera.world_from_camera.rotation * k.unproject(u as f64, v as f64, 1.0).coords;
+                depth[(v * k.width + u) as usize] = meets(&eye, &ray).map_or(0.0, |t| t as f32);
             }
         }
+        depth
+    }
+
+    /// A camera 0.59 m above the benchmark table, looking down at it obliquely.
+    fn oblique_camera() -> CameraPose {
+        CameraPose::looking_at(Point3::new(0.0, 0.0, 0.4), Point3::new(0.7, 0.1, -0.25))
+    }
+
+    /// The table `camera` measures in `depth` is at `top_z`.
+    fn assert_measured_at(k: &Intrinsics, depth: &[f32], camera: &CameraPose, top_z: f64) {
+        let measured = MeasuredTable::measure(k, depth, camera).expect("a table");
+        assert!((measured.top_z - top_z).abs() < 1e-6, "{measured:?}");
+    }
+
+    /// Where a ray from `eye` along `ray` meets the level plane at world height `z`, as z-depth.
+    fn level_at(z: f64, eye: &Vector3, ray: &Vector3) -> Option<f64> {
+        (ray.z < -1e-6).then(|| (z - eye.z) / ray.z)
+    }
+
+    /// The depth of a level table at world height `top_z` seen by `camera` (0 where a ray
+    /// misses it), with a block standing on it.
+    fn table_depth(k: &Intrinsics, camera: &CameraPose, top_z: f64) -> Vec<f32> {
+        let mut depth = depth_of(k, camera, |eye, ray| level_at(top_z, eye, ray));
         // A block nearer the camera in the middle of the frame.
         for v in 200..280 {
             for u in 280..360 {
@@ -313,64 +337,45 @@ mod tests {
 
     #[test]
     fn a_wall_that_fills_most_of_the_frame_is_not_the_table() {
-        let k = Intrinsics::D415_640X480;
-        let camera =
-            CameraPose::looking_at(Point3::new(0.0, 0.0, 0.4), Point3::new(0.7, 0.1, -0.25));
+        let (k, camera) = (Intrinsics::D415_640X480, oblique_camera());
         let top_z = -0.19;
-        let mut depth = table_depth(&k, &camera, top_z);
         // An upright wall facing the camera 0.35 m ahead, in front of the table's far part.
-        let eye = camera.world_from_camera.translation.vector;
-        let mut on_wall = 0;
-        for v in 0..k.height {
-            for u in 0..k.width {
-                let ray_cam = k.unproject(u as f64, v as f64, 1.0);
-                let ray = camera.world_from_camera.rotation * ray_cam.coords;
-                let t = (0.35 - eye.x) / ray.x;
-                let i = (v * k.width + u) as usize;
-                if ray.x > 1e-6 && (depth[i] == 0.0 || (t as f32) < depth[i]) {
-                    depth[i] = t as f32;
-                    on_wall += 1;
-                }
+        let wall = |eye: &Vector3, ray: &Vector3| (ray.x > 1e-6).then(|| (0.35 - eye.x) / ray.x);
+        let depth = depth_of(&k, &camera, |eye, ray| {
+            match (level_at(top_z, eye, ray), wall(eye, ray)) {
+                (Some(t), Some(w)) => Some(t.min(w)),
+                (t, w) => t.or(w),
             }
-        }
+        });
+        let on_wall = depth_of(&k, &camera, wall)
+            .iter()
+            .zip(&depth)
+            .filter(|(w, d)| w == d && **d > 0.0)
+            .count();
         assert!(
             on_wall * 2 > depth.len(),
             "the wall holds most of the frame"
         );
-        let measured = MeasuredTable::measure(&k, &depth, &camera).expect("a table");
-        assert!((measured.top_z - top_z).abs() < 1e-6, "{measured:?}");
+        assert_measured_at(&k, &depth, &camera, top_z);
     }
 
     #[test]
     fn the_floor_beyond_the_table_edge_is_not_the_table() {
-        let k = Intrinsics::D415_640X480;
-        let camera =
-            CameraPose::looking_at(Point3::new(0.0, 0.0, 0.4), Point3::new(0.7, 0.1, -0.25));
+        let (k, camera) = (Intrinsics::D415_640X480, oblique_camera());
         let (top_z, floor_z, edge_x) = (-0.19, -0.93, 0.45);
-        let eye = camera.world_from_camera.translation.vector;
-        let mut depth = vec![0.0f32; (k.width * k.height) as usize];
-        let (mut on_table, mut on_floor) = (0, 0);
-        for v in 0..k.height {
-            for u in 0..k.width {
-                let ray_cam = k.unproject(u as f64, v as f64, 1.0);
-                let ray = camera.world_from_camera.rotation * ray_cam.coords;
-                if ray.z > -1e-6 {
-                    continue;
-                }
-                let t = (top_z - eye.z) / ray.z;
-                let i = (v * k.width + u) as usize;
-                if eye.x + t * ray.x < edge_x {
-                    depth[i] = t as f32;
-                    on_table += 1;
-                } else {
-                    depth[i] = ((floor_z - eye.z) / ray.z) as f32;
-                    on_floor += 1;
-                }
-            }
-        }
+        let on_table = |eye: &Vector3, ray: &Vector3| {
+            level_at(top_z, eye, ray).filter(|t| eye.x + t * ray.x < edge_x)
+        };
+        let depth = depth_of(&k, &camera, |eye, ray| {
+            on_table(eye, ray).or_else(|| level_at(floor_z, eye, ray))
+        });
+        let on_table = depth_of(&k, &camera, on_table)
+            .iter()
+            .filter(|d| **d > 0.0)
+            .count();
+        let on_floor = depth.iter().filter(|d| **d > 0.0).count() - on_table;
         assert!(on_floor > on_table, "the floor shows more than the table");
-        let measured = MeasuredTable::measure(&k, &depth, &camera).expect("a table");
-        assert!((measured.top_z - top_z).abs() < 1e-6, "{measured:?}");
+        assert_measured_at(&k, &depth, &camera, top_z);
     }
 
     #[test]

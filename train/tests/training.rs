@@ -208,13 +208,15 @@ fn a_tiny_proposal_run_lowers_the_loss_and_exports_faithfully() {
     );
     let path = std::env::temp_dir().join(format!("langgrasp-props-{}.onnx", std::process::id()));
     export_proposals(&model, &path).unwrap();
-    let obs = Observation {
-        rgb: &rgb,
-        depth_m: &depth,
-        intrinsics: Intrinsics::D415_640X480,
-        camera: CameraPose::looking_at(Point3::origin(), Point3::new(0.0, 0.0, 1.0)),
-        instruction: "",
-    };
+    // The network's input is the frame alone; the table the observation measures (none in this
+    // frame, which faces a wall) plays no part in it.
+    let obs = Observation::of_frame(
+        &rgb,
+        &depth,
+        Intrinsics::D415_640X480,
+        CameraPose::looking_at(Point3::origin(), Point3::new(0.0, 0.0, 1.0)),
+        "",
+    );
     let theirs = LearnedProposals::load(&path).unwrap().heads(&obs).unwrap();
     let ours = proposals_burn(&model, &samples[0].input);
     assert_eq!(ours.len(), theirs.len());

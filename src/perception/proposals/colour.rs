@@ -63,8 +63,9 @@ pub fn shaded_nearest(rgb: [f64; 3]) -> usize {
     let lab = to_lab(rgb);
     shades()
         .iter()
-        .min_by(|a, b| delta_e(&lab, &a.1).total_cmp(&delta_e(&lab, &b.1)))
-        .map_or(0, |&(i, _)| i)
+        .map(|(i, shade)| (*i, delta_e(&lab, shade)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map_or(0, |(i, _)| i)
 }
 
 /// [`shaded_nearest`] of every RGB8 value, at [`TABLE_BITS`] per channel (a bin's centre).

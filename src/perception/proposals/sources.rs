@@ -407,21 +407,13 @@ mod tests {
             }
         }
         let rgb = vec![200u8; w * h * 3];
-        let obs = Observation {
-            rgb: &rgb,
-            depth_m: &depth,
-            intrinsics: k,
-            camera: CameraPose::looking_at(
-                Point3::new(0.0, 0.0, 0.81),
-                Point3::new(0.0, 0.0, -0.19),
-            ),
-            instruction: "",
-            table: None,
-        };
-        let obs = Observation {
-            table: crate::perception::table::MeasuredTable::measure(&k, &depth, &obs.camera),
-            ..obs
-        };
+        let obs = Observation::of_frame(
+            &rgb,
+            &depth,
+            k,
+            CameraPose::looking_at(Point3::new(0.0, 0.0, 0.81), Point3::new(0.0, 0.0, -0.19)),
+            "",
+        );
         let found = DepthProposals::default().propose(&obs).unwrap();
         assert_eq!(found.len(), 1);
         let p = &found[0];

@@ -142,7 +142,7 @@ fn free_form_text_is_grounded_or_a_recorded_no_match() {
         // German request reads as no object in view; shouted, very long or subject-less text
         // grounds to one object. Scene 1 has two mugs, which the grounders tell apart differently.
         let expected: [Option<&str>; 4] = if stage.contains("learned") {
-            [None, Some("o1"), Some("o1"), Some("o5")]
+            [None, Some("o2"), Some("o2"), Some("o5")]
         } else {
             [None, Some("o2"), Some("o2"), Some("o3")]
         };
@@ -279,6 +279,28 @@ fn the_generators_words_are_read_as_written_and_typos_and_a_persons_words_are_no
 /// are refused, and requests for a library category or for no named thing ("the one by the
 /// bowl") are not. Measured on the committed list: 90 of its 116 absent subjects refused
 /// (7 before the subject had a gate of its own), none of the 80 others.
+/// The gate names a category by the generator's nouns and by those taught nouns (the lexicon's
+/// training half) that the language model itself reads as the category; a taught word it does
+/// not know would draw every text it does not know toward the things in view.
+#[test]
+fn the_gate_names_a_category_by_the_taught_nouns_the_language_model_reads_as_it() {
+    use langgrasp::objects::Category;
+    use langgrasp::perception::grounding::sentences::Sentences;
+    use langgrasp::perception::grounding::vocabulary::taught_nouns;
+    use langgrasp::scene::wording::nouns;
+    let mut sentences = Sentences::load_default().unwrap();
+    let bottles = sentences.category_names(Category::Bottle).unwrap().to_vec();
+    assert!(bottles.iter().any(|n| n == "flask"), "{bottles:?}");
+    assert!(!bottles.iter().any(|n| n == "cruet"), "{bottles:?}");
+    for c in Category::ALL {
+        let names = sentences.category_names(c).unwrap().to_vec();
+        for n in &names {
+            let generator = nouns(c).contains(&n.as_str());
+            assert!(generator || taught_nouns(c).contains(n), "{c:?}: {n}");
+        }
+    }
+}
+
 #[test]
 fn a_request_for_something_absent_beside_something_present_is_refused() {
     use langgrasp::objects::Category;

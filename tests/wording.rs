@@ -1,10 +1,12 @@
 //! The `wording` factor's vocabulary is a test set: its held-out words and sentence shapes are
-//! split off by the lexicon's fixed rule and are nowhere in what the instruction generator, and
-//! so `make train`'s grounder text, says.
+//! split off by the lexicon's fixed rule and are nowhere in what the instruction generator or
+//! the training paraphrases, and so `make train`'s grounder text, say.
 
+use langgrasp::dataset::paraphrase::{Paraphraser, TRAINING_SHAPES};
 use langgrasp::objects::{COLOUR_NAMES, Category, Library};
 use langgrasp::scene::instructions::generate_instructions;
-use langgrasp::scene::reword::{HELD_OUT_SHAPES, Lexicon};
+use langgrasp::scene::lexicon::Lexicon;
+use langgrasp::scene::reword::HELD_OUT_SHAPES;
 use langgrasp::scene::wording::{PREFIXES, colour_words, nouns, spatial_and_size_words};
 use langgrasp::scene::{SceneFile, SceneView, default_dir, scene_files};
 use rand::SeedableRng;
@@ -111,4 +113,52 @@ fn generated_instructions_use_no_held_out_word_or_shape() {
             );
         }
     }
+}
+
+#[test]
+fn training_paraphrases_say_training_words_and_no_held_out_word_or_shape() {
+    let lexicon = Lexicon::committed();
+    let held = lexicon.held_out();
+    let training = lexicon.training();
+    let paraphraser = Paraphraser::committed();
+    let library = Library::load(&Library::default_dir()).unwrap();
+    let mut texts = Vec::new();
+    for path in scene_files(&default_dir()).unwrap() {
+        let scene = SceneFile::load(&path, &library).unwrap();
+        let view = SceneView::of_scene(&scene, &library);
+        for seed in 0..20 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            for ins in generate_instructions(&view, &mut rng) {
+                texts.push(paraphraser.paraphrase(&ins, &mut rng));
+            }
+        }
+    }
+    assert!(texts.len() > 2_000, "{} texts", texts.len());
+    for text in &texts {
+        if let Some(w) = held.iter().find(|w| says(text, w)) {
+            panic!("{text:?} says held-out {w:?}");
+        }
+        for (start, end) in HELD_OUT_SHAPES {
+            assert!(
+                !(text.starts_with(start) && text.ends_with(end)),
+                "{text:?} has the held-out shape {start:?}…{end:?}"
+            );
+        }
+    }
+    for (start, end) in TRAINING_SHAPES {
+        assert!(
+            !HELD_OUT_SHAPES.contains(&(start, end)),
+            "{start:?}…{end:?}"
+        );
+    }
+    let said = |group: &std::collections::BTreeMap<String, Vec<String>>| {
+        group
+            .values()
+            .flatten()
+            .filter(|w| texts.iter().any(|t| says(t, w)))
+            .count()
+    };
+    assert!(said(&training.nouns) > 15, "training nouns said");
+    assert!(said(&training.colours) > 15, "training colour words said");
+    assert!(said(&training.sizes) > 30, "training size words said");
 }

@@ -5,9 +5,11 @@
 //! - [`render`]: `langgrasp dataset` images (rgb, depth, instances, meta.json);
 //! - [`augment`]: the paper's training crops (expanded boxes, dilated masks, noise, labels);
 //! - [`evaluate`]: NOCS metrics of the learned stage 2 and the crop × segmentation ablation;
-//! - [`eval_proposals`]: detection metrics of the proposal stage.
+//! - [`eval_proposals`]: detection metrics of the proposal stage;
+//! - [`paraphrase`]: the grounder's training text said again in the lexicon's training words.
 
 pub mod augment;
 pub mod eval_proposals;
 pub mod evaluate;
+pub mod paraphrase;
 pub mod render;

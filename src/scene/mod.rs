@@ -10,12 +10,14 @@
 //! - [`world`]: a scene as a MuJoCo world (and the default world of props); [`show`]: the scene
 //!   drawn for a person to check;
 //! - [`perturb`]: the robustness suite's shifts of a clean scene, factor by factor, and [`shift`]:
-//!   what a shifted scene file records of its shift; [`distract`]: its props added; [`reword`]: the suite's held-out wording.
+//!   what a shifted scene file records of its shift; [`distract`]: its props added; [`reword`]: the suite's held-out wording;
+//! - [`lexicon`]: the committed word lexicon, its training half and its held-out half.
 
 pub mod distract;
 pub mod file;
 pub mod generate;
 pub mod instructions;
+pub mod lexicon;
 pub mod parts;
 pub mod perturb;
 pub mod props;

@@ -32,8 +32,9 @@
 use super::distract::{with_distractors, with_occluder};
 use super::file::{DepthSettings, SceneFile};
 use super::generate::{GenerateError, Layout, generate_scene_with};
+use super::lexicon::Lexicon;
 use super::resolve::SceneView;
-use super::reword::{Lexicon, Reworded, reword};
+use super::reword::{Reworded, reword};
 use super::shift::{Factor, LEVELS, Perturbation};
 use crate::geometry::{Pose, PoseRecord, Vector3};
 use crate::objects::{

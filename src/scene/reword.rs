@@ -1,26 +1,21 @@
 //! The robustness suite's `wording` factor: instructions said in words and sentence shapes the
 //! generator ([`super::wording`]) never uses, with their parts (and so their targets) unchanged.
 //!
-//! The words are the held-out half of `scenes/wording-lexicon.json`, which
-//! `scripts/wording_lexicon.py` draws from two public lexicons (the CSS colour list and WordNet
-//! 3.1) and splits once by a fixed rule; the file records the sources and the rule. Only the
-//! suite reads it: `tests/layers.rs` keeps what makes training data from reaching this file, and
-//! `tests/wording.rs` checks that no held-out word is one the generator says.
+//! The words are the held-out half of the committed lexicon ([`super::lexicon`]). Only the suite
+//! reads that half: `tests/layers.rs` keeps what makes training data from reaching this file,
+//! and `tests/wording.rs` checks that no held-out word is one the generator or the training
+//! paraphrases say.
 //!
 //! Levels: 1, a held-out sentence shape around the generator's phrase; 2, also the colours in
 //! held-out words; 3, also the nouns and the plain size words (graded ones, "bigger", stay the
 //! generator's: the lexicons have no comparatives of their rarer adjectives).
 
 use super::file::Instruction;
-use super::wording::{PREFIXES, colour_words, nouns, plural};
+use super::lexicon::{Halves, Lexicon};
+use super::wording::{PLAIN_SIZES, colour_words, nouns, plural, split_phrase, swap_whole_words};
 use crate::objects::{COLOUR_NAMES, Category};
 use rand::Rng;
 use rand::seq::IndexedRandom;
-use serde::Deserialize;
-use std::collections::BTreeMap;
-
-/// The committed lexicon (its sources, its rule and both halves).
-const LEXICON: &str = include_str!("../../scenes/wording-lexicon.json");
 
 /// Sentence shapes the generator never makes: text before and after the object phrase.
 pub const HELD_OUT_SHAPES: [(&str, &str); 8] = [
@@ -38,52 +33,6 @@ pub const HELD_OUT_SHAPES: [(&str, &str); 8] = [
 pub const COLOURS_FROM: u8 = 2;
 /// From this level on nouns and plain size words are held-out words.
 pub const NOUNS_FROM: u8 = 3;
-
-/// One slot's words, split by the lexicon's rule.
-#[derive(Clone, Debug, Deserialize)]
-pub struct Halves {
-    /// Words training may use.
-    pub training: Vec<String>,
-    /// Words only the suite uses.
-    pub held_out: Vec<String>,
-}
-
-/// The lexicon file.
-#[derive(Clone, Debug, Deserialize)]
-pub struct Lexicon {
-    /// Colour words per colour name.
-    pub colours: BTreeMap<String, Halves>,
-    /// Nouns per category.
-    pub nouns: BTreeMap<String, Halves>,
-    /// Adjectives per plain size word (`big`, `small`, `tall`, `short`).
-    pub sizes: BTreeMap<String, Halves>,
-    /// The rule that split them.
-    pub rule: String,
-    /// The packages the words came from.
-    pub sources: Vec<BTreeMap<String, String>>,
-    /// The CSS RGB of the colour words the CSS list has.
-    pub css_rgb: BTreeMap<String, [u8; 3]>,
-}
-
-impl Lexicon {
-    /// The committed lexicon.
-    pub fn committed() -> Lexicon {
-        serde_json::from_str(LEXICON)
-            .expect("scenes/wording-lexicon.json parses (tests/wording.rs checks it)")
-    }
-
-    /// Every held-out word and phrase, each once, sorted.
-    pub fn held_out(&self) -> Vec<&str> {
-        let mut words: Vec<&str> = [&self.colours, &self.nouns, &self.sizes]
-            .into_iter()
-            .flat_map(|group| group.values())
-            .flat_map(|h| h.held_out.iter().map(String::as_str))
-            .collect();
-        words.sort_unstable();
-        words.dedup();
-        words
-    }
-}
 
 /// What rewording a scene's instructions changed, for its `perturbation` values.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -105,7 +54,7 @@ pub fn reword<R: Rng>(
     rng: &mut R,
     count: &mut Reworded,
 ) -> String {
-    let (article, phrase) = phrase_of(&instruction.text);
+    let (article, phrase) = split_phrase(&instruction.text);
     let mut swaps: Vec<(String, String, Slot)> = Vec::new();
     if level >= COLOURS_FROM {
         for name in COLOUR_NAMES {
@@ -133,7 +82,11 @@ pub fn reword<R: Rng>(
             }
         }
     }
-    let phrase = swap_words(&phrase, &swaps, count);
+    let phrase = swap_whole_words(&phrase, &swaps, |slot| match slot {
+        Slot::Colour => count.colours += 1,
+        Slot::Noun => count.nouns += 1,
+        Slot::Size => count.sizes += 1,
+    });
     let article = match article {
         "a" | "an" => super::wording::indefinite(&phrase),
         other => other,
@@ -141,14 +94,6 @@ pub fn reword<R: Rng>(
     let (start, end) = *HELD_OUT_SHAPES.choose(rng).expect("shapes are not empty");
     format!("{start}{article} {phrase}{end}")
 }
-
-/// The generator's plain size words, by the lexicon's slot.
-const PLAIN_SIZES: [(&str, &[&str]); 4] = [
-    ("big", &["big", "large"]),
-    ("small", &["small", "little"]),
-    ("tall", &["tall"]),
-    ("short", &["short"]),
-];
 
 #[derive(Clone, Copy)]
 enum Slot {
@@ -159,51 +104,6 @@ enum Slot {
 
 fn draw<R: Rng>(rng: &mut R, halves: Option<&Halves>) -> Option<String> {
     halves.and_then(|h| h.held_out.choose(rng).cloned())
-}
-
-/// The generator's sentence split into its article and the phrase after it ("the", "red mug
-/// behind the bowl"), its prefix and suffix dropped.
-fn phrase_of(text: &str) -> (&str, String) {
-    let core = PREFIXES
-        .iter()
-        .filter_map(|(start, end)| text.strip_prefix(start)?.strip_suffix(end))
-        .max_by_key(|core| std::cmp::Reverse(core.len()))
-        .unwrap_or(text);
-    match core.split_once(' ') {
-        Some((article @ ("the" | "a" | "an"), rest)) => (article, rest.to_string()),
-        _ => ("the", core.to_string()),
-    }
-}
-
-/// `phrase` with each of `swaps`' word sequences replaced where it stands as whole words, the
-/// longest match first.
-fn swap_words(phrase: &str, swaps: &[(String, String, Slot)], count: &mut Reworded) -> String {
-    let words: Vec<&str> = phrase.split(' ').collect();
-    let mut out: Vec<String> = Vec::new();
-    let mut i = 0;
-    while i < words.len() {
-        let best = swaps
-            .iter()
-            .map(|s| (s, s.0.split(' ').collect::<Vec<_>>()))
-            .filter(|(_, from)| words[i..].starts_with(from))
-            .max_by_key(|(_, from)| from.len());
-        match best {
-            Some(((_, to, slot), from)) => {
-                out.push(to.clone());
-                i += from.len();
-                match slot {
-                    Slot::Colour => count.colours += 1,
-                    Slot::Noun => count.nouns += 1,
-                    Slot::Size => count.sizes += 1,
-                }
-            }
-            None => {
-                out.push(words[i].to_string());
-                i += 1;
-            }
-        }
-    }
-    out.join(" ")
 }
 
 #[cfg(test)]

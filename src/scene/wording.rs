@@ -37,6 +37,60 @@ pub fn colour_words(colour: &str) -> Vec<&str> {
     }
 }
 
+/// The generator's plain size words, by the lexicon's slot (graded ones, "bigger", have no
+/// counterpart in the lexicon).
+pub const PLAIN_SIZES: [(&str, &[&str]); 4] = [
+    ("big", &["big", "large"]),
+    ("small", &["small", "little"]),
+    ("tall", &["tall"]),
+    ("short", &["short"]),
+];
+
+/// The generator's sentence split into its article and the phrase after it ("the", "red mug
+/// behind the bowl"), its prefix and suffix dropped.
+pub fn split_phrase(text: &str) -> (&str, String) {
+    let core = PREFIXES
+        .iter()
+        .filter_map(|(start, end)| text.strip_prefix(start)?.strip_suffix(end))
+        .max_by_key(|core| std::cmp::Reverse(core.len()))
+        .unwrap_or(text);
+    match core.split_once(' ') {
+        Some((article @ ("the" | "a" | "an"), rest)) => (article, rest.to_string()),
+        _ => ("the", core.to_string()),
+    }
+}
+
+/// `phrase` with each of `swaps`' word sequences (from, to, tag) replaced where it stands as
+/// whole words, the longest match first; `on_swap` hears each swap's tag.
+pub fn swap_whole_words<T>(
+    phrase: &str,
+    swaps: &[(String, String, T)],
+    mut on_swap: impl FnMut(&T),
+) -> String {
+    let words: Vec<&str> = phrase.split(' ').collect();
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < words.len() {
+        let best = swaps
+            .iter()
+            .map(|s| (s, s.0.split(' ').collect::<Vec<_>>()))
+            .filter(|(_, from)| words[i..].starts_with(from))
+            .max_by_key(|(_, from)| from.len());
+        match best {
+            Some(((_, to, tag), from)) => {
+                out.push(to.clone());
+                on_swap(tag);
+                i += from.len();
+            }
+            None => {
+                out.push(words[i].to_string());
+                i += 1;
+            }
+        }
+    }
+    out.join(" ")
+}
+
 /// Words for a size attribute, given how many objects of the category are compared.
 fn size_words(attribute: &Attribute, compared: usize) -> Vec<&'static str> {
     let (plain, comparative, superlative): (&[&str], &[&str], &[&str]) = match attribute {
@@ -66,7 +120,7 @@ fn pick<'a, R: Rng>(rng: &mut R, words: &[&'a str]) -> &'a str {
 }
 
 /// The article "a" or "an" for a word.
-pub(super) fn indefinite(word: &str) -> &'static str {
+pub fn indefinite(word: &str) -> &'static str {
     if word.starts_with(['a', 'e', 'i', 'o', 'u']) {
         "an"
     } else {
@@ -92,7 +146,7 @@ fn anchor_phrase<R: Rng>(rng: &mut R, anchor: &Anchor) -> String {
 }
 
 /// A noun's plural ("mugs").
-pub(super) fn plural(noun: &str) -> String {
+pub fn plural(noun: &str) -> String {
     format!("{noun}s")
 }
 
@@ -131,6 +185,18 @@ fn relation_words(word: RelationWord) -> &'static [&'static str] {
         RelationWord::NextTo => &["next to", "beside", "by"],
         RelationWord::Between => &[BETWEEN],
     }
+}
+
+/// Every way the generator opens a relation phrase before its anchor ("to the left of",
+/// "between"), longest first.
+pub fn relation_openings() -> Vec<&'static str> {
+    let mut all: Vec<&'static str> = RelationWord::SINGLE
+        .into_iter()
+        .chain([RelationWord::Between])
+        .flat_map(|r| relation_words(r).iter().copied())
+        .collect();
+    all.sort_by_key(|w| std::cmp::Reverse(w.len()));
+    all
 }
 
 /// Every word the generator uses to say a size, a location or a relation (the words, besides

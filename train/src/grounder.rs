@@ -1,7 +1,8 @@
 //! Training the MAttNet-style grounder on the training renders: each image's objects as the
 //! resolver sees them, instructions for every object from the project's own generator (every
-//! description type the scene allows, the resolver deciding the target, drawn twice with
-//! different wording, and some with a typo), the objects as the learned proposals and as the
+//! description type the scene allows, the resolver deciding the target, drawn twice: once in the
+//! generator's words, once said again by `dataset::paraphrase` in the lexicon's training words
+//! and shapes of its own; some with a typo), the objects as the learned proposals and as the
 //! ground-truth proposals give them, and MAttNet's ranking loss. Benchmark instances and the
 //! committed scenes never enter.
 
@@ -9,6 +10,7 @@ use crate::grounder_net::{GrounderInputs, GrounderNet};
 use crate::{TrainConfig, fit, save_onnx, seeded_device};
 use burn::tensor::{Device, Tensor, TensorData};
 use langgrasp::dataset::eval_proposals::labels_of;
+use langgrasp::dataset::paraphrase::Paraphraser;
 use langgrasp::dataset::render::observation;
 use langgrasp::dataset::render::{ImageMeta, load_image, load_rgb};
 use langgrasp::geometry::CameraPose;
@@ -31,7 +33,8 @@ use std::path::Path;
 
 /// MAttNet's ranking margin.
 pub const MARGIN: f32 = 0.1;
-/// Instructions are drawn this many times per image (the same targets, other words).
+/// Instructions are drawn this many times per image (the same targets, other words); every
+/// draw after the first is paraphrased.
 pub const WORDINGS: u64 = 2;
 /// Share of instructions also learned with one typo.
 pub const TYPO_SHARE: f64 = 0.2;
@@ -128,6 +131,7 @@ pub fn grounding_data(
         others: Vec::new(),
     };
     let mut text_index: HashMap<String, usize> = HashMap::new();
+    let paraphraser = Paraphraser::committed();
     for index in 0..images {
         let image = load_image(data, index)?;
         let rgb = load_rgb(data, index)?;
@@ -137,13 +141,18 @@ pub fn grounding_data(
         let view = view_of(meta, &library, objects_dir)?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (index as u64).wrapping_mul(0x9e37_79b9));
         let mut asked: Vec<(String, u16)> = Vec::new();
-        for _ in 0..WORDINGS {
+        for round in 0..WORDINGS {
             for ins in generate_instructions(&view, &mut rng) {
                 let instance: u16 = ins.target[1..].parse()?;
+                let text = if round == 0 {
+                    ins.text
+                } else {
+                    paraphraser.paraphrase(&ins, &mut rng)
+                };
                 if rng.random_bool(TYPO_SHARE) {
-                    asked.push((with_typo(&ins.text, &mut rng), instance));
+                    asked.push((with_typo(&text, &mut rng), instance));
                 }
-                asked.push((ins.text, instance));
+                asked.push((text, instance));
             }
         }
         let learned = proposals

@@ -5,11 +5,13 @@
 use super::spelling::{corrected, known_words};
 use super::synonyms::with_synonyms;
 use super::vocabulary::{
-    GENERIC_THINGS, colour_words_in, gate_nouns, has_words, subject_phrase, with_article,
+    GENERIC_THINGS, OTHER_THINGS, colour_words_in, gate_nouns, has_words, subject_phrase,
+    taught_nouns, with_article,
 };
 use crate::objects::Category;
 use crate::perception::language::{LanguageError, MAX_TOKENS, TextEncoder, TokenFeatures, cosine};
 use crate::perception::stages::StageError;
+use crate::scene::wording::nouns;
 use std::collections::HashMap;
 
 /// How many of the closest things on either side of the gate are also named in colour.
@@ -34,6 +36,8 @@ pub struct Sentences {
     tokens: HashMap<String, TokenFeatures>,
     /// What typos are corrected to.
     known: Vec<String>,
+    /// Per category, the names the gate gives it ([`Sentences::category_names`]).
+    names: HashMap<Category, Vec<String>>,
 }
 
 impl Sentences {
@@ -49,6 +53,7 @@ impl Sentences {
             vectors: HashMap::new(),
             tokens: HashMap::new(),
             known: known_words(),
+            names: HashMap::new(),
         }
     }
 
@@ -194,10 +199,50 @@ impl Sentences {
     /// The closest thing in view and the closest thing not in view to `instruction`, each
     /// with its cosine, when the proposals are of `in_view` (not empty).
     pub fn gate(&mut self, instruction: &str, in_view: &[Category]) -> Result<Gate, StageError> {
+        for c in Category::ALL {
+            self.category_names(c)?;
+        }
+        let (seen, unseen) = gate_nouns(in_view, |c| self.names[&c].clone());
+        self.gate_among(instruction, &seen, &unseen)
+    }
+
+    /// The names the gate gives `category`: the generator's nouns, and those of its taught
+    /// nouns ([`taught_nouns`]) that the language model itself reads as the category ("a
+    /// flask" closest to a generator noun of bottles among every category's and the household
+    /// things'). A taught word the model does not know ("a cruet") would otherwise draw every
+    /// text the model does not know either toward the things in view, a German request too.
+    pub fn category_names(&mut self, category: Category) -> Result<&[String], StageError> {
+        if !self.names.contains_key(&category) {
+            let mut named: Vec<String> = nouns(category).iter().map(|n| n.to_string()).collect();
+            let mut references: Vec<(Option<Category>, String)> = Category::ALL
+                .iter()
+                .flat_map(|&c| nouns(c).iter().map(move |n| (Some(c), with_article(n))))
+                .collect();
+            references.extend(OTHER_THINGS.iter().map(|t| (None, with_article(t))));
+            let texts: Vec<String> = references.iter().map(|(_, t)| t.clone()).collect();
+            for noun in taught_nouns(category) {
+                let vector = self.vector(&with_article(noun))?.to_vec();
+                let (_, best) = self.best_match(&vector, &texts)?;
+                if references[best].0 == Some(category) {
+                    named.push(noun.clone());
+                }
+            }
+            self.names.insert(category, named);
+        }
+        Ok(&self.names[&category])
+    }
+
+    /// The closest of `seen` and the closest of `unseen` (nouns) to `instruction`, each with
+    /// its cosine, as [`Sentences::gate`] compares them.
+    pub fn gate_among(
+        &mut self,
+        instruction: &str,
+        seen: &[String],
+        unseen: &[String],
+    ) -> Result<Gate, StageError> {
         let expression = self.vector(instruction)?.to_vec();
-        let (seen, unseen) = gate_nouns(in_view);
-        let seen = self.ranked(&expression, &seen)?;
-        let unseen = self.ranked(&expression, &unseen)?;
+        let seen = self.ranked(&expression, seen)?;
+        let unseen = self.ranked(&expression, unseen)?;
         let (mut s_in, mut seen_as) = closest(&seen);
         let (mut s_out, mut unseen_as) = closest(&unseen);
         let colours = colour_words_in(instruction);
@@ -217,11 +262,11 @@ impl Sentences {
     fn ranked<'a>(
         &mut self,
         vector: &[f32],
-        nouns: &[&'a str],
+        nouns: &'a [String],
     ) -> Result<Vec<(f32, &'a str)>, StageError> {
         let mut ranked = Vec::with_capacity(nouns.len());
         for n in nouns {
-            ranked.push((cosine(vector, self.vector(&with_article(n))?), *n));
+            ranked.push((cosine(vector, self.vector(&with_article(n))?), n.as_str()));
         }
         ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
         Ok(ranked)

@@ -20,7 +20,9 @@
 //! of the glass bottle" read closer to "a wine glass" than to "a bowl".
 
 use crate::objects::{COLOUR_NAMES, Category};
-use crate::scene::wording::{colour_words, nouns};
+use crate::scene::lexicon::{Lexicon, TrainingWords};
+use crate::scene::wording::colour_words;
+use std::sync::OnceLock;
 
 /// Things a person might ask a tabletop robot for that the library does not have.
 pub const OTHER_THINGS: [&str; 36] = [
@@ -114,8 +116,13 @@ pub fn subject_phrase(text: &str) -> Option<String> {
 }
 
 /// The things the gate compares an expression with, given the categories in view: the nouns
-/// of things in view and of things not in view.
-pub fn gate_nouns(in_view: &[Category]) -> (Vec<&'static str>, Vec<&'static str>) {
+/// of things in view and of things not in view, each category named by `names` (the
+/// generator's nouns and the taught nouns the language model reads as the category,
+/// `Sentences::category_names`).
+pub fn gate_nouns(
+    in_view: &[Category],
+    mut names: impl FnMut(Category) -> Vec<String>,
+) -> (Vec<String>, Vec<String>) {
     let (mut seen, mut unseen) = (Vec::new(), Vec::new());
     for c in Category::ALL {
         let side = if in_view.contains(&c) {
@@ -123,10 +130,21 @@ pub fn gate_nouns(in_view: &[Category]) -> (Vec<&'static str>, Vec<&'static str>
         } else {
             &mut unseen
         };
-        side.extend(nouns(c));
+        side.extend(names(c));
     }
-    unseen.extend(OTHER_THINGS);
+    unseen.extend(OTHER_THINGS.iter().map(|t| t.to_string()));
     (seen, unseen)
+}
+
+/// The lexicon's training-half nouns for `category` (what `dataset::paraphrase` teaches the
+/// learned grounder), read once.
+pub fn taught_nouns(category: Category) -> &'static [String] {
+    static TAUGHT: OnceLock<TrainingWords> = OnceLock::new();
+    TAUGHT
+        .get_or_init(|| Lexicon::committed().training())
+        .nouns
+        .get(category.name())
+        .map_or(&[], Vec::as_slice)
 }
 
 /// The library's colour words that `text` uses, in the library's order.
@@ -163,10 +181,17 @@ mod tests {
 
     #[test]
     fn the_gate_sorts_phrases_by_what_is_in_view() {
-        let (seen, unseen) = gate_nouns(&[Category::Mug]);
-        assert!(seen.contains(&"cup"), "{seen:?}");
-        assert!(unseen.contains(&"bowl"));
-        assert!(unseen.contains(&"laptop"));
+        let generator = |c: Category| {
+            crate::scene::wording::nouns(c)
+                .iter()
+                .map(|n| n.to_string())
+                .collect()
+        };
+        let (seen, unseen) = gate_nouns(&[Category::Mug], generator);
+        let has = |side: &[String], w: &str| side.iter().any(|s| s == w);
+        assert!(has(&seen, "cup"), "{seen:?}");
+        assert!(has(&unseen, "bowl") && has(&unseen, "laptop"));
+        assert!(taught_nouns(Category::Bottle).iter().any(|n| n == "carafe"));
         assert_eq!(with_article("apple"), "an apple");
         assert_eq!(
             colour_words_in("Give me the Red cup, not the glass one"),

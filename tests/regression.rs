@@ -94,12 +94,13 @@ fn a_reference_edited_from_failed_to_grasped_fails_the_check_and_names_the_episo
     assert!(text(&same).contains("**PASSED**: no episode got worse"));
     assert!(run.join("compare.md").is_file());
 
-    let (scene, instruction) = edit_first_failure_to_grasped(&edited, "ours-mask");
+    // ours-bbox: the reference's ours-mask has grasped every episode since commit 80d7cd7.
+    let (scene, instruction) = edit_first_failure_to_grasped(&edited, "ours-bbox");
     let out = langgrasp(&["compare", run.to_str().unwrap(), edited.to_str().unwrap()]);
     let said = text(&out);
     assert_eq!(out.status.code(), Some(1), "{said}");
     assert!(said.contains("**FAILED**: 1 episode got worse"), "{said}");
-    let row = format!("| {scene} | {instruction} | ours-mask |");
+    let row = format!("| {scene} | {instruction} | ours-bbox |");
     let worse = said.split("## Episodes that got better").next().unwrap();
     assert!(worse.contains(&row), "names {row}: {said}");
     let compare_md = std::fs::read_to_string(run.join("compare.md")).unwrap();

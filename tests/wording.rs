@@ -83,6 +83,21 @@ fn no_held_out_word_is_one_the_generator_says() {
     }
 }
 
+/// Fails on the first of `texts` that says one of `held` or has a held-out sentence shape.
+fn says_no_held_out_word_or_shape(texts: &[String], held: &[&str]) {
+    for text in texts {
+        if let Some(w) = held.iter().find(|w| says(text, w)) {
+            panic!("{text:?} says held-out {w:?}");
+        }
+        for (start, end) in HELD_OUT_SHAPES {
+            assert!(
+                !(text.starts_with(start) && text.ends_with(end)),
+                "{text:?} has the held-out shape {start:?}…{end:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn generated_instructions_use_no_held_out_word_or_shape() {
     let lexicon = Lexicon::committed();
@@ -102,17 +117,7 @@ fn generated_instructions_use_no_held_out_word_or_shape() {
         }
     }
     assert!(texts.len() > 5_000, "{} texts", texts.len());
-    for text in &texts {
-        if let Some(w) = held.iter().find(|w| says(text, w)) {
-            panic!("{text:?} says held-out {w:?}");
-        }
-        for (start, end) in HELD_OUT_SHAPES {
-            assert!(
-                !(text.starts_with(start) && text.ends_with(end)),
-                "{text:?} has the held-out shape {start:?}…{end:?}"
-            );
-        }
-    }
+    says_no_held_out_word_or_shape(&texts, &held);
 }
 
 #[test]
@@ -134,17 +139,7 @@ fn training_paraphrases_say_training_words_and_no_held_out_word_or_shape() {
         }
     }
     assert!(texts.len() > 2_000, "{} texts", texts.len());
-    for text in &texts {
-        if let Some(w) = held.iter().find(|w| says(text, w)) {
-            panic!("{text:?} says held-out {w:?}");
-        }
-        for (start, end) in HELD_OUT_SHAPES {
-            assert!(
-                !(text.starts_with(start) && text.ends_with(end)),
-                "{text:?} has the held-out shape {start:?}…{end:?}"
-            );
-        }
-    }
+    says_no_held_out_word_or_shape(&texts, &held);
     for (start, end) in TRAINING_SHAPES {
         assert!(
             !HELD_OUT_SHAPES.contains(&(start, end)),

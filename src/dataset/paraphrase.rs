@@ -9,12 +9,10 @@
 //! sentence shapes never reach this file (`tests/layers.rs`), and `tests/wording.rs` checks
 //! that no paraphrase says a held-out word or has a held-out shape.
 
-use crate::objects::{COLOUR_NAMES, Category};
 use crate::scene::Instruction;
 use crate::scene::lexicon::{Lexicon, TrainingWords};
 use crate::scene::wording::{
-    PLAIN_SIZES, PREFIXES, colour_words, indefinite, nouns, plural, relation_openings,
-    split_phrase, swap_whole_words,
+    PREFIXES, WordSlot, article_for, relation_openings, slot_swaps, split_phrase, swap_whole_words,
 };
 use rand::Rng;
 use rand::seq::IndexedRandom;
@@ -62,15 +60,20 @@ impl Paraphraser {
     /// `instruction`, one the generator wrote, said again.
     pub fn paraphrase<R: Rng>(&self, instruction: &Instruction, rng: &mut R) -> String {
         let (article, phrase) = split_phrase(&instruction.text);
-        let mut phrase = swap_whole_words(&phrase, &self.swaps(rng), |_| ());
+        let swaps = slot_swaps(|slot, name| {
+            let group = match slot {
+                WordSlot::Colour => &self.words.colours,
+                WordSlot::Noun => &self.words.nouns,
+                WordSlot::Size => &self.words.sizes,
+            };
+            draw(rng, group.get(name))
+        });
+        let mut phrase = swap_whole_words(&phrase, &swaps, |_| ());
         if instruction.parts.relation.is_some() && rng.random_bool(RELATIVE_SHARE) {
             let relative = *RELATIVES.choose(rng).expect("relatives");
             phrase = with_relative(&phrase, relative);
         }
-        let article = match article {
-            "a" | "an" => indefinite(&phrase),
-            other => other,
-        };
+        let article = article_for(article, &phrase);
         let (start, end) = if rng.random_bool(OWN_SHAPE) {
             *TRAINING_SHAPES.choose(rng).expect("shapes")
         } else {
@@ -84,41 +87,14 @@ impl Paraphraser {
             text
         }
     }
+}
 
-    /// Per slot, with [`WORD_SWAP`]'s chance, the generator's words for it to one training word.
-    fn swaps<R: Rng>(&self, rng: &mut R) -> Vec<(String, String, ())> {
-        let mut swaps = Vec::new();
-        for name in COLOUR_NAMES {
-            if let Some(word) = self.draw(rng, self.words.colours.get(name)) {
-                for said in colour_words(name) {
-                    swaps.push((said.to_string(), word.clone(), ()));
-                }
-            }
-        }
-        for category in Category::ALL {
-            if let Some(word) = self.draw(rng, self.words.nouns.get(category.name())) {
-                for said in nouns(category) {
-                    swaps.push((plural(said), plural(&word), ()));
-                    swaps.push((said.to_string(), word.clone(), ()));
-                }
-            }
-        }
-        for (plain, said) in PLAIN_SIZES {
-            if let Some(word) = self.draw(rng, self.words.sizes.get(plain)) {
-                for s in said {
-                    swaps.push((s.to_string(), word.clone(), ()));
-                }
-            }
-        }
-        swaps
+/// With [`WORD_SWAP`]'s chance, one of `words`.
+fn draw<R: Rng>(rng: &mut R, words: Option<&Vec<String>>) -> Option<String> {
+    if !rng.random_bool(WORD_SWAP) {
+        return None;
     }
-
-    fn draw<R: Rng>(&self, rng: &mut R, words: Option<&Vec<String>>) -> Option<String> {
-        if !rng.random_bool(WORD_SWAP) {
-            return None;
-        }
-        words.and_then(|w| w.choose(rng).cloned())
-    }
+    words.and_then(|w| w.choose(rng).cloned())
 }
 
 /// `phrase` with `relative` put before its first relation phrase ("mug behind the bowl" →
@@ -145,6 +121,7 @@ fn lower_first(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::objects::Category;
     use crate::scene::file::InstructionType;
     use crate::scene::parts::{Anchor, Parts, Relation, RelationWord};
     use rand::SeedableRng;

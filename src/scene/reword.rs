@@ -12,8 +12,7 @@
 
 use super::file::Instruction;
 use super::lexicon::{Halves, Lexicon};
-use super::wording::{PLAIN_SIZES, colour_words, nouns, plural, split_phrase, swap_whole_words};
-use crate::objects::{COLOUR_NAMES, Category};
+use super::wording::{WordSlot, article_for, slot_swaps, split_phrase, swap_whole_words};
 use rand::Rng;
 use rand::seq::IndexedRandom;
 
@@ -55,51 +54,26 @@ pub fn reword<R: Rng>(
     count: &mut Reworded,
 ) -> String {
     let (article, phrase) = split_phrase(&instruction.text);
-    let mut swaps: Vec<(String, String, Slot)> = Vec::new();
-    if level >= COLOURS_FROM {
-        for name in COLOUR_NAMES {
-            if let Some(word) = draw(rng, lexicon.colours.get(name)) {
-                for said in colour_words(name) {
-                    swaps.push((said.to_string(), word.clone(), Slot::Colour));
-                }
-            }
+    let swaps = slot_swaps(|slot, name| {
+        let (from, group) = match slot {
+            WordSlot::Colour => (COLOURS_FROM, &lexicon.colours),
+            WordSlot::Noun => (NOUNS_FROM, &lexicon.nouns),
+            WordSlot::Size => (NOUNS_FROM, &lexicon.sizes),
+        };
+        if level >= from {
+            draw(rng, group.get(name))
+        } else {
+            None
         }
-    }
-    if level >= NOUNS_FROM {
-        for category in Category::ALL {
-            if let Some(word) = draw(rng, lexicon.nouns.get(category.name())) {
-                for said in nouns(category) {
-                    swaps.push((plural(said), plural(&word), Slot::Noun));
-                    swaps.push((said.to_string(), word.clone(), Slot::Noun));
-                }
-            }
-        }
-        for (plain, said) in PLAIN_SIZES {
-            if let Some(word) = draw(rng, lexicon.sizes.get(plain)) {
-                for s in said {
-                    swaps.push((s.to_string(), word.clone(), Slot::Size));
-                }
-            }
-        }
-    }
-    let phrase = swap_whole_words(&phrase, &swaps, |slot| match slot {
-        Slot::Colour => count.colours += 1,
-        Slot::Noun => count.nouns += 1,
-        Slot::Size => count.sizes += 1,
     });
-    let article = match article {
-        "a" | "an" => super::wording::indefinite(&phrase),
-        other => other,
-    };
+    let phrase = swap_whole_words(&phrase, &swaps, |slot| match slot {
+        WordSlot::Colour => count.colours += 1,
+        WordSlot::Noun => count.nouns += 1,
+        WordSlot::Size => count.sizes += 1,
+    });
+    let article = article_for(article, &phrase);
     let (start, end) = *HELD_OUT_SHAPES.choose(rng).expect("shapes are not empty");
     format!("{start}{article} {phrase}{end}")
-}
-
-#[derive(Clone, Copy)]
-enum Slot {
-    Colour,
-    Noun,
-    Size,
 }
 
 fn draw<R: Rng>(rng: &mut R, halves: Option<&Halves>) -> Option<String> {
@@ -109,6 +83,7 @@ fn draw<R: Rng>(rng: &mut R, halves: Option<&Halves>) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::objects::Category;
     use crate::scene::file::InstructionType;
     use crate::scene::parts::Parts;
     use rand::SeedableRng;

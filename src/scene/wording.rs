@@ -2,7 +2,7 @@
 //! ways to say each part (synonyms, comparatives, locations before or after the noun).
 
 use super::parts::{Anchor, Attribute, Location, Parts, RelationWord};
-use crate::objects::Category;
+use crate::objects::{COLOUR_NAMES, Category};
 use rand::Rng;
 use rand::seq::IndexedRandom;
 
@@ -39,12 +39,65 @@ pub fn colour_words(colour: &str) -> Vec<&str> {
 
 /// The generator's plain size words, by the lexicon's slot (graded ones, "bigger", have no
 /// counterpart in the lexicon).
-pub const PLAIN_SIZES: [(&str, &[&str]); 4] = [
+const PLAIN_SIZES: [(&str, &[&str]); 4] = [
     ("big", &["big", "large"]),
     ("small", &["small", "little"]),
     ("tall", &["tall"]),
     ("short", &["short"]),
 ];
+
+/// What a word said in place of the generator's stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WordSlot {
+    /// A colour name's words ("red", "clear").
+    Colour,
+    /// A category's nouns and their plurals.
+    Noun,
+    /// A plain size word's ("big", "large").
+    Size,
+}
+
+/// The swaps (from, to, slot) that say slots in other words: for each colour name, each
+/// category and each plain size word, in that order, `word_for(slot, name)` gives its word, or
+/// `None` to keep the generator's, and every word the generator says for it is swapped for that
+/// one (a noun's plural for the word's plural).
+pub fn slot_swaps(
+    mut word_for: impl FnMut(WordSlot, &str) -> Option<String>,
+) -> Vec<(String, String, WordSlot)> {
+    let mut swaps = Vec::new();
+    for name in COLOUR_NAMES {
+        if let Some(word) = word_for(WordSlot::Colour, name) {
+            for said in colour_words(name) {
+                swaps.push((said.to_string(), word.clone(), WordSlot::Colour));
+            }
+        }
+    }
+    for category in Category::ALL {
+        if let Some(word) = word_for(WordSlot::Noun, category.name()) {
+            for said in nouns(category) {
+                swaps.push((plural(said), plural(&word), WordSlot::Noun));
+                swaps.push((said.to_string(), word.clone(), WordSlot::Noun));
+            }
+        }
+    }
+    for (plain, said) in PLAIN_SIZES {
+        if let Some(word) = word_for(WordSlot::Size, plain) {
+            for s in said {
+                swaps.push((s.to_string(), word.clone(), WordSlot::Size));
+            }
+        }
+    }
+    swaps
+}
+
+/// The article for `phrase` once its words were swapped: an indefinite one follows the new
+/// first word ("a bowl" → "an ample bowl"), "the" stays.
+pub fn article_for<'a>(article: &'a str, phrase: &str) -> &'a str {
+    match article {
+        "a" | "an" => indefinite(phrase),
+        other => other,
+    }
+}
 
 /// The generator's sentence split into its article and the phrase after it ("the", "red mug
 /// behind the bowl"), its prefix and suffix dropped.
@@ -188,15 +241,13 @@ fn relation_words(word: RelationWord) -> &'static [&'static str] {
 }
 
 /// Every way the generator opens a relation phrase before its anchor ("to the left of",
-/// "between"), longest first.
+/// "between").
 pub fn relation_openings() -> Vec<&'static str> {
-    let mut all: Vec<&'static str> = RelationWord::SINGLE
+    RelationWord::SINGLE
         .into_iter()
         .chain([RelationWord::Between])
         .flat_map(|r| relation_words(r).iter().copied())
-        .collect();
-    all.sort_by_key(|w| std::cmp::Reverse(w.len()));
-    all
+        .collect()
 }
 
 /// Every word the generator uses to say a size, a location or a relation (the words, besides

@@ -233,8 +233,8 @@ impl Sentences {
     }
 
     /// The closest of `seen` and the closest of `unseen` (nouns) to `instruction`, each with
-    /// its cosine, as [`Sentences::gate`] compares them.
-    pub fn gate_among(
+    /// its cosine.
+    fn gate_among(
         &mut self,
         instruction: &str,
         seen: &[String],

@@ -107,6 +107,9 @@ struct SuiteGenerateArgs {
     /// Object library folder.
     #[arg(long, default_value = "objects")]
     objects: PathBuf,
+    /// Worker threads (default: all cores); the scene files do not depend on it.
+    #[arg(long)]
+    jobs: Option<usize>,
 }
 
 #[derive(Args, Debug)]
@@ -527,6 +530,9 @@ struct ScenesGenerateArgs {
     /// Object library folder.
     #[arg(long, default_value = "objects")]
     objects: PathBuf,
+    /// Worker threads (default: all cores); the scene files do not depend on it.
+    #[arg(long)]
+    jobs: Option<usize>,
 }
 
 #[derive(Args, Debug)]
@@ -902,10 +908,8 @@ fn generate_scenes(args: ScenesGenerateArgs) -> Result<()> {
     let library = objects::Library::load(&args.objects)?;
     let jobs = scene::generate::planned_scenes(&args.out, args.count, args.seed)?;
     let bar = indicatif::ProgressBar::new(jobs.len() as u64).with_message("generating scenes");
-    for (path, seed) in &jobs {
-        scene::generate::write_scene(path, *seed, &library, &args.objects)?;
-        bar.inc(1);
-    }
+    let workers = workers(args.jobs)?;
+    scene::generate::write_scenes(&jobs, &library, &args.objects, workers, &|| bar.inc(1))?;
     bar.finish_and_clear();
     println!("wrote {} scenes to {}", jobs.len(), args.out.display());
     Ok(())
@@ -1100,6 +1104,7 @@ fn generate_suite(args: SuiteGenerateArgs) -> Result<()> {
         args.seed,
         args.scenes_per_level,
         &args.out,
+        workers(args.jobs)?,
         &|| bar.inc(1),
     )?;
     bar.finish_and_clear();

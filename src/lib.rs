@@ -14,7 +14,7 @@
 //! - [`dataset`]: rendered training and evaluation images, training crops, stage 2's evaluation;
 //!
 //! and what they share: [`geometry`] (frames, intrinsics, back-projection), [`metrics`] (every
-//! metric definition), [`imaging`] (PNG output and drawing), [`files`] (atomic writes),
+//! metric definition), [`imaging`] (PNG output and drawing), [`files`] (atomic writes), [`parallel`] (work over threads, results in order),
 //! [`stats`] (the one quantile), [`timing`] (spreads of timings) and [`native`] (finding the fetched native libraries).
 
 pub mod bench;
@@ -27,6 +27,7 @@ pub mod method;
 pub mod metrics;
 pub mod native;
 pub mod objects;
+pub mod parallel;
 pub mod perception;
 pub mod robot;
 pub mod scene;

@@ -29,6 +29,7 @@ fn fixed_scenes() -> &'static PathBuf {
             SEED,
             SCENES,
             &dir,
+            2,
             &|| {},
         )
         .unwrap()
@@ -220,8 +221,8 @@ fn the_seeded_paraphrases_fit_their_scenes_and_are_not_the_generators_words() {
     for seed in [2, 3, 4, 5] {
         let library = Library::load(&Library::default_dir()).unwrap();
         let dir = std::env::temp_dir().join(format!("langgrasp-seed{seed}-{}", std::process::id()));
-        let made =
-            generate_scene_set(&library, &Library::default_dir(), seed, 10, &dir, &|| {}).unwrap();
+        let made = generate_scene_set(&library, &Library::default_dir(), seed, 10, &dir, 2, &|| {})
+            .unwrap();
         let scenes = load_scenes(&made, &library).unwrap();
         let file = langgrasp::scene::default_dir().join(format!("paraphrases_seed{seed}.json"));
         let paraphrases = read_paraphrases(&file, &scenes).unwrap();

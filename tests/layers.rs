@@ -11,7 +11,9 @@ use std::path::{Path, PathBuf};
 
 /// The layers, lowest first; a module may import its own layer's and lower ones.
 const LAYERS: [&[&str]; 11] = [
-    &["files", "stats", "timing", "native", "geometry", "imaging"],
+    &[
+        "files", "parallel", "stats", "timing", "native", "geometry", "imaging",
+    ],
     &["sim"],
     &["robot"],
     &["objects"],

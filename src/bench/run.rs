@@ -164,7 +164,7 @@ pub fn use_generated_scenes(
     library: &Library,
     seed: u64,
     count: usize,
-    on_scene: &dyn Fn(),
+    on_scene: &(dyn Fn() + Sync),
 ) -> Result<(), BenchError> {
     if count == 0 {
         return Err(BenchError::Generate(
@@ -173,27 +173,34 @@ pub fn use_generated_scenes(
     }
     check_options(opts)?;
     let dir = opts.out.join("scenes");
-    opts.scenes_dir = generate_scene_set(library, &opts.objects_dir, seed, count, &dir, on_scene)?;
+    opts.scenes_dir = generate_scene_set(
+        library,
+        &opts.objects_dir,
+        seed,
+        count,
+        &dir,
+        opts.jobs,
+        on_scene,
+    )?;
     Ok(())
 }
 
 /// Generates `count` scenes of master seed `seed` (as `langgrasp scenes generate --seed`) into
-/// `dir`, for a run on scenes nobody tuned for; gives the folder.
+/// `dir` on `jobs` threads, for a run on scenes nobody tuned for; gives the folder. The files do
+/// not depend on `jobs`.
 pub fn generate_scene_set(
     library: &Library,
     objects_dir: &Path,
     seed: u64,
     count: usize,
     dir: &Path,
-    on_scene: &dyn Fn(),
+    jobs: usize,
+    on_scene: &(dyn Fn() + Sync),
 ) -> Result<PathBuf, BenchError> {
     let planned = crate::scene::generate::planned_scenes(dir, Some(count), Some(seed))
         .map_err(|e| BenchError::Generate(e.to_string()))?;
-    for (path, scene_seed) in planned {
-        crate::scene::generate::write_scene(&path, scene_seed, library, objects_dir)
-            .map_err(|e| BenchError::Generate(e.to_string()))?;
-        on_scene();
-    }
+    crate::scene::generate::write_scenes(&planned, library, objects_dir, jobs, on_scene)
+        .map_err(|e| BenchError::Generate(e.to_string()))?;
     Ok(dir.to_path_buf())
 }
 

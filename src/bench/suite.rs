@@ -96,14 +96,16 @@ fn shift_seed(seed: u64, factor: Factor, level: u8, scene: usize) -> u64 {
 }
 
 /// Writes the suite of `per_level` clean scenes of `seed` and their shifts by every factor into
-/// `out`; `on_scene` hears each file written. Gives the number of scene files.
+/// `out` on `jobs` threads; `on_scene` hears each file written. Gives the number of scene files.
+/// The files do not depend on `jobs`.
 pub fn generate_suite(
     library: &Library,
     objects_dir: &Path,
     seed: u64,
     per_level: usize,
     out: &Path,
-    on_scene: &dyn Fn(),
+    jobs: usize,
+    on_scene: &(dyn Fn() + Sync),
 ) -> Result<usize, BenchError> {
     if per_level == 0 {
         return Err(BenchError::Generate(
@@ -117,40 +119,58 @@ pub fn generate_suite(
         seed,
         per_level,
         &out.join(CLEAN_SET),
+        jobs,
         on_scene,
     )?;
     let clean: Vec<(PathBuf, SceneFile)> = scene_files(&clean_dir)?
         .into_iter()
         .map(|p| SceneFile::load(&p, library).map(|s| (p, s)))
         .collect::<Result<_, _>>()?;
-    let mut written = clean.len();
-    for set in suite_sets(&Factor::ALL).into_iter().skip(1) {
-        let factor = set.factor.expect("shifted sets have a factor");
-        for (k, (path, scene)) in clean.iter().enumerate() {
-            let shifted = shifted_scene(
-                scene,
-                library,
-                objects_dir,
-                factor,
-                set.level,
-                shift_seed(seed, factor, set.level, k),
-            )
-            .map_err(|e| BenchError::Generate(e.to_string()))?;
-            let file = out
-                .join(&set.folder)
-                .join(path.file_name().expect("a scene file"));
-            let text = serde_json::to_string_pretty(&shifted).expect("scenes serialise") + "\n";
-            crate::files::write_atomically(&file, text.as_bytes()).map_err(|error| {
-                BenchError::Write {
-                    path: file.clone(),
-                    error,
-                }
-            })?;
-            written += 1;
-            on_scene();
-        }
-    }
-    Ok(written)
+    let shifts: Vec<(SuiteSet, usize)> = suite_sets(&Factor::ALL)
+        .into_iter()
+        .skip(1)
+        .flat_map(|set| (0..clean.len()).map(move |k| (set.clone(), k)))
+        .collect();
+    let written = crate::parallel::map_in_order(&shifts, jobs, &|(set, k)| {
+        let written = write_shifted(library, objects_dir, seed, set, *k, &clean[*k], out);
+        on_scene();
+        written
+    });
+    written.into_iter().collect::<Result<Vec<()>, _>>()?;
+    Ok(clean.len() + shifts.len())
+}
+
+/// Writes clean scene `k` of the suite of `seed`, `(path, scene)`, shifted as `set` says into
+/// `set`'s folder of `out`.
+fn write_shifted(
+    library: &Library,
+    objects_dir: &Path,
+    seed: u64,
+    set: &SuiteSet,
+    k: usize,
+    (path, scene): &(PathBuf, SceneFile),
+    out: &Path,
+) -> Result<(), BenchError> {
+    let factor = set.factor.expect("shifted sets have a factor");
+    let shifted = shifted_scene(
+        scene,
+        library,
+        objects_dir,
+        factor,
+        set.level,
+        shift_seed(seed, factor, set.level, k),
+    )
+    .map_err(|e| BenchError::Generate(e.to_string()))?;
+    let file = out
+        .join(&set.folder)
+        .join(path.file_name().expect("a scene file"));
+    let text = serde_json::to_string_pretty(&shifted).expect("scenes serialise")
+        + "
+";
+    crate::files::write_atomically(&file, text.as_bytes()).map_err(|error| BenchError::Write {
+        path: file.clone(),
+        error,
+    })
 }
 
 /// Refuses an output folder that holds a scene file the suite of `per_level` scenes per set

@@ -123,6 +123,23 @@ pub fn planned_scenes(
         .collect())
 }
 
+/// Writes each planned `(path, seed)` scene on `jobs` threads; `on_scene` hears each one. The
+/// first failure in plan order is the one reported, whatever the number of workers.
+pub fn write_scenes(
+    planned: &[(std::path::PathBuf, u64)],
+    library: &Library,
+    lib_dir: &Path,
+    jobs: usize,
+    on_scene: &(dyn Fn() + Sync),
+) -> Result<(), GenerateError> {
+    let written = crate::parallel::map_in_order(planned, jobs, &|(path, seed)| {
+        let written = write_scene(path, *seed, library, lib_dir);
+        on_scene();
+        written
+    });
+    written.into_iter().collect()
+}
+
 /// Generates the scene of `seed` and writes it whole to `path`.
 pub fn write_scene(
     path: &Path,

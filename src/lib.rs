@@ -14,8 +14,9 @@
 //! - [`dataset`]: rendered training and evaluation images, training crops, stage 2's evaluation;
 //!
 //! and what they share: [`geometry`] (frames, intrinsics, back-projection), [`metrics`] (every
-//! metric definition), [`imaging`] (PNG output and drawing), [`files`] (atomic writes), [`parallel`] (work over threads, results in order),
-//! [`stats`] (the one quantile), [`timing`] (spreads of timings) and [`native`] (finding the fetched native libraries).
+//! metric definition), [`imaging`] (PNG output and drawing), [`files`] (atomic writes),
+//! [`parallel`] (work over threads, results in order), [`stats`] (the one quantile), [`timing`]
+//! (spreads of timings) and [`native`] (finding the fetched native libraries).
 
 pub mod bench;
 pub mod dataset;

@@ -164,9 +164,7 @@ fn write_shifted(
     let file = out
         .join(&set.folder)
         .join(path.file_name().expect("a scene file"));
-    let text = serde_json::to_string_pretty(&shifted).expect("scenes serialise")
-        + "
-";
+    let text = serde_json::to_string_pretty(&shifted).expect("scenes serialise") + "\n";
     crate::files::write_atomically(&file, text.as_bytes()).map_err(|error| BenchError::Write {
         path: file.clone(),
         error,

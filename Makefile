@@ -90,9 +90,19 @@ fuzz: deps
 # They build in release, the profile of `make build`: the binary the tests call is the one
 # `make bench` and `make regress` run, so neither builds again. The property tests draw their
 # cases from a fixed seed here, so CI runs the same cases every time (plain `cargo test` and
-# `make fuzz` draw new ones).
+# `make fuzz` draw new ones). With cargo-nextest installed (this machine's image has it), the
+# tests of all binaries share the cores, one process per test: 154 s instead of 180 s here, where
+# `cargo test` runs the binaries one after another and leaves a core idle a third of the time;
+# the documentation examples then run apart, as nextest does not run them.
 test: deps browser
-	PROPTEST_RNG_SEED=2022 $(CARGO) test --release --locked
+	@if $(CARGO) nextest --version >/dev/null 2>&1; then \
+	  echo "PROPTEST_RNG_SEED=2022 $(CARGO) nextest run --release --locked --no-fail-fast"; \
+	  PROPTEST_RNG_SEED=2022 $(CARGO) nextest run --release --locked --no-fail-fast && \
+	  $(CARGO) test --release --locked --doc; \
+	else \
+	  echo "PROPTEST_RNG_SEED=2022 $(CARGO) test --release --locked (cargo-nextest is not installed)"; \
+	  PROPTEST_RNG_SEED=2022 $(CARGO) test --release --locked; \
+	fi
 
 # Rendering and physics speed (see docs/speed.md).
 profile: build

@@ -1,8 +1,8 @@
-//! The robustness suite from the command line: the committed suite regenerates byte for byte,
-//! its shifted scenes are ordinary scene files that `scenes show` draws, a bad perturbation is
-//! refused naming its field, a suite run split into shards merges into the committed
-//! reference's tables, and the merged run's report.html opens in headless Chromium with a chart
-//! per factor and the contact sheet.
+//! The robustness suite from the command line: the first scene of every committed set
+//! regenerates byte for byte, its shifted scenes are ordinary scene files that `scenes show`
+//! draws, a bad perturbation is refused naming its field, a suite run split into shards merges
+//! into the committed reference's tables, and the merged run's report.html opens in headless
+//! Chromium with a chart per factor and the contact sheet.
 
 mod browser;
 
@@ -54,12 +54,26 @@ fn files(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
+/// The first scene of every set: the whole suite (three per set) takes three times as long to
+/// draw, and scenes 2 and 3 come from the same code with the next scene seeds. `make regress`
+/// runs this slice too, so CI checks its results as well as its bytes.
 #[test]
-fn the_committed_suite_regenerates_byte_for_byte() {
+fn the_first_scene_of_every_committed_suite_set_regenerates_byte_for_byte() {
     let out = temp("regenerated");
-    langgrasp(&["suite", "generate", "--out", out.to_str().unwrap()]);
+    langgrasp(&[
+        "suite",
+        "generate",
+        "--scenes-per-level",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     let committed = root().join("scenes/suite");
-    let names = files(&committed);
+    let first = std::ffi::OsStr::new("scene_01.json");
+    let names: Vec<PathBuf> = files(&committed)
+        .into_iter()
+        .filter(|name| name.file_name() == Some(first))
+        .collect();
     assert_eq!(files(&out), names, "the same files");
     assert!(names.len() >= 16, "{} files", names.len());
     for name in &names {

@@ -1,8 +1,8 @@
 //! The robustness suite from the command line: the first scene of every committed set
-//! regenerates byte for byte, its shifted scenes are ordinary scene files that `scenes show`
-//! draws, a bad perturbation is refused naming its field, a suite run split into shards merges
-//! into the committed reference's tables, and the merged run's report.html opens in headless
-//! Chromium with a chart per factor and the contact sheet.
+//! regenerates byte for byte (the slice `make regress` runs), its shifted scenes are ordinary
+//! scene files that `scenes show` draws, a bad perturbation is refused naming its field, the
+//! slice's run split into shards merges into the committed reference's tables, and the merged
+//! run's report.html opens in headless Chromium with a chart per factor and the contact sheet.
 
 mod browser;
 
@@ -54,37 +54,41 @@ fn files(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
-/// The first scene of every set: the whole suite (three per set) takes three times as long to
-/// draw, and scenes 2 and 3 come from the same code with the next scene seeds. `make regress`
-/// runs this slice too, so CI checks its results as well as its bytes.
-#[test]
-fn the_first_scene_of_every_committed_suite_set_regenerates_byte_for_byte() {
-    let out = temp("regenerated");
+/// Draws the first scene of every set of the default suite into a fresh folder: the slice
+/// `make regress` runs.
+fn generate_slice(name: &str) -> PathBuf {
+    let slice = temp(name);
     langgrasp(&[
         "suite",
         "generate",
         "--scenes-per-level",
         "1",
         "--out",
-        out.to_str().unwrap(),
+        slice.to_str().unwrap(),
     ]);
+    slice
+}
+
+/// The slice against the committed suite's first scenes. The whole suite (three scenes a set)
+/// takes three times as long to draw, and its scenes 2 and 3 come from the same code with the
+/// next scene seeds.
+fn assert_slice_is_the_committed_first_scenes(slice: &Path) {
     let committed = root().join("scenes/suite");
     let first = std::ffi::OsStr::new("scene_01.json");
     let names: Vec<PathBuf> = files(&committed)
         .into_iter()
         .filter(|name| name.file_name() == Some(first))
         .collect();
-    assert_eq!(files(&out), names, "the same files");
+    assert_eq!(files(slice), names, "the same files");
     assert!(names.len() >= 16, "{} files", names.len());
     for name in &names {
         assert_eq!(
-            std::fs::read(out.join(name)).unwrap(),
+            std::fs::read(slice.join(name)).unwrap(),
             std::fs::read(committed.join(name)).unwrap(),
             "{} differs from the committed file",
             name.display()
         );
     }
-    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]
@@ -140,17 +144,9 @@ fn a_shifted_scene_is_drawn_and_a_bad_level_is_refused_naming_the_field() {
 }
 
 #[test]
-fn two_shards_merge_into_the_reference_s_tables() {
-    // The reference's suite: the first scene of every set, as `make regress` generates it.
-    let slice = temp("slice");
-    langgrasp(&[
-        "suite",
-        "generate",
-        "--scenes-per-level",
-        "1",
-        "--out",
-        slice.to_str().unwrap(),
-    ]);
+fn the_slice_regenerates_byte_for_byte_and_two_shards_of_it_merge_into_the_reference_s_tables() {
+    let slice = generate_slice("slice");
+    assert_slice_is_the_committed_first_scenes(&slice);
     let shards: Vec<PathBuf> = (0..2).map(|i| temp(&format!("shard{i}"))).collect();
     for (i, dir) in shards.iter().enumerate() {
         langgrasp(&[
